@@ -1,0 +1,6 @@
+foreach(ex quickstart custom_layout)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${ex}.cpp)
+    add_executable(dtof_${ex} ${ex}.cpp)
+    target_link_libraries(dtof_${ex} PRIVATE dtof::dtof)
+  endif()
+endforeach()

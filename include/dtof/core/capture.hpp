@@ -1,0 +1,93 @@
+#pragma once
+// The in-memory form of a capture folder (capture-format.md, version 1):
+// what was measured, when, with which sensor reference, and where each
+// subframe sits in the raw planes. Core headers only; reading and writing
+// meta.json / raw.npy is dtof/io/capture.hpp.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "signal.hpp"
+
+namespace dtof {
+
+/// Which pixels of a plane carry a subframe (checkerboard: even = (x + y) % 2 == 0).
+enum class pixel_set { all, even, odd };
+
+/// One subframe: the sensor reference cos(2 pi f t + phase) over [start, start + T].
+struct subframe {
+    double sensor_frequency_hz = 0.0;
+    double phase_rad = 0.0;
+    double start_s = 0.0;
+    int plane = 0;
+    pixel_set pixels = pixel_set::all;
+    int sensor = 0; ///< dual-sensor layout: 0 or 1
+    friend bool operator==(const subframe&, const subframe&) = default;
+};
+
+/// Pinhole intrinsics [pixels].
+struct pinhole {
+    double focal_px = 0.0;
+    double cx = 0.0;
+    double cy = 0.0;
+    friend bool operator==(const pinhole&, const pinhole&) = default;
+};
+
+/// 2x3 affine map (x', y') = (m0 x + m1 y + m2, m3 x + m4 y + m5).
+struct affine2 {
+    std::array<double, 6> m{1.0, 0.0, 0.0, 0.0, 1.0, 0.0};
+    constexpr std::array<double, 2> apply(double x, double y) const {
+        return {m[0] * x + m[1] * y + m[2], m[3] * x + m[4] * y + m[5]};
+    }
+    friend bool operator==(const affine2&, const affine2&) = default;
+};
+
+struct capture_meta {
+    int width = 0;
+    int height = 0;
+    double exposure_s = 0.0;
+    double illumination_hz = 0.0;
+    std::vector<harmonic> illumination_harmonics{{1.0, 0.0}}; ///< n = 1, 2, ...
+    std::vector<harmonic> sensor_harmonics{{1.0, 0.0}};       ///< m = 1, 2, ...
+    std::string layout = "sequential";
+    double reference_time_s = 0.0;
+    std::vector<subframe> subframes;
+    std::optional<pinhole> camera;
+    std::optional<affine2> registration; ///< sensor-1 pixel -> sensor-0 pixel
+    std::string raw = "raw.npy";
+    std::optional<double> gain_e_per_dn; ///< uint16 raw: electrons = gain * (dn - offset)
+    std::optional<double> offset_dn;
+    /// Optional A + B per plane [electrons] (same shape as raw): lets a
+    /// reconstruction detect saturated buckets and judge the shot noise.
+    std::optional<std::string> intensity;
+    std::optional<double> full_well_e; ///< bucket capacity [electrons]
+
+    int plane_count() const {
+        int n = 0;
+        for (const auto& s : subframes) n = s.plane + 1 > n ? s.plane + 1 : n;
+        return n;
+    }
+};
+
+/// Raw planes [planes][height][width], row-major, in electrons (A - B).
+struct raw_planes {
+    int planes = 0;
+    int height = 0;
+    int width = 0;
+    std::vector<float> electrons;
+    float* plane(int p) { return electrons.data() + static_cast<std::size_t>(p) * height * width; }
+    const float* plane(int p) const {
+        return electrons.data() + static_cast<std::size_t>(p) * height * width;
+    }
+};
+
+/// A whole capture in memory. `intensity` is empty when the capture has none.
+struct capture {
+    capture_meta meta;
+    raw_planes raw;
+    raw_planes intensity;
+};
+
+} // namespace dtof
