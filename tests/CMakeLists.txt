@@ -18,7 +18,9 @@ function(dtof_add_test name)
   endif()
 endfunction()
 
-foreach(area core estimate compile_fail consumer io sim layout kernels drivers cli examples)
+set(DTOF_TEST_AREAS "core;estimate;compile_fail;consumer;io;sim;layout;kernels;drivers;cli;examples"
+    CACHE STRING "Test folders to build (all by default)")
+foreach(area IN LISTS DTOF_TEST_AREAS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
