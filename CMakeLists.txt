@@ -50,6 +50,10 @@ if(DTOF_IS_TOP)
   set(CMAKE_CXX_EXTENSIONS OFF)
 endif()
 
+if(DTOF_BUILD_TESTS)
+  enable_testing()
+endif()
+
 if(DTOF_BUILD_DRIVERS AND EXISTS ${PROJECT_SOURCE_DIR}/drivers/CMakeLists.txt)
   add_subdirectory(drivers)
 endif()
@@ -63,7 +67,6 @@ if(DTOF_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
 if(DTOF_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 
