@@ -17,5 +17,6 @@
 #include "estimate/pixel_model.hpp"
 #include "estimate/quadrature.hpp"
 #include "estimate/ratio.hpp"
+#include "estimate/velocity3d.hpp"
 #include "model/forward.hpp"
 #include "model/paper.hpp"
