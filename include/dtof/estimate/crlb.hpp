@@ -4,7 +4,8 @@
 // "The physical limit"): the yardstick every estimator is measured against.
 // Fisher information F = J^T diag(1 / sigma_j^2) J with J the Jacobian of the
 // exact forward model in (a, phi(t_ref), dw); the bound is diag(F^-1).
-#include <Eigen/Dense>
+#include <Eigen/Core>
+#include <Eigen/LU>
 #include <cmath>
 #include <limits>
 #include <span>

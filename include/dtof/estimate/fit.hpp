@@ -17,7 +17,9 @@
 #include <span>
 #include <vector>
 
-#include <Eigen/Dense>
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 #include "../core/error.hpp"
 #include "phase.hpp"

@@ -7,7 +7,8 @@
 //     u' = F (X' Z - X Z') / Z^2,  v' = F (Y' Z - Y Z') / Z^2,  -n . P' = v_r.
 // The paper's v_x = f_x Z / F drops the X Z' term and takes v_r for Z'; both
 // are exact only on the optical axis.
-#include <Eigen/Dense>
+#include <Eigen/Core>
+#include <Eigen/LU>
 #include <cmath>
 
 #include "../core/capture.hpp"
