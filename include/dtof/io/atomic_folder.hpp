@@ -1,0 +1,142 @@
+#pragma once
+// Writes a folder completely or not at all. The contents are written into a
+// sibling staging folder (same parent, so the final rename does not cross file
+// systems), every file is flushed to the device, and only then is the staging
+// folder renamed to the target. An existing target is replaced only after the
+// new folder is complete: on Linux the two are swapped in one atomic step
+// (renameat2 RENAME_EXCHANGE); elsewhere the old folder is renamed aside, the
+// new one renamed in, and the old one removed. On any failure the staging
+// folder is removed and the existing target is left untouched.
+#include <cerrno>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <system_error>
+
+#include "error.hpp"
+#include "file.hpp"
+
+#if defined(__linux__)
+#include <fcntl.h>
+#endif
+
+namespace dtof::io {
+
+/// Whether, and what kind of, existing folder may be replaced.
+struct replace_policy {
+    bool allow = false;          ///< replace an existing target at all
+    std::string marker_file;     ///< a non-empty target must contain this file to be replaced
+    std::string kind = "output"; ///< what the folder is, for messages ("capture", "result")
+};
+
+namespace detail {
+
+inline std::filesystem::path normalised_target(const std::filesystem::path& target) {
+    // The name as given (a trailing separator aside) must be a real name: "x/.."
+    // would otherwise normalise to the parent of x and replace it.
+    const std::filesystem::path given = target.has_filename() ? target : target.parent_path();
+    const std::string given_name = given.filename().string();
+    std::filesystem::path t = target.lexically_normal();
+    if (!t.has_filename()) t = t.parent_path();
+    const std::string name = t.filename().string();
+    if (t.empty() || given_name.empty() || given_name == "." || given_name == ".." || name == "." ||
+        name == "..")
+        throw io_error(target.string() + ": not a usable folder name to write into");
+    return t;
+}
+
+/// Swaps two paths atomically where the system can; false if it cannot here.
+inline bool exchange_paths(const std::filesystem::path& a, const std::filesystem::path& b) {
+#if defined(__linux__) && defined(RENAME_EXCHANGE)
+    if (::renameat2(AT_FDCWD, a.c_str(), AT_FDCWD, b.c_str(), RENAME_EXCHANGE) == 0) return true;
+    if (errno == EINVAL || errno == ENOSYS || errno == ENOTSUP) return false;
+    throw io_error(b.string() + ": cannot swap in the new folder: " + errno_text(errno));
+#else
+    (void)a;
+    (void)b;
+    return false;
+#endif
+}
+
+inline void remove_quietly(const std::filesystem::path& p) {
+    std::error_code ec;
+    std::filesystem::remove_all(p, ec);
+}
+
+} // namespace detail
+
+/// Calls `fill(staging)` to write the folder's files into an empty staging
+/// folder (use durable writes, e.g. write_file(..., true)), then moves it to
+/// `target` as described above. Throws io_error, and leaves `target` as it
+/// was, when the target exists and `policy` does not allow replacing it, or
+/// when anything fails.
+inline void write_folder_atomically(const std::filesystem::path& target,
+                                    const std::function<void(const std::filesystem::path&)>& fill,
+                                    const replace_policy& policy = {}) {
+    namespace fs = std::filesystem;
+    const fs::path t = detail::normalised_target(target);
+    fs::path parent = t.parent_path();
+    if (parent.empty()) parent = ".";
+    std::error_code ec;
+    fs::create_directories(parent, ec);
+    if (ec) throw io_error(parent.string() + ": cannot create the parent folder: " + ec.message());
+
+    auto check_replaceable = [&] {
+        const auto st = fs::symlink_status(t, ec);
+        if (ec || !fs::exists(st)) return false;
+        if (!fs::is_directory(fs::status(t, ec)))
+            throw io_error(t.string() + ": exists and is not a folder; not replacing it");
+        if (!policy.allow)
+            throw io_error(t.string() + ": already exists (allow overwriting to replace it)");
+        const bool empty = fs::is_empty(t, ec);
+        if (!empty && !policy.marker_file.empty() && !fs::exists(t / policy.marker_file, ec))
+            throw io_error(t.string() + ": refusing to replace it: not a " + policy.kind +
+                           " folder (it has no " + policy.marker_file + ")");
+        return true;
+    };
+    check_replaceable();
+
+    const std::string base = "." + t.filename().string();
+    fs::path staging;
+    for (int attempt = 0;; ++attempt) {
+        staging = parent / (base + ".tmp-" + detail::unique_suffix());
+        if (fs::create_directory(staging, ec)) break;
+        if (attempt > 20)
+            throw io_error(parent.string() + ": cannot create a staging folder: " + ec.message());
+    }
+    try {
+        fill(staging);
+        sync_folder(staging);
+        if (check_replaceable()) {
+            if (detail::exchange_paths(staging, t)) {
+                sync_folder(parent);
+                detail::remove_quietly(staging); // now holds the old folder
+                return;
+            }
+            const fs::path aside = parent / (base + ".old-" + detail::unique_suffix());
+            fs::rename(t, aside, ec);
+            if (ec)
+                throw io_error(t.string() + ": cannot move the old folder aside: " + ec.message());
+            fs::rename(staging, t, ec);
+            if (ec) {
+                std::error_code back;
+                fs::rename(aside, t, back);
+                throw io_error(t.string() +
+                               ": cannot move the new folder into place: " + ec.message());
+            }
+            sync_folder(parent);
+            detail::remove_quietly(aside);
+            return;
+        }
+        fs::rename(staging, t, ec);
+        if (ec)
+            throw io_error(t.string() + ": cannot move the new folder into place: " + ec.message());
+        sync_folder(parent);
+    } catch (...) {
+        detail::remove_quietly(staging);
+        throw;
+    }
+}
+
+} // namespace dtof::io

@@ -1,0 +1,11 @@
+#pragma once
+// Everything of the I/O layer: .npy files, capture and result folders, PNG colour maps.
+#include "atomic_folder.hpp"
+#include "capture.hpp"
+#include "colormap.hpp"
+#include "error.hpp"
+#include "file.hpp"
+#include "meta_json.hpp"
+#include "npy.hpp"
+#include "png.hpp"
+#include "result.hpp"

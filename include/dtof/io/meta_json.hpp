@@ -1,0 +1,620 @@
+#pragma once
+// meta.json <-> dtof::capture_meta (capture-format.md, version 1).
+//
+// Reading is strict: a missing required key, a wrong type, a number that is
+// not finite, a value outside its domain, or a combination the layout does
+// not allow is a problem naming the key ("subframes[2].plane") and what was
+// expected. Problems are either thrown (the first, as io_error) or collected
+// (validation). Unknown keys are not problems: the top-level ones are handed
+// back in `extra` so that a rewrite can keep them; unknown keys inside nested
+// objects are ignored.
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "../core/capture.hpp"
+#include "error.hpp"
+
+namespace dtof::io {
+
+inline constexpr std::string_view capture_format_name = "dtof-capture";
+inline constexpr int capture_format_version = 1;
+
+/// Problems found while reading a capture: thrown one at a time or collected.
+class problem_list {
+  public:
+    /// `source` prefixes every message (usually the file path).
+    problem_list(std::string source, bool collect)
+        : source_(std::move(source)), collect_(collect) {}
+
+    /// A problem with `key` (a JSON path such as "subframes[1].plane"; empty for
+    /// the document itself): `what` says what is wrong and what was expected.
+    void add(const std::string& key, const std::string& what) {
+        report(source_ + ": " + (key.empty() ? std::string() : "\"" + key + "\" ") + what);
+    }
+    /// A problem whose message already names its file.
+    void report(const std::string& message) {
+        if (!collect_) throw io_error(message);
+        list_.push_back(message);
+    }
+    bool empty() const { return list_.empty(); }
+    const std::vector<std::string>& list() const { return list_; }
+    const std::string& source() const { return source_; }
+
+  private:
+    std::string source_;
+    bool collect_;
+    std::vector<std::string> list_;
+};
+
+namespace detail {
+
+inline std::string brief(const nlohmann::json& v) {
+    std::string s = v.dump();
+    if (s.size() > 48) s = s.substr(0, 45) + "...";
+    return s;
+}
+
+inline const char* json_kind(const nlohmann::json& v) {
+    switch (v.type()) {
+    case nlohmann::json::value_t::null:
+        return "null";
+    case nlohmann::json::value_t::boolean:
+        return "a boolean";
+    case nlohmann::json::value_t::string:
+        return "a string";
+    case nlohmann::json::value_t::array:
+        return "an array";
+    case nlohmann::json::value_t::object:
+        return "an object";
+    case nlohmann::json::value_t::number_float:
+        return "a number";
+    case nlohmann::json::value_t::number_integer:
+    case nlohmann::json::value_t::number_unsigned:
+        return "an integer";
+    default:
+        return "an unsupported value";
+    }
+}
+
+/// A literal that strict JSON forbids or that no double can hold, found before parsing.
+struct nonfinite_literal {
+    std::string key;   ///< JSON path of the value
+    std::string token; ///< as written
+    int line = 1;
+};
+
+/// Scans JSON text for NaN / Infinity literals (which Python's json.dump
+/// writes by default) and numbers that overflow a double, so that the error
+/// names the key instead of a byte offset.
+inline std::optional<nonfinite_literal> find_nonfinite_literal(std::string_view s) {
+    struct frame {
+        bool object;
+        std::string key;
+        int index;
+    };
+    std::vector<frame> stack;
+    int line = 1;
+    auto path = [&] {
+        std::string p;
+        for (const auto& f : stack) {
+            if (f.object) {
+                if (!p.empty()) p += '.';
+                p += f.key;
+            } else {
+                p += "[" + std::to_string(f.index) + "]";
+            }
+        }
+        return p;
+    };
+    auto is_ident = [](char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0; };
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        const char c = s[i];
+        if (c == '\n') {
+            ++line;
+        } else if (c == '"') {
+            std::string str;
+            std::size_t j = i + 1;
+            for (; j < s.size() && s[j] != '"'; ++j) {
+                if (s[j] == '\\' && j + 1 < s.size()) ++j;
+                str += s[j];
+            }
+            std::size_t k = j + 1;
+            while (k < s.size() && std::isspace(static_cast<unsigned char>(s[k])))
+                ++k;
+            if (k < s.size() && s[k] == ':' && !stack.empty() && stack.back().object)
+                stack.back().key = str;
+            i = j;
+        } else if (c == '{' || c == '[') {
+            stack.push_back({c == '{', "", 0});
+        } else if (c == '}' || c == ']') {
+            if (!stack.empty()) stack.pop_back();
+        } else if (c == ',') {
+            if (!stack.empty() && !stack.back().object) ++stack.back().index;
+        } else if (is_ident(c) || (c == '-' && i + 1 < s.size() && is_ident(s[i + 1]))) {
+            std::size_t j = i + (c == '-' ? 1 : 0);
+            while (j < s.size() && is_ident(s[j]))
+                ++j;
+            const std::string_view tok = s.substr(i, j - i);
+            for (std::string_view bad :
+                 {"NaN", "nan", "Infinity", "-Infinity", "inf", "-inf", "Inf"})
+                if (tok == bad) return nonfinite_literal{path(), std::string(tok), line};
+            i = j - 1;
+        } else if (c == '-' || std::isdigit(static_cast<unsigned char>(c))) {
+            std::size_t j = i;
+            while (j < s.size() && (std::isdigit(static_cast<unsigned char>(s[j])) || s[j] == '-' ||
+                                    s[j] == '+' || s[j] == '.' || s[j] == 'e' || s[j] == 'E'))
+                ++j;
+            const std::string_view tok = s.substr(i, j - i);
+            double v = 0;
+            const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+            if (r.ec == std::errc::result_out_of_range) {
+                // Overflow, not underflow: the decimal exponent of the first digit is positive.
+                std::size_t k = tok[0] == '-' ? 1 : 0;
+                while (k < tok.size() && tok[k] == '0')
+                    ++k;
+                long magnitude = 0;
+                while (k < tok.size() && std::isdigit(static_cast<unsigned char>(tok[k]))) {
+                    ++magnitude;
+                    ++k;
+                }
+                const auto e = tok.find_first_of("eE");
+                if (e != std::string_view::npos) {
+                    long ex = 0;
+                    std::from_chars(tok.data() + e + 1 + (tok[e + 1] == '+'),
+                                    tok.data() + tok.size(), ex);
+                    magnitude += ex;
+                }
+                if (magnitude > 0) return nonfinite_literal{path(), std::string(tok), line};
+            }
+            i = j - 1;
+        }
+    }
+    return std::nullopt;
+}
+
+/// Strict typed access to the members of one JSON object, reporting problems.
+class fields {
+  public:
+    fields(problem_list& p, const nlohmann::json& obj, std::string prefix)
+        : p_(p), obj_(obj), prefix_(std::move(prefix)) {}
+
+    std::string key(std::string_view k) const { return prefix_ + std::string(k); }
+
+    const nlohmann::json* find(std::string_view k) const {
+        const auto it = obj_.find(std::string(k));
+        return it == obj_.end() ? nullptr : &*it;
+    }
+
+    const nlohmann::json* get(std::string_view k, bool required, const char* expected) const {
+        const auto* v = find(k);
+        if (!v && required) p_.add(key(k), std::string("is missing (expected ") + expected + ")");
+        return v;
+    }
+
+    enum class sign { any, positive, non_negative };
+
+    std::optional<double> number(std::string_view k, bool required, sign s = sign::any,
+                                 const char* unit = "") const {
+        const char* expected = s == sign::positive       ? "a positive finite number"
+                               : s == sign::non_negative ? "a non-negative finite number"
+                                                         : "a finite number";
+        const std::string exp =
+            std::string(expected) + (*unit ? std::string(" [") + unit + "]" : "");
+        const auto* v = get(k, required, exp.c_str());
+        if (!v) return std::nullopt;
+        return number_value(*v, key(k), s, exp);
+    }
+
+    std::optional<double> number_value(const nlohmann::json& v, const std::string& name, sign s,
+                                       const std::string& expected) const {
+        if (!v.is_number()) {
+            p_.add(name, "must be " + expected + ", got " + json_kind(v) + " " + brief(v));
+            return std::nullopt;
+        }
+        const double x = v.get<double>();
+        if (!std::isfinite(x) || (s == sign::positive && !(x > 0)) ||
+            (s == sign::non_negative && !(x >= 0))) {
+            // nlohmann prints a non-finite double as null; say what it is.
+            const std::string shown = std::isnan(x)   ? std::string("NaN")
+                                      : std::isinf(x) ? std::string(x > 0 ? "inf" : "-inf")
+                                                      : brief(v);
+            p_.add(name, "must be " + expected + ", got " + shown);
+            return std::nullopt;
+        }
+        return x;
+    }
+
+    std::optional<long long> integer(std::string_view k, bool required, long long lo, long long hi,
+                                     const char* expected) const {
+        const auto* v = get(k, required, expected);
+        if (!v) return std::nullopt;
+        if (!v->is_number_integer()) {
+            p_.add(key(k),
+                   std::string("must be ") + expected + ", got " + json_kind(*v) + " " + brief(*v));
+            return std::nullopt;
+        }
+        long long x = 0;
+        if (v->is_number_unsigned()) {
+            const auto u = v->get<std::uint64_t>();
+            x = u > static_cast<std::uint64_t>(hi) ? hi + 1 : static_cast<long long>(u);
+        } else {
+            x = v->get<std::int64_t>();
+        }
+        if (x < lo || x > hi) {
+            p_.add(key(k), std::string("must be ") + expected + ", got " + brief(*v));
+            return std::nullopt;
+        }
+        return x;
+    }
+
+    std::optional<std::string> string(std::string_view k, bool required,
+                                      const char* expected) const {
+        const auto* v = get(k, required, expected);
+        if (!v) return std::nullopt;
+        if (!v->is_string()) {
+            p_.add(key(k),
+                   std::string("must be ") + expected + ", got " + json_kind(*v) + " " + brief(*v));
+            return std::nullopt;
+        }
+        return v->get<std::string>();
+    }
+
+    problem_list& problems() const { return p_; }
+
+  private:
+    problem_list& p_;
+    const nlohmann::json& obj_;
+    std::string prefix_;
+};
+
+inline std::optional<std::vector<harmonic>> parse_harmonics(const fields& f, std::string_view k) {
+    const auto* v = f.find(k);
+    if (!v) return std::nullopt;
+    const std::string name = f.key(k);
+    const char* expected = "a non-empty array of [amplitude, phase_rad] pairs";
+    if (!v->is_array() || v->empty()) {
+        f.problems().add(name, std::string("must be ") + expected + ", got " + brief(*v));
+        return std::nullopt;
+    }
+    std::vector<harmonic> out;
+    bool ok = true;
+    for (std::size_t n = 0; n < v->size(); ++n) {
+        const auto& pair = (*v)[n];
+        const std::string item = name + "[" + std::to_string(n) + "]";
+        if (!pair.is_array() || pair.size() != 2) {
+            f.problems().add(item, "must be an [amplitude, phase_rad] pair, got " + brief(pair));
+            ok = false;
+            continue;
+        }
+        const auto a = f.number_value(pair[0], item + "[0]", fields::sign::non_negative,
+                                      "a non-negative finite amplitude");
+        const auto ph =
+            f.number_value(pair[1], item + "[1]", fields::sign::any, "a finite phase [rad]");
+        if (a && ph)
+            out.push_back({*a, *ph});
+        else
+            ok = false;
+    }
+    if (!ok) return std::nullopt;
+    return out;
+}
+
+/// A path inside the capture folder: relative, without "..".
+inline bool is_inside_folder(const std::string& name) {
+    if (name.empty()) return false;
+    const std::filesystem::path p(name);
+    if (p.is_absolute() || p.has_root_name() || p.has_root_directory()) return false;
+    for (const auto& part : p)
+        if (part == "..") return false;
+    return p.has_filename();
+}
+
+inline bool is_builtin_layout(const std::string& layout) {
+    return layout == "sequential" || layout == "checkerboard" || layout == "dual_sensor";
+}
+
+inline const std::set<std::string>& known_meta_keys() {
+    static const std::set<std::string> keys{
+        "format",       "version",          "width",  "height",           "exposure_s",
+        "illumination", "sensor_harmonics", "layout", "reference_time_s", "subframes",
+        "camera",       "registration",     "raw",    "gain_e_per_dn",    "offset_dn",
+        "intensity",    "full_well_e"};
+    return keys;
+}
+
+} // namespace detail
+
+/// Reads capture_meta from a parsed meta.json document, reporting every
+/// problem to `problems`. Unknown top-level keys go to `extra` if given.
+inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& problems,
+                                       nlohmann::json* extra = nullptr) {
+    using detail::fields;
+    capture_meta m;
+    if (!doc.is_object()) {
+        problems.add("", std::string("the document must be a JSON object, got ") +
+                             detail::json_kind(doc));
+        return m;
+    }
+    const fields f(problems, doc, "");
+
+    if (const auto fmt = f.string("format", true, "the string \"dtof-capture\""))
+        if (*fmt != capture_format_name)
+            problems.add("format", "must be \"dtof-capture\", got \"" + *fmt + "\"");
+    if (const auto* v = f.get("version", true, "the integer 1")) {
+        if (!v->is_number_integer())
+            problems.add("version", std::string("must be the integer 1, got ") +
+                                        detail::json_kind(*v) + " " + detail::brief(*v));
+        else if (*v != capture_format_version)
+            problems.add("version", "is " + detail::brief(*v) +
+                                        ": unsupported capture format version (this reader "
+                                        "reads version 1)");
+    }
+    constexpr long long max_side = 1 << 20;
+    if (const auto w = f.integer("width", true, 1, max_side, "a positive integer [pixels]"))
+        m.width = static_cast<int>(*w);
+    if (const auto h = f.integer("height", true, 1, max_side, "a positive integer [pixels]"))
+        m.height = static_cast<int>(*h);
+    if (const auto t = f.number("exposure_s", true, fields::sign::positive, "s")) m.exposure_s = *t;
+
+    if (const auto* ill = f.get("illumination", true, "an object with \"frequency_hz\"")) {
+        if (!ill->is_object()) {
+            problems.add("illumination",
+                         std::string("must be an object with \"frequency_hz\", got ") +
+                             detail::json_kind(*ill));
+        } else {
+            const fields fi(problems, *ill, "illumination.");
+            if (const auto fg = fi.number("frequency_hz", true, fields::sign::positive, "Hz"))
+                m.illumination_hz = *fg;
+            if (auto h = detail::parse_harmonics(fi, "harmonics")) m.illumination_harmonics = *h;
+        }
+    }
+    if (auto h = detail::parse_harmonics(f, "sensor_harmonics")) m.sensor_harmonics = *h;
+
+    if (const auto layout = f.string("layout", true, "a layout name such as \"sequential\"")) {
+        if (layout->empty())
+            problems.add("layout", "must be a non-empty layout name");
+        else
+            m.layout = *layout;
+    }
+    if (const auto t0 = f.number("reference_time_s", true, fields::sign::any, "s"))
+        m.reference_time_s = *t0;
+
+    if (const auto* subs = f.get("subframes", true, "a non-empty array of subframe objects")) {
+        if (!subs->is_array() || subs->empty()) {
+            problems.add("subframes", "must be a non-empty array of subframe objects, got " +
+                                          detail::brief(*subs));
+        } else {
+            for (std::size_t j = 0; j < subs->size(); ++j) {
+                const auto& so = (*subs)[j];
+                const std::string base = "subframes[" + std::to_string(j) + "]";
+                if (!so.is_object()) {
+                    problems.add(base,
+                                 std::string("must be an object, got ") + detail::json_kind(so));
+                    continue;
+                }
+                const fields fs(problems, so, base + ".");
+                subframe s;
+                if (auto x = fs.number("sensor_frequency_hz", true, fields::sign::positive, "Hz"))
+                    s.sensor_frequency_hz = *x;
+                if (auto x = fs.number("phase_rad", true, fields::sign::any, "rad"))
+                    s.phase_rad = *x;
+                if (auto x = fs.number("start_s", true, fields::sign::any, "s")) s.start_s = *x;
+                if (auto x = fs.integer("plane", true, 0, 1 << 24,
+                                        "a non-negative integer (raw plane index)"))
+                    s.plane = static_cast<int>(*x);
+                if (auto px = fs.string("pixels", false, "\"all\", \"even\" or \"odd\"")) {
+                    if (*px == "all")
+                        s.pixels = pixel_set::all;
+                    else if (*px == "even")
+                        s.pixels = pixel_set::even;
+                    else if (*px == "odd")
+                        s.pixels = pixel_set::odd;
+                    else
+                        problems.add(base + ".pixels",
+                                     "must be \"all\", \"even\" or \"odd\", got \"" + *px + "\"");
+                }
+                if (auto x = fs.integer("sensor", false, 0, 1, "0 or 1"))
+                    s.sensor = static_cast<int>(*x);
+                m.subframes.push_back(s);
+            }
+        }
+    }
+
+    if (const auto* cam = f.find("camera")) {
+        if (!cam->is_object()) {
+            problems.add("camera", std::string("must be an object {focal_px, cx, cy}, got ") +
+                                       detail::json_kind(*cam));
+        } else {
+            const fields fc(problems, *cam, "camera.");
+            const auto fp = fc.number("focal_px", true, fields::sign::positive, "pixels");
+            const auto cx = fc.number("cx", true, fields::sign::any, "pixels");
+            const auto cy = fc.number("cy", true, fields::sign::any, "pixels");
+            if (fp && cx && cy) m.camera = pinhole{*fp, *cx, *cy};
+        }
+    }
+
+    if (const auto* reg = f.find("registration")) {
+        const char* expected = "a 2x3 array [[m0, m1, m2], [m3, m4, m5]] of finite numbers";
+        const bool shape_ok = reg->is_array() && reg->size() == 2 && (*reg)[0].is_array() &&
+                              (*reg)[0].size() == 3 && (*reg)[1].is_array() &&
+                              (*reg)[1].size() == 3;
+        if (!shape_ok) {
+            problems.add("registration",
+                         std::string("must be ") + expected + ", got " + detail::brief(*reg));
+        } else {
+            affine2 a;
+            bool ok = true;
+            for (int r = 0; r < 2; ++r)
+                for (int c = 0; c < 3; ++c) {
+                    const auto x = f.number_value((*reg)[r][c],
+                                                  "registration[" + std::to_string(r) + "][" +
+                                                      std::to_string(c) + "]",
+                                                  fields::sign::any, "a finite number");
+                    if (x)
+                        a.m[static_cast<std::size_t>(3 * r + c)] = *x;
+                    else
+                        ok = false;
+                }
+            if (ok) m.registration = a;
+        }
+    }
+
+    if (const auto raw = f.string("raw", true, "the raw file name, e.g. \"raw.npy\"")) {
+        if (!detail::is_inside_folder(*raw))
+            problems.add("raw", "must name a file inside the capture folder, got \"" + *raw + "\"");
+        else
+            m.raw = *raw;
+    }
+    if (const auto g = f.number("gain_e_per_dn", false, fields::sign::positive, "electrons per DN"))
+        m.gain_e_per_dn = *g;
+    if (const auto o = f.number("offset_dn", false, fields::sign::any, "DN")) m.offset_dn = *o;
+    if (const auto in = f.string("intensity", false, "a file name, e.g. \"intensity.npy\"")) {
+        if (!detail::is_inside_folder(*in))
+            problems.add("intensity",
+                         "must name a file inside the capture folder, got \"" + *in + "\"");
+        else
+            m.intensity = *in;
+    }
+    if (const auto fw = f.number("full_well_e", false, fields::sign::positive, "electrons"))
+        m.full_well_e = *fw;
+
+    // What the built-in layouts allow.
+    const bool builtin = detail::is_builtin_layout(m.layout);
+    if (m.layout == "dual_sensor" && !f.find("registration"))
+        problems.add("registration", "is missing: layout \"dual_sensor\" needs the 2x3 affine map "
+                                     "from sensor-1 to sensor-0 pixel coordinates");
+    if (const auto* subs = f.find("subframes"); subs && subs->is_array()) {
+        for (std::size_t j = 0; j < subs->size() && j < m.subframes.size(); ++j) {
+            const auto& so = (*subs)[j];
+            if (!so.is_object()) continue;
+            const std::string base = "subframes[" + std::to_string(j) + "]";
+            const subframe& s = m.subframes[j];
+            if (m.layout == "checkerboard") {
+                if (!so.contains("pixels"))
+                    problems.add(base + ".pixels",
+                                 "is missing: layout \"checkerboard\" needs \"even\" or \"odd\"");
+                else if (s.pixels == pixel_set::all && so["pixels"] == "all")
+                    problems.add(
+                        base + ".pixels",
+                        "must be \"even\" or \"odd\" in layout \"checkerboard\", got \"all\"");
+            } else if (builtin && s.pixels != pixel_set::all) {
+                problems.add(base + ".pixels", "must be \"all\" in layout \"" + m.layout +
+                                                   "\" (only \"checkerboard\" splits a plane)");
+            }
+            if (m.layout != "dual_sensor" && builtin && s.sensor != 0)
+                problems.add(base + ".sensor", "must be 0 in layout \"" + m.layout +
+                                                   "\" (only \"dual_sensor\" has sensor 1)");
+        }
+        // In a built-in layout, no two subframes measure the same pixel of a plane.
+        if (builtin && m.subframes.size() == subs->size()) {
+            for (std::size_t j = 0; j < m.subframes.size(); ++j)
+                for (std::size_t i = 0; i < j; ++i) {
+                    const auto &a = m.subframes[i], &b = m.subframes[j];
+                    if (a.plane != b.plane) continue;
+                    if (a.pixels == pixel_set::all || b.pixels == pixel_set::all ||
+                        a.pixels == b.pixels) {
+                        problems.add("subframes[" + std::to_string(j) + "].plane",
+                                     std::to_string(b.plane) +
+                                         " is already measured by subframes[" + std::to_string(i) +
+                                         "] (layout \"" + m.layout + "\": one subframe per plane" +
+                                         (m.layout == "checkerboard" ? " and pixel parity" : "") +
+                                         ")");
+                        break;
+                    }
+                }
+        }
+    }
+
+    if (extra) {
+        *extra = nlohmann::json::object();
+        for (const auto& [k, v] : doc.items())
+            if (!detail::known_meta_keys().count(k)) (*extra)[k] = v;
+    }
+    return m;
+}
+
+/// Parses meta.json text: NaN / Infinity literals and overflowing numbers are
+/// reported with their key, other syntax errors with their position.
+inline std::optional<nlohmann::json> parse_meta_text(const std::string& text,
+                                                     problem_list& problems) {
+    if (const auto bad = detail::find_nonfinite_literal(text)) {
+        problems.add(bad->key, "is " + bad->token + " (line " + std::to_string(bad->line) +
+                                   "): every number must be finite, and strict JSON has no "
+                                   "NaN or Infinity (Python: json.dump(..., allow_nan=False))");
+        return std::nullopt;
+    }
+    try {
+        return nlohmann::json::parse(text, nullptr, true, false);
+    } catch (const nlohmann::json::exception& e) {
+        problems.add("", std::string("not valid JSON: ") + e.what());
+        return std::nullopt;
+    }
+}
+
+/// The meta.json document of `m`; keys of `extra` that the format does not
+/// define are kept.
+inline nlohmann::json capture_meta_to_json(const capture_meta& m,
+                                           const nlohmann::json& extra = nlohmann::json::object()) {
+    using nlohmann::json;
+    json doc = json::object();
+    doc["format"] = capture_format_name;
+    doc["version"] = capture_format_version;
+    doc["width"] = m.width;
+    doc["height"] = m.height;
+    doc["exposure_s"] = m.exposure_s;
+    auto harmonics = [](const std::vector<harmonic>& hs) {
+        json a = json::array();
+        for (const auto& h : hs)
+            a.push_back(json::array({h.amplitude, h.phase_rad}));
+        return a;
+    };
+    doc["illumination"] = {{"frequency_hz", m.illumination_hz},
+                           {"harmonics", harmonics(m.illumination_harmonics)}};
+    doc["sensor_harmonics"] = harmonics(m.sensor_harmonics);
+    doc["layout"] = m.layout;
+    doc["reference_time_s"] = m.reference_time_s;
+    json subs = json::array();
+    for (const auto& s : m.subframes) {
+        json o = {{"sensor_frequency_hz", s.sensor_frequency_hz},
+                  {"phase_rad", s.phase_rad},
+                  {"start_s", s.start_s},
+                  {"plane", s.plane}};
+        if (s.pixels != pixel_set::all || m.layout == "checkerboard")
+            o["pixels"] = s.pixels == pixel_set::even  ? "even"
+                          : s.pixels == pixel_set::odd ? "odd"
+                                                       : "all";
+        if (s.sensor != 0 || m.layout == "dual_sensor") o["sensor"] = s.sensor;
+        subs.push_back(std::move(o));
+    }
+    doc["subframes"] = std::move(subs);
+    if (m.camera)
+        doc["camera"] = {
+            {"focal_px", m.camera->focal_px}, {"cx", m.camera->cx}, {"cy", m.camera->cy}};
+    if (m.registration) {
+        const auto& a = m.registration->m;
+        doc["registration"] =
+            json::array({json::array({a[0], a[1], a[2]}), json::array({a[3], a[4], a[5]})});
+    }
+    doc["raw"] = m.raw;
+    if (m.gain_e_per_dn) doc["gain_e_per_dn"] = *m.gain_e_per_dn;
+    if (m.offset_dn) doc["offset_dn"] = *m.offset_dn;
+    if (m.intensity) doc["intensity"] = *m.intensity;
+    if (m.full_well_e) doc["full_well_e"] = *m.full_well_e;
+    if (extra.is_object())
+        for (const auto& [k, v] : extra.items())
+            if (!detail::known_meta_keys().count(k)) doc[k] = v;
+    return doc;
+}
+
+} // namespace dtof::io

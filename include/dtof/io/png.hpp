@@ -1,0 +1,344 @@
+#pragma once
+// Colour-mapped PNG images with a colour bar, tick labels and the quantity's
+// unit, for velocity, depth and amplitude maps.
+//
+// The PNG encoder is stb_image_write, compiled into this header with internal
+// linkage inside dtof::io::detail::stbiw (STB_IMAGE_WRITE_STATIC), so any
+// number of translation units may include this header, and a program may also
+// use its own copy of stb_image_write: the include guard and the macros that
+// select the implementation are saved and restored around it. Text is drawn
+// with stb_easy_font (static functions, its own include guard).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "colormap.hpp"
+#include "error.hpp"
+#include "file.hpp"
+
+// The C headers stb includes, first, so that their guards keep them out of the
+// namespace below.
+#include <assert.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#pragma push_macro("INCLUDE_STB_IMAGE_WRITE_H")
+#pragma push_macro("STB_IMAGE_WRITE_IMPLEMENTATION")
+#pragma push_macro("STB_IMAGE_WRITE_STATIC")
+#pragma push_macro("STBI_WRITE_NO_STDIO")
+#pragma push_macro("STBIWDEF")
+#pragma push_macro("STBIW_ASSERT")
+#undef INCLUDE_STB_IMAGE_WRITE_H
+#undef STBIWDEF
+#undef STBIW_ASSERT
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#define STB_IMAGE_WRITE_STATIC
+#define STBI_WRITE_NO_STDIO
+#define STBIW_ASSERT(x) assert(x)
+namespace dtof::io::detail::stbiw {
+#include <stb_image_write.h>
+} // namespace dtof::io::detail::stbiw
+#undef STB_IMAGE_WRITE_IMPLEMENTATION
+#undef STB_IMAGE_WRITE_STATIC
+#undef STBI_WRITE_NO_STDIO
+#pragma pop_macro("STBIW_ASSERT")
+#pragma pop_macro("STBIWDEF")
+#pragma pop_macro("STBI_WRITE_NO_STDIO")
+#pragma pop_macro("STB_IMAGE_WRITE_STATIC")
+#pragma pop_macro("STB_IMAGE_WRITE_IMPLEMENTATION")
+#pragma pop_macro("INCLUDE_STB_IMAGE_WRITE_H")
+
+#include <stb_easy_font.h>
+
+namespace dtof::io {
+
+/// An 8-bit RGB image, rows top to bottom.
+struct rgb_image {
+    int width = 0;
+    int height = 0;
+    std::vector<std::uint8_t> pixels; ///< 3 bytes per pixel, row-major
+
+    rgb_image() = default;
+    rgb_image(int w, int h, rgb8 fill) : width(w), height(h), pixels(std::size_t(w) * h * 3) {
+        for (std::size_t i = 0; i < pixels.size(); i += 3) {
+            pixels[i] = fill.r;
+            pixels[i + 1] = fill.g;
+            pixels[i + 2] = fill.b;
+        }
+    }
+    rgb8 at(int x, int y) const {
+        const std::size_t i = (std::size_t(y) * width + x) * 3;
+        return {pixels[i], pixels[i + 1], pixels[i + 2]};
+    }
+    void set(int x, int y, rgb8 c) {
+        if (x < 0 || y < 0 || x >= width || y >= height) return;
+        const std::size_t i = (std::size_t(y) * width + x) * 3;
+        pixels[i] = c.r;
+        pixels[i + 1] = c.g;
+        pixels[i + 2] = c.b;
+    }
+    /// Fills [x, x + w) x [y, y + h), clipped to the image.
+    void fill(int x, int y, int w, int h, rgb8 c) {
+        for (int yy = std::max(y, 0); yy < std::min(y + h, height); ++yy)
+            for (int xx = std::max(x, 0); xx < std::min(x + w, width); ++xx)
+                set(xx, yy, c);
+    }
+};
+
+namespace detail {
+
+inline constexpr rgb8 background{255, 255, 255};
+inline constexpr rgb8 ink{20, 20, 20};
+/// stb_easy_font's line height [pixels at text scale 1].
+inline constexpr int line_height = 12;
+
+inline int text_width(std::string_view text) {
+    std::string s(text);
+    return stb_easy_font_width(s.data());
+}
+
+/// Draws `text` with its top-left corner at (x, y), each font pixel a
+/// `scale` x `scale` block.
+inline void draw_text(rgb_image& img, int x, int y, std::string_view text, rgb8 colour, int scale) {
+    std::string s(text);
+    std::vector<char> buffer(s.size() * 600 + 64);
+    unsigned char c4[4] = {colour.r, colour.g, colour.b, 255};
+    const int quads = stb_easy_font_print(0.0f, 0.0f, s.data(), c4, buffer.data(),
+                                          static_cast<int>(buffer.size()));
+    // Each vertex: float x, y, z and 4 colour bytes; four vertices per quad.
+    struct vertex {
+        float x, y, z;
+        unsigned char c[4];
+    };
+    static_assert(sizeof(vertex) == 16);
+    for (int q = 0; q < quads; ++q) {
+        vertex v[4];
+        std::memcpy(v, buffer.data() + static_cast<std::size_t>(q) * sizeof v, sizeof v);
+        float x0 = v[0].x, x1 = v[0].x, y0 = v[0].y, y1 = v[0].y;
+        for (const auto& p : v) {
+            x0 = std::min(x0, p.x);
+            x1 = std::max(x1, p.x);
+            y0 = std::min(y0, p.y);
+            y1 = std::max(y1, p.y);
+        }
+        const int ix0 = static_cast<int>(std::lround(x0 * scale)),
+                  ix1 = static_cast<int>(std::lround(x1 * scale));
+        const int iy0 = static_cast<int>(std::lround(y0 * scale)),
+                  iy1 = static_cast<int>(std::lround(y1 * scale));
+        img.fill(x + ix0, y + iy0, ix1 - ix0, iy1 - iy0, colour);
+    }
+}
+
+/// Evenly spaced "nice" ticks (steps of 1, 2, 2.5 or 5 times a power of ten) within [lo, hi].
+struct tick {
+    double value;
+    std::string text;
+};
+
+inline std::vector<tick> nice_ticks(double lo, double hi, int target = 5) {
+    std::vector<tick> out;
+    const double span = hi - lo;
+    if (!(span > 0) || !std::isfinite(span)) return out;
+    const double raw = span / std::max(1, target - 1);
+    const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+    const double norm = raw / mag;
+    const double nice = norm < 1.5    ? 1.0
+                        : norm < 2.25 ? 2.0
+                        : norm < 3.5  ? 2.5
+                        : norm < 7.5  ? 5.0
+                                      : 10.0;
+    const double step = nice * mag;
+    int decimals = 0;
+    while (decimals < 12) {
+        const double scaled = step * std::pow(10.0, decimals);
+        if (std::fabs(scaled - std::round(scaled)) < 1e-6 * scaled) break;
+        ++decimals;
+    }
+    const double first = std::ceil(lo / step - 1e-9);
+    for (double i = first;; i += 1.0) {
+        double t = i * step;
+        if (t > hi + 1e-9 * step) break;
+        if (std::fabs(t) < 1e-9 * step) t = 0.0; // no "-0.00"
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.*f", decimals, t);
+        out.push_back({t, buf});
+        if (out.size() > 50) break;
+    }
+    return out;
+}
+
+inline void append_bytes(void* context, void* data, int size) {
+    static_cast<std::string*>(context)->append(static_cast<const char*>(data),
+                                               static_cast<std::size_t>(size));
+}
+
+} // namespace detail
+
+/// What a colour-mapped image shows and how it is drawn.
+struct map_style {
+    colormap map = colormap::viridis;
+    display_range range{};
+    std::string label; ///< quantity and unit, e.g. "velocity [m/s]"
+    int scale = 0;     ///< integer upscaling of each pixel; 0 picks one (about 360 px tall)
+};
+
+/// Where the parts of a rendered map sit in the canvas [pixels].
+struct map_layout {
+    int scale = 1;      ///< pixel upscaling
+    int text_scale = 1; ///< font pixel size
+    int image_x = 0, image_y = 0, image_w = 0, image_h = 0;
+    int bar_x = 0, bar_y = 0, bar_w = 0, bar_h = 0;
+};
+
+struct rendered_map {
+    rgb_image image;
+    map_layout layout;
+};
+
+/// The automatic upscaling: small sensors (160 x 120) become about 360 px tall.
+inline int auto_scale(int width, int height) {
+    const int by_height = (360 + std::max(height, 1) - 1) / std::max(height, 1);
+    const int by_width = std::max(1, 2048 / std::max(width, 1));
+    return std::clamp(std::min(by_height, by_width), 1, 8);
+}
+
+/// Renders `data` (row-major, width x height) through a colour map with a colour
+/// bar (ticks, labels, the unit) on the right and a grey "invalid" swatch when
+/// some pixel is NaN.
+inline rendered_map render_map(std::span<const float> data, int width, int height,
+                               const map_style& style) {
+    if (width <= 0 || height <= 0)
+        throw io_error("colour map: image size " + std::to_string(width) + " x " +
+                       std::to_string(height) + " must be positive");
+    if (data.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height))
+        throw io_error("colour map: " + std::to_string(data.size()) + " values for a " +
+                       std::to_string(width) + " x " + std::to_string(height) + " image");
+    if (!std::isfinite(style.range.lo) || !std::isfinite(style.range.hi) ||
+        style.range.hi < style.range.lo)
+        throw io_error("colour map: display range [" + std::to_string(style.range.lo) + ", " +
+                       std::to_string(style.range.hi) + "] must be finite with lo <= hi");
+    display_range range = style.range;
+    if (!(range.hi > range.lo)) {
+        range.lo -= 0.5;
+        range.hi += 0.5;
+    }
+    map_layout L;
+    L.scale = style.scale > 0 ? style.scale : auto_scale(width, height);
+    if (static_cast<double>(width) * L.scale * static_cast<double>(height) * L.scale > 1e8)
+        throw io_error("colour map: scale " + std::to_string(L.scale) +
+                       " makes the image too large");
+    L.image_w = width * L.scale;
+    L.image_h = height * L.scale;
+    L.text_scale = L.image_h >= 300 ? 2 : 1;
+    const int ts = L.text_scale;
+    const int margin = 8 * ts;
+    const int label_h = detail::line_height * ts;
+    L.image_x = margin;
+    L.image_y = margin + label_h;
+    L.bar_x = L.image_x + L.image_w + 2 * margin;
+    L.bar_y = L.image_y;
+    L.bar_w = 12 * ts;
+    L.bar_h = std::max(L.image_h, 100 * ts);
+
+    const auto ticks = detail::nice_ticks(range.lo, range.hi);
+    int tick_text_w = 0;
+    for (const auto& t : ticks)
+        tick_text_w = std::max(tick_text_w, detail::text_width(t.text) * ts);
+    const int tick_len = 4 * ts;
+    const int text_x = L.bar_x + L.bar_w + tick_len + 2 * ts;
+    bool any_nan = false;
+    for (float v : data)
+        any_nan = any_nan || std::isnan(v);
+    const int swatch = 10 * ts;
+    const int legend_h = any_nan ? swatch + margin : 0;
+    const int legend_w = any_nan ? swatch + 3 * ts + detail::text_width("invalid") * ts : 0;
+
+    const int canvas_w = std::max({text_x + tick_text_w + margin,
+                                   L.image_x + detail::text_width(style.label) * ts + margin,
+                                   L.bar_x + legend_w + margin});
+    const int canvas_h = std::max(L.image_y + L.image_h, L.bar_y + L.bar_h + legend_h) + margin;
+    rendered_map out{rgb_image(canvas_w, canvas_h, detail::background), L};
+    rgb_image& img = out.image;
+
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            const rgb8 c =
+                colour_of(style.map, data[std::size_t(y) * width + x], range.lo, range.hi);
+            img.fill(L.image_x + x * L.scale, L.image_y + y * L.scale, L.scale, L.scale, c);
+        }
+
+    // The bar: top is hi, bottom is lo, with a thin frame.
+    for (int r = 0; r < L.bar_h; ++r) {
+        const double t = L.bar_h > 1 ? 1.0 - static_cast<double>(r) / (L.bar_h - 1) : 0.5;
+        img.fill(L.bar_x, L.bar_y + r, L.bar_w, 1, colour_at(style.map, t));
+    }
+    const rgb8 frame{90, 90, 90};
+    img.fill(L.bar_x - 1, L.bar_y - 1, L.bar_w + 2, 1, frame);
+    img.fill(L.bar_x - 1, L.bar_y + L.bar_h, L.bar_w + 2, 1, frame);
+    img.fill(L.bar_x - 1, L.bar_y - 1, 1, L.bar_h + 2, frame);
+    img.fill(L.bar_x + L.bar_w, L.bar_y - 1, 1, L.bar_h + 2, frame);
+    for (const auto& t : ticks) {
+        const double f = (t.value - range.lo) / (range.hi - range.lo);
+        const int y = L.bar_y + L.bar_h - 1 - static_cast<int>(std::lround(f * (L.bar_h - 1)));
+        img.fill(L.bar_x + L.bar_w, y, tick_len, std::max(1, ts / 2 + 1), detail::ink);
+        detail::draw_text(img, text_x, y - 4 * ts, t.text, detail::ink, ts);
+    }
+    detail::draw_text(img, L.image_x, margin - 2 * ts, style.label, detail::ink, ts);
+    if (any_nan) {
+        const int y = L.bar_y + L.bar_h + margin;
+        img.fill(L.bar_x, y, swatch, swatch, nan_colour);
+        detail::draw_text(img, L.bar_x + swatch + 3 * ts, y + 1 * ts, "invalid", detail::ink, ts);
+    }
+    return out;
+}
+
+/// The PNG file of an image, in memory.
+inline std::string encode_png(const rgb_image& img) {
+    std::string bytes;
+    if (img.width <= 0 || img.height <= 0 ||
+        !detail::stbiw::stbi_write_png_to_func(&detail::append_bytes, &bytes, img.width, img.height,
+                                               3, img.pixels.data(), img.width * 3))
+        throw io_error("PNG encoding failed for a " + std::to_string(img.width) + " x " +
+                       std::to_string(img.height) + " image");
+    return bytes;
+}
+
+/// Writes an image as a PNG file (replaced atomically).
+inline void write_png(const std::filesystem::path& path, const rgb_image& img) {
+    const std::string bytes = encode_png(img);
+    write_file_atomically(path, {bytes});
+}
+
+/// Renders and writes a colour-mapped PNG of `data` (row-major, w x h):
+/// `label_with_unit` such as "velocity [m/s]" heads the image; `scale` 0 picks
+/// an upscaling.
+inline void write_colormapped_png(const std::filesystem::path& path, std::span<const float> data,
+                                  int w, int h, colormap map, double lo, double hi,
+                                  std::string_view label_with_unit, int scale = 0) {
+    rendered_map r;
+    try {
+        r = render_map(data, w, h, {map, {lo, hi}, std::string(label_with_unit), scale});
+    } catch (const io_error& e) {
+        throw io_error(path.string() + ": " + e.what());
+    }
+    write_png(path, r.image);
+}
+
+inline void write_colormapped_png(const std::filesystem::path& path, const float* data, int w,
+                                  int h, colormap map, double lo, double hi,
+                                  std::string_view label_with_unit, int scale = 0) {
+    const std::size_t n = w > 0 && h > 0 ? std::size_t(w) * std::size_t(h) : 0;
+    write_colormapped_png(path, std::span<const float>(data, n), w, h, map, lo, hi, label_with_unit,
+                          scale);
+}
+
+} // namespace dtof::io

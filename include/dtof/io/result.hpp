@@ -1,0 +1,139 @@
+#pragma once
+// The result folder (capture-format.md, "A result folder"): velocity.npy,
+// depth.npy, amplitude.npy (float32 [height, width], NaN where invalid),
+// result.json (what was run and how well), and the colour-mapped PNGs
+// velocity.png, depth.png, amplitude.png. Written atomically; an existing
+// result folder is replaced only once the new one is complete.
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "atomic_folder.hpp"
+#include "capture.hpp"
+#include "colormap.hpp"
+#include "error.hpp"
+#include "file.hpp"
+#include "meta_json.hpp"
+#include "npy.hpp"
+#include "png.hpp"
+
+namespace dtof::io {
+
+/// The maps a reconstruction produces (all three required when writing).
+using result_maps = pixel_maps;
+
+inline constexpr const char* result_file = "result.json";
+
+/// How the result images are drawn. Unset ranges are chosen by auto_range:
+/// symmetric about zero for velocity, percentiles for depth, from zero for
+/// amplitude, each ignoring `clip_percent` of outliers.
+struct result_images {
+    int scale = 0; ///< integer upscaling; 0 picks one
+    std::optional<display_range> velocity_range;
+    std::optional<display_range> depth_range;
+    std::optional<display_range> amplitude_range;
+    double clip_percent = 1.0;
+    std::string amplitude_unit = "e-";
+};
+
+/// Writes a result folder atomically. `info` (an object: plan, estimator,
+/// options, version, timings, errors against the truth; null for none) becomes result.json;
+/// non-finite numbers in it are written as null, as strict JSON requires.
+/// An existing folder is replaced only with `overwrite`, and only if it is a
+/// result folder (has result.json) or empty.
+inline void write_result(const std::filesystem::path& dir, const result_maps& maps,
+                         const nlohmann::json& info, const result_images& images = {},
+                         bool overwrite = true) {
+    const std::string where = dir.string();
+    if (maps.width <= 0 || maps.height <= 0)
+        throw io_error(where + ": result size " + std::to_string(maps.width) + " x " +
+                       std::to_string(maps.height) + " must be positive");
+    detail::check_map(where, "velocity", maps.velocity_mps, maps.width, maps.height, true);
+    detail::check_map(where, "depth", maps.depth_m, maps.width, maps.height, true);
+    detail::check_map(where, "amplitude", maps.amplitude, maps.width, maps.height, true);
+    if (!info.is_object() && !info.is_null())
+        throw io_error(where + ": result.json must be a JSON object, got " +
+                       detail::json_kind(info));
+    const std::string info_text = detail::dump_json(
+        info.is_null() ? nlohmann::json::object() : info, (dir / result_file).string());
+
+    struct plot {
+        const char* name;
+        const std::vector<float>* data;
+        colormap map;
+        range_kind kind;
+        std::optional<display_range> range;
+        std::string label;
+    };
+    const plot plots[] = {
+        {"velocity", &maps.velocity_mps, colormap::diverging_blue_red, range_kind::symmetric,
+         images.velocity_range, "velocity [m/s]"},
+        {"depth", &maps.depth_m, colormap::viridis, range_kind::percentile, images.depth_range,
+         "depth [m]"},
+        {"amplitude", &maps.amplitude, colormap::viridis, range_kind::from_zero,
+         images.amplitude_range, "amplitude [" + images.amplitude_unit + "]"},
+    };
+    // Render before touching the disk: a bad range fails with nothing written.
+    std::vector<std::string> pngs;
+    for (const auto& p : plots) {
+        const std::span<const float> data(*p.data);
+        const display_range r = p.range ? *p.range : auto_range(data, p.kind, images.clip_percent);
+        try {
+            pngs.push_back(encode_png(
+                render_map(data, maps.width, maps.height, {p.map, r, p.label, images.scale})
+                    .image));
+        } catch (const io_error& e) {
+            throw io_error((dir / (std::string(p.name) + ".png")).string() + ": " + e.what());
+        }
+    }
+    const std::vector<std::size_t> hw{static_cast<std::size_t>(maps.height),
+                                      static_cast<std::size_t>(maps.width)};
+    write_folder_atomically(dir,
+                            [&](const std::filesystem::path& staging) {
+                                for (std::size_t i = 0; i < 3; ++i) {
+                                    const std::string name = plots[i].name;
+                                    detail::write_npy_file(staging / (name + ".npy"), hw,
+                                                           std::span<const float>(*plots[i].data),
+                                                           true);
+                                    write_file(staging / (name + ".png"), {pngs[i]}, true);
+                                }
+                                write_file(staging / result_file, {info_text}, true);
+                            },
+                            {overwrite, result_file, "result"});
+}
+
+/// A result folder read back.
+struct result_folder {
+    result_maps maps;
+    nlohmann::json info;
+};
+
+/// Reads a result folder: result.json, the three maps (float32, one common
+/// [height, width]) and a check that the three PNGs exist.
+inline result_folder read_result(const std::filesystem::path& dir) {
+    result_folder r;
+    problem_list p((dir / result_file).string(), false);
+    const auto doc = parse_meta_text(read_file(dir / result_file), p);
+    r.info = *doc;
+    if (!r.info.is_object()) p.add("", "the document must be a JSON object");
+    const auto v = read_npy<float>(dir / "velocity.npy");
+    if (v.shape.size() != 2 || v.shape[0] == 0 || v.shape[1] == 0)
+        throw io_error((dir / "velocity.npy").string() + ": shape " + format_shape(v.shape) +
+                       " is not (height, width)");
+    r.maps.height = static_cast<int>(v.shape[0]);
+    r.maps.width = static_cast<int>(v.shape[1]);
+    r.maps.velocity_mps = v.data;
+    r.maps.depth_m = read_npy<float>(dir / "depth.npy", v.shape).data;
+    r.maps.amplitude = read_npy<float>(dir / "amplitude.npy", v.shape).data;
+    for (const char* png : {"velocity.png", "depth.png", "amplitude.png"})
+        if (!std::filesystem::is_regular_file(dir / png))
+            throw io_error((dir / png).string() +
+                           ": file not found (a result folder has three PNGs)");
+    return r;
+}
+
+} // namespace dtof::io

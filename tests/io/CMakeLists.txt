@@ -1,0 +1,8 @@
+if(NOT DTOF_HAVE_IO)
+  return()
+endif()
+
+dtof_add_test(dtof_test_io
+  SOURCES test_npy.cpp test_capture.cpp test_atomic.cpp test_png.cpp png_second_tu.cpp
+  LIBS dtof::io
+  LABELS io)
