@@ -1,0 +1,60 @@
+#pragma once
+// One interface for every camera backend: open, set the exposure, start,
+// trigger an exposure, read its frame with a timeout, stop. A frame carries
+// the bucket difference A - B per pixel [electrons], optionally A + B, its
+// exposure and its start time relative to the phase origin set by the
+// generator's phase sync just before this exposure (the sequencer places
+// that on the capture's common time axis, capture_sequencer.hpp).
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <dtof/core/capture.hpp>
+
+namespace dtof::drivers {
+
+struct frame {
+    int width = 0;
+    int height = 0;
+    std::vector<float> difference_e; ///< A - B [electrons], [height][width] row-major
+    std::vector<float> intensity_e;  ///< A + B [electrons], empty when the camera has none
+    double exposure_s = 0.0;         ///< T [s]
+    double start_s = 0.0;            ///< exposure start after this exposure's phase sync [s]
+    std::uint64_t sequence = 0;      ///< frames delivered since start()
+};
+
+/// What the generator drives during one exposure, and when it should start.
+struct exposure_request {
+    /// The subframes this exposure measures (one, or two sharing a plane or
+    /// exposed on two sensors at once), with start_s on the capture's common
+    /// time axis (what a renderer evaluates the scene at).
+    std::vector<subframe> subframes;
+    /// Planned start after this exposure's phase sync [s].
+    double planned_start_s = 0.0;
+    /// The host clock's reading at that phase sync.
+    std::chrono::steady_clock::time_point phase_origin{};
+    /// Index of this exposure in the capture (0, 1, ...).
+    int index = 0;
+};
+
+class camera {
+  public:
+    virtual ~camera() = default;
+    virtual std::string describe() const = 0;
+    virtual int width() const = 0;
+    virtual int height() const = 0;
+    /// Which sensor of a dual-sensor rig this camera is (0 or 1).
+    virtual int sensor() const { return 0; }
+    virtual void open() = 0;
+    virtual void set_exposure(double seconds) = 0;
+    virtual void start() = 0;
+    /// Starts (or, for a free-running camera, marks) one exposure.
+    virtual void trigger(const exposure_request& request) = 0;
+    /// The frame of the last triggered exposure; throws timeout_error when it
+    /// does not arrive within `timeout`.
+    virtual frame read_frame(std::chrono::milliseconds timeout) = 0;
+    virtual void stop() = 0;
+};
+
+} // namespace dtof::drivers

@@ -1,0 +1,113 @@
+#pragma once
+// The capture sequencer: for a frequency plan, a list of subframes and a
+// layout, it programs the generator(s) per exposure, syncs the phase, waits
+// a bounded settle time, triggers the camera(s), reads the frames and
+// assembles a dtof::capture, written as a capture folder only once complete
+// (any error leaves no folder behind).
+//
+// Exposures. Subframes sharing a plane are one exposure (checkerboard: the
+// even and odd sites are modulated at once through two sensor inputs); in
+// the dual_sensor layout the i-th subframe of sensor 0 and the i-th of
+// sensor 1 are one exposure on two cameras. Any other layout: one exposure
+// per plane.
+//
+// Time. Before every exposure the generator is reprogrammed and its phase
+// sync restarts all channels at their programmed phases, so each exposure
+// has its own phase origin and starts `tau` after it: the settle time,
+// rounded up to a multiple of T / |l - k| so that the heterodyne beat
+// completes whole cycles before the exposure (the closed-form ratio needs
+// that; see dtof/sim/plans.hpp). The capture's common time axis places
+// exposure i at start_s = tau + n_i T, with n_i T the time since the first
+// sync rounded to whole exposures: shifting an exposure by whole multiples
+// of T changes no signal phase (f T is an integer for every channel), so the
+// signal model is exact while the scene is evaluated at nearly the right
+// time. The rounding and the host's timing jitter are the limits of a
+// software-timed rig; the exact host times are kept in meta.json under
+// "acquisition".
+#include <chrono>
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <dtof/core/capture.hpp>
+#include <dtof/core/plan.hpp>
+
+#include "camera.hpp"
+#include "signal_generator.hpp"
+
+namespace dtof::drivers {
+
+/// Where one signal goes: generator index in the rig, channel, level.
+struct output_route {
+    std::size_t generator = 0;
+    int channel = 1;
+    double amplitude_vpp = 1.0;
+    double offset_v = 0.0;
+};
+
+struct sequencer_config {
+    output_route illumination{0, 1, 1.0, 0.0};
+    /// Sensor modulation inputs: [0] sensor 0 (checkerboard even sites),
+    /// [1] the second input (checkerboard odd sites, or sensor 1).
+    std::vector<output_route> sensor_inputs{{0, 2, 1.0, 0.0}, {1, 2, 1.0, 0.0}};
+    std::chrono::microseconds settle{3000};        ///< wait after the phase sync
+    std::chrono::milliseconds max_settle{10000};   ///< bound on `settle`
+    std::chrono::milliseconds frame_timeout{2000}; ///< per frame
+    /// Round tau up to a multiple of T / |l - k|.
+    bool align_to_beat = true;
+    /// Simulated rigs: no real waiting; exposure i is taken to follow the
+    /// first by i * this spacing [s]. Unset: the host clock.
+    std::optional<double> simulated_spacing_s;
+    std::vector<harmonic> illumination_harmonics{{1.0, 0.0}};
+    std::vector<harmonic> sensor_harmonics{{1.0, 0.0}};
+    std::optional<pinhole> camera_intrinsics;
+    /// dual_sensor: sensor-1 -> sensor-0 pixel map (identity if unset).
+    std::optional<affine2> registration;
+};
+
+/// The instruments of one capture; cameras[s] is sensor s.
+struct capture_rig {
+    std::vector<signal_generator*> generators;
+    std::vector<camera*> cameras;
+};
+
+/// How the capture was taken (kept under "acquisition" in meta.json).
+struct acquisition_log {
+    std::vector<std::string> generators; ///< "Keysight Technologies 33622A on ..."
+    std::vector<std::string> cameras;
+    double tau_s = 0.0;               ///< start after each exposure's phase sync [s]
+    std::vector<double> host_sync_s;  ///< each exposure's sync after the first [s]
+    std::vector<double> host_start_s; ///< each exposure's start as its camera measured it [s]
+};
+
+struct acquired_capture {
+    capture cap;
+    acquisition_log log;
+};
+
+/// The exposures of a subframe list: indices into `subframes`, in order.
+std::vector<std::vector<int>> exposure_groups(const std::vector<subframe>& subframes,
+                                              const std::string& layout);
+
+/// The paper's three subframes (heterodyne psi = 0, homodyne psi = 0,
+/// homodyne psi = pi/2) arranged for a built-in layout: one plane each
+/// (sequential); pairs on the even and odd sites of a plane (checkerboard,
+/// the third pair's odd sites repeat the heterodyne at psi = pi/2); or on
+/// sensor 0 and sensor 1 (dual_sensor, same). Throws sequence_error otherwise.
+std::vector<subframe> default_subframes(const frequency_plan& plan, const std::string& layout);
+
+/// Runs the sequence; nothing is written. Throws on any device or camera
+/// error (device_lost, timeout_error, instrument_error, camera_error, ...) and
+/// sequence_error for a configuration it cannot run.
+acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>& subframes,
+                         const std::string& layout, const sequencer_config& config,
+                         capture_rig& rig);
+
+/// Writes the capture folder atomically (dtof::io); throws driver_error when
+/// this build has no dtof::io, dtof::io_error for a folder it cannot write.
+void write_acquired(const std::filesystem::path& dir, const acquired_capture& acquired,
+                    bool overwrite = false);
+
+} // namespace dtof::drivers

@@ -1,0 +1,65 @@
+#pragma once
+// The driver side of the `dtof` command-line tool, as library functions:
+//   dtof devices   -> run_devices
+//   dtof capture   -> run_capture
+// Exit status: 0 success, 1 bad data or device, 2 bad usage.
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <dtof/core/capture.hpp>
+#include <dtof/core/plan.hpp>
+
+#include "capture_sequencer.hpp"
+#include "emulated_generator.hpp"
+#include "simulated_camera.hpp"
+
+namespace dtof::drivers {
+
+/// Lists the USB devices that look like a supported generator (a USBTMC
+/// interface, or the vendor ids of Keysight 0957, Rigol 1AB1, Siglent
+/// F4EC/F4ED) or camera (PMD 1C28), or says plainly that none was found and
+/// why (no USB bus, no permission). Returns 0 also when nothing is found.
+int run_devices(std::ostream& out, std::ostream& err);
+
+struct capture_options {
+    /// "emulated" or "emulated:keysight|rigol|siglent"; "usb" (every supported
+    /// generator found, in bus order); "usb:VID:PID" (hexadecimal, e.g. usb:0957:2807).
+    std::string generator = "emulated";
+    /// "sim"; "replay:DIR" (a capture folder); "usb:DESCRIPTOR" (see
+    /// parse_camera_descriptor; two descriptors separated by ';' for dual_sensor).
+    std::string camera = "sim";
+    /// "F,T[,offset]": illumination frequency (Hz, kHz, MHz suffixes), exposure
+    /// (s, ms, us), heterodyne offset l - k (default 1): "30MHz,1.5ms".
+    std::string plan = "30MHz,1.5ms";
+    std::string layout = "sequential";
+    std::filesystem::path out;
+    bool overwrite = false;
+    /// --camera sim: scene and camera preset of the simulator, noise and seed.
+    std::string scene = "target";
+    std::string preset = "pmd19k";
+    bool noise = true;
+    std::uint64_t seed = 1;
+    /// The subframes; unset: default_subframes(plan, layout).
+    std::optional<std::vector<subframe>> subframes;
+    /// Sequencer settings; unset: defaults chosen for the rig (a simulated or
+    /// replayed camera runs on a simulated clock with 2 T between exposures
+    /// and no settle time, like the simulator's presets).
+    std::optional<sequencer_config> sequencer;
+    /// --camera sim: a renderer to use instead of the built-in simulator.
+    exposure_renderer renderer;
+    /// --generator emulated: faults to inject (tests, demonstrations).
+    emulator_faults faults;
+};
+
+/// Parses "30MHz,1.5ms[,offset]" into a plan (make_plan); throws dtof::plan_error
+/// or dtof::domain_error naming the bad part.
+frequency_plan parse_plan_text(const std::string& text);
+
+/// Runs a capture and writes its folder; messages go to `out`, errors to `err`.
+int run_capture(const capture_options& options, std::ostream& out, std::ostream& err);
+
+} // namespace dtof::drivers

@@ -1,0 +1,48 @@
+#pragma once
+// A camera that plays back the raw planes of a capture: each exposure gets
+// the next plane measured by this camera's sensor (planes in order). Timing
+// comes from the sequencer (the frame starts at the planned time); the
+// capture's own start times are not replayed.
+#include <filesystem>
+#include <vector>
+
+#include <dtof/core/capture.hpp>
+
+#include "camera.hpp"
+
+namespace dtof::drivers {
+
+class replay_camera : public camera {
+  public:
+    /// Plays `cap` (copied); `sensor` selects the planes of a dual-sensor capture.
+    explicit replay_camera(capture cap, int sensor = 0);
+    /// Reads the capture folder `dir` (needs dtof::io; throws driver_error otherwise).
+    static replay_camera from_folder(const std::filesystem::path& dir, int sensor = 0);
+
+    std::string describe() const override;
+    int width() const override { return cap_.meta.width; }
+    int height() const override { return cap_.meta.height; }
+    int sensor() const override { return sensor_; }
+    void open() override {}
+    void set_exposure(double seconds) override;
+    void start() override;
+    void trigger(const exposure_request& request) override;
+    frame read_frame(std::chrono::milliseconds timeout) override;
+    void stop() override { started_ = false; }
+
+    /// The planes this camera plays, in order.
+    const std::vector<int>& planes() const { return planes_; }
+
+  private:
+    capture cap_;
+    int sensor_;
+    std::vector<int> planes_;
+    std::size_t next_ = 0;
+    double exposure_s_ = 0.0;
+    bool started_ = false;
+    bool triggered_ = false;
+    exposure_request pending_{};
+    std::filesystem::path source_;
+};
+
+} // namespace dtof::drivers

@@ -1,0 +1,104 @@
+#pragma once
+// SCPI command strings of the supported two-channel generators, as plain
+// string builders (no I/O), so each dialect is checked without a device.
+//
+// Phase convention. The model's references are cosines, cos(2 pi f t + psi)
+// (model.md, Conventions); a generator's sine at phase p (degrees) is
+// sin(2 pi f t + p) = cos(2 pi f t + p - 90 deg) after the phase sync. So a
+// channel is programmed at p = psi + 90 deg, wrapped into [0, 360): the
+// illumination (psi = 0) then is exactly cos(2 pi f_g t) and every sensor
+// reference cos(2 pi f t + psi), with t = 0 at the sync.
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace dtof::drivers {
+
+/// One sine output.
+struct sine_setting {
+    double frequency_hz = 0.0;
+    double amplitude_vpp = 1.0; ///< peak-to-peak [V]
+    double offset_v = 0.0;      ///< DC offset [V]
+    double phase_rad = 0.0;     ///< model phase psi of cos(2 pi f t + psi) [rad]
+};
+
+enum class generator_family { keysight_trueform, rigol_dg1000z, siglent_sdg };
+
+/// "Keysight Technologies,33622A,MY53000001,A.02.03" split at the commas.
+struct instrument_identity {
+    std::string manufacturer;
+    std::string model;
+    std::string serial;
+    std::string firmware;
+    std::string raw; ///< the *IDN? response as received
+};
+
+/// Parses an *IDN? response (also the Siglent "*IDN SDG,..." form); throws
+/// instrument_error when it has fewer than two fields.
+instrument_identity parse_idn(std::string_view response);
+
+/// A number read back from the instrument and how finely it was printed:
+/// `resolution` is half a unit in the last printed digit (the true value
+/// lies within value +- resolution).
+struct readback_value {
+    double value = 0.0;
+    double resolution = 0.0;
+};
+
+/// Parses "+3.000066666666667E+07", "3.000067E+07" or "30000666.666667HZ"
+/// (a unit suffix is ignored); throws instrument_error on anything else.
+readback_value parse_scpi_number(std::string_view text);
+
+/// Fixed-point with at most `decimals` digits after the point, trailing
+/// zeros removed: 30000666.666667, 1, 0.5, 90.
+std::string format_scpi_number(double v, int decimals = 6);
+
+/// Generator phase [deg, in [0, 360)] for model phase psi [rad] (see above).
+double generator_phase_deg(double psi_rad);
+/// The inverse: model phase [rad, in (-pi, pi]] of a generator phase [deg].
+double model_phase_rad(double generator_deg);
+
+class scpi_dialect {
+  public:
+    virtual ~scpi_dialect() = default;
+    virtual generator_family family() const = 0;
+    virtual std::string name() const = 0;
+    /// Sent once after identification: units, channel coupling off.
+    virtual std::vector<std::string> setup(int channels) const = 0;
+    /// Sine at the setting on `channel` (1-based).
+    virtual std::vector<std::string> configure(int channel, const sine_setting& s) const = 0;
+    virtual std::vector<std::string> output_on(int channel) const = 0;
+    /// Restarts every channel's phase accumulator at its programmed phase.
+    virtual std::vector<std::string> phase_sync() const = 0;
+    virtual std::string frequency_query(int channel) const = 0;
+    virtual readback_value parse_frequency(std::string_view response) const = 0;
+    virtual std::string phase_query(int channel) const = 0;
+    /// The generator phase in degrees.
+    virtual readback_value parse_phase_deg(std::string_view response) const = 0;
+    /// The error-queue query, or none where the instrument has no queue.
+    virtual std::optional<std::string> error_query() const = 0;
+    /// An error-queue entry: empty for "no error", else the entry's text.
+    virtual std::optional<std::string> parse_error(std::string_view response) const;
+    /// For instruments without an error queue: a query returning the whole
+    /// channel state, and the differences from what was programmed (empty when
+    /// everything matches). The default has none.
+    virtual std::optional<std::string> state_query(int channel) const;
+    virtual std::vector<std::string> state_mismatches(std::string_view response,
+                                                      const sine_setting& s) const;
+};
+
+/// Keysight/Agilent 33500B and 33600A Trueform generators.
+std::unique_ptr<scpi_dialect> make_keysight_dialect();
+/// Rigol DG1000Z (DG1022Z, DG1032Z, DG1062Z).
+std::unique_ptr<scpi_dialect> make_rigol_dialect();
+/// Siglent SDG X series (SDG1000X, SDG2000X, SDG6000X).
+std::unique_ptr<scpi_dialect> make_siglent_dialect();
+std::unique_ptr<scpi_dialect> make_dialect(generator_family f);
+
+/// The dialect for an identified instrument; throws instrument_error naming
+/// the instrument and the supported families when none fits.
+std::unique_ptr<scpi_dialect> dialect_for(const instrument_identity& id);
+
+} // namespace dtof::drivers

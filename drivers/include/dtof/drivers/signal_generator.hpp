@@ -1,0 +1,87 @@
+#pragma once
+// The two-channel signal generator of the prototype: channel 1 drives the
+// light source at f_g, channel 2 the sensor modulation at the subframe's
+// frequency and phase, both sines, phase-locked by the instrument's phase
+// sync. After every configuration the instrument's error queue is read
+// (Siglent: its whole channel state instead) and each programmed frequency
+// and phase is read back; any queued error or mismatch throws.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "scpi_dialect.hpp"
+#include "scpi_port.hpp"
+
+namespace dtof::drivers {
+
+struct generator_options {
+    /// Largest |f T - n| / n accepted for a programmed or read-back frequency
+    /// f, with n = k or l the integer periods per exposure T. A read-back
+    /// printed more coarsely than this is judged to its printed resolution.
+    double orthogonality_tolerance = 1e-9;
+    /// Largest read-back phase error [deg] (or the printed resolution, if coarser).
+    double phase_tolerance_deg = 0.01;
+    /// Bound on error-queue reads after one configuration step.
+    int max_error_entries = 32;
+    /// Number of output channels to set up (most instruments: 2).
+    int channels = 2;
+};
+
+/// One channel of one configuration step.
+struct channel_program {
+    int channel = 1;
+    sine_setting sine;
+};
+
+/// What a channel reads back.
+struct channel_readback {
+    readback_value frequency_hz;
+    readback_value phase_deg;
+};
+
+class signal_generator {
+  public:
+    /// Identifies the instrument (*IDN?), picks its dialect, sends the setup
+    /// commands and checks the error queue.
+    explicit signal_generator(scpi_port& port, generator_options options = {});
+    /// With a given dialect (no identification needed to choose one).
+    signal_generator(scpi_port& port, std::unique_ptr<scpi_dialect> dialect,
+                     generator_options options = {});
+
+    const instrument_identity& identity() const { return id_; }
+    const scpi_dialect& dialect() const { return *dialect_; }
+    const generator_options& options() const { return opt_; }
+    std::string describe() const;
+
+    /// Programs `channels` for an exposure of `exposure_s` seconds and verifies
+    /// them. Throws dtof::plan_error before sending anything when a frequency
+    /// is not an integer number of periods per exposure; instrument_error for
+    /// a queued error; readback_mismatch for a read-back beyond tolerance.
+    void program(std::span<const channel_program> channels, double exposure_s);
+
+    /// Phase sync of all channels (the common phase origin), then an error check.
+    void sync_phase();
+
+    /// Reads the error queue until empty; throws instrument_error listing the
+    /// entries (with `context` saying what was just done).
+    void check_errors(const std::string& context);
+
+    channel_readback read_back(int channel);
+
+    /// Sends one command (no check) / one query.
+    void send(const std::string& command);
+    std::string ask(const std::string& query);
+
+  private:
+    void setup();
+    void verify(const channel_program& p, double exposure_s);
+    scpi_port* port_;
+    std::unique_ptr<scpi_dialect> dialect_;
+    generator_options opt_;
+    instrument_identity id_;
+    std::vector<int> enabled_;
+};
+
+} // namespace dtof::drivers

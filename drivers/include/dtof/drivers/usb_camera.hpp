@@ -1,0 +1,94 @@
+#pragma once
+// A camera that streams raw 16-bit frames over one USB bulk IN endpoint, in
+// a format given by a descriptor: vendor/product id, interface, endpoint,
+// width x height, a fixed number of header bytes before each frame, and the
+// pixel format of A - B (unsigned or signed 16-bit little-endian). Exactly one
+// frame is read per exposure; a short transfer is rejected.
+//
+// This backend does not speak any vendor protocol. In particular the PMD
+// CamBoard nano's own USB protocol is not public: it is usable here only if
+// its stream format is known and configured, with any vendor start/stop
+// requests supplied through the on_start / on_stop hooks.
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "camera.hpp"
+#include "usb_context.hpp"
+#include "usb_device.hpp"
+
+namespace dtof::drivers {
+
+enum class pixel_format {
+    u16le, ///< unsigned 16-bit little-endian: electrons = gain * (dn - offset)
+    s16le, ///< signed 16-bit little-endian two's complement: electrons = gain * (dn - offset)
+};
+
+struct usb_camera_descriptor {
+    std::uint16_t vendor_id = 0;
+    std::uint16_t product_id = 0;
+    std::uint8_t interface_number = 0;
+    std::uint8_t endpoint = 0x81; ///< bulk IN endpoint address
+    int width = 0;
+    int height = 0;
+    std::size_t header_bytes = 0; ///< bytes before the pixels of every frame (skipped)
+    pixel_format format = pixel_format::s16le;
+    double gain_e_per_dn = 1.0; ///< electrons per digital number
+    double offset_dn = 0.0;     ///< digital number of A - B = 0
+    int discard_frames = 0;     ///< frames dropped after each trigger (exposed before settling)
+    int sensor = 0;             ///< which sensor of a dual-sensor rig
+
+    std::size_t frame_bytes() const {
+        return header_bytes +
+               static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 2;
+    }
+};
+
+/// Parses "vid=0x1c28,pid=0xc012,interface=0,endpoint=0x82,width=160,height=120,
+/// header=0,format=s16le[,gain=..][,offset=..][,discard=..][,sensor=..]"; the
+/// text may also be the path of a file holding the same keys (commas or
+/// newlines between them, '#' starts a comment). Throws camera_error
+/// (bad_descriptor) naming the key.
+usb_camera_descriptor parse_camera_descriptor(std::string_view text);
+
+/// Decodes one raw frame; throws camera_error short_frame (fewer bytes than
+/// the descriptor's frame) or bad_frame (more).
+frame decode_raw_frame(std::span<const std::uint8_t> bytes, const usb_camera_descriptor& d);
+
+class usb_camera : public camera {
+  public:
+    using hook = std::function<void(usb_device&)>;
+    usb_camera(const usb_context& ctx, usb_camera_descriptor d, hook on_start = {},
+               hook on_stop = {});
+    ~usb_camera() override;
+
+    std::string describe() const override;
+    int width() const override { return d_.width; }
+    int height() const override { return d_.height; }
+    int sensor() const override { return d_.sensor; }
+    void open() override;
+    void set_exposure(double seconds) override;
+    void start() override;
+    void trigger(const exposure_request& request) override;
+    frame read_frame(std::chrono::milliseconds timeout) override;
+    void stop() override;
+
+  private:
+    const usb_context* ctx_;
+    usb_camera_descriptor d_;
+    hook on_start_, on_stop_;
+    std::unique_ptr<usb_device> dev_;
+    claimed_interface claim_;
+    bool started_ = false;
+    double exposure_s_ = 0.0;
+    exposure_request pending_{};
+    bool triggered_ = false;
+    std::uint64_t sequence_ = 0;
+};
+
+} // namespace dtof::drivers

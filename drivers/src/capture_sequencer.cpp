@@ -1,0 +1,324 @@
+#include "dtof/drivers/capture_sequencer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <thread>
+
+#include <dtof/core/constants.hpp>
+
+#include "dtof/drivers/errors.hpp"
+
+#if DTOF_DRIVERS_HAVE_IO
+#include <nlohmann/json.hpp>
+
+#include <dtof/io/capture.hpp>
+#endif
+
+namespace dtof::drivers {
+
+namespace {
+
+using host_clock = std::chrono::steady_clock;
+
+double seconds_between(host_clock::time_point a, host_clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+}
+
+/// Stops started cameras however the sequence ends.
+struct camera_guard {
+    std::vector<camera*> started;
+    ~camera_guard() {
+        for (auto* c : started) {
+            try {
+                c->stop();
+            } catch (...) {
+                // The sequence already failed or finished; a stop error adds nothing.
+            }
+        }
+    }
+};
+
+int input_of(const subframe& s, const std::string& layout) {
+    if (layout == "dual_sensor") return s.sensor;
+    return s.pixels == pixel_set::odd ? 1 : 0;
+}
+
+} // namespace
+
+std::vector<std::vector<int>> exposure_groups(const std::vector<subframe>& subframes,
+                                              const std::string& layout) {
+    std::vector<std::vector<int>> groups;
+    if (layout == "dual_sensor") {
+        std::vector<int> per[2];
+        for (int j = 0; j < static_cast<int>(subframes.size()); ++j) {
+            const int s = subframes[static_cast<std::size_t>(j)].sensor;
+            if (s != 0 && s != 1)
+                throw sequence_error("subframe " + std::to_string(j) + ": sensor " +
+                                     std::to_string(s) + ", expected 0 or 1");
+            per[s].push_back(j);
+        }
+        const std::size_t n = std::max(per[0].size(), per[1].size());
+        for (std::size_t i = 0; i < n; ++i) {
+            std::vector<int> g;
+            if (i < per[0].size()) g.push_back(per[0][i]);
+            if (i < per[1].size()) g.push_back(per[1][i]);
+            groups.push_back(std::move(g));
+        }
+        return groups;
+    }
+    std::map<int, std::vector<int>> by_plane;
+    for (int j = 0; j < static_cast<int>(subframes.size()); ++j)
+        by_plane[subframes[static_cast<std::size_t>(j)].plane].push_back(j);
+    for (auto& [plane, g] : by_plane)
+        groups.push_back(std::move(g));
+    return groups;
+}
+
+std::vector<subframe> default_subframes(const frequency_plan& plan, const std::string& layout) {
+    struct planned {
+        bool heterodyne;
+        double phase;
+    };
+    const planned three[] = {{true, 0.0}, {false, 0.0}, {false, pi / 2}};
+    std::vector<subframe> out;
+    for (int j = 0; j < 3; ++j) {
+        subframe s;
+        s.sensor_frequency_hz = three[j].heterodyne ? plan.heterodyne_hz() : plan.illumination_hz();
+        s.phase_rad = three[j].phase;
+        if (layout == "sequential") {
+            s.plane = j;
+        } else if (layout == "checkerboard") {
+            s.plane = j / 2;
+            s.pixels = j % 2 == 0 ? pixel_set::even : pixel_set::odd;
+        } else if (layout == "dual_sensor") {
+            s.plane = j;
+            s.sensor = j % 2;
+        } else {
+            throw sequence_error("no default subframes for the layout \"" + layout +
+                                 "\"; give the subframe list (sequential, checkerboard and "
+                                 "dual_sensor have defaults)");
+        }
+        out.push_back(s);
+    }
+    return out;
+}
+
+acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>& subframes,
+                         const std::string& layout, const sequencer_config& cfg, capture_rig& rig) {
+    // --- everything is checked before any instrument is touched ---------------
+    const double T = plan.exposure_s();
+    if (!(T > 0) || plan.k < 1 || plan.l < 1)
+        throw sequence_error("capture: the frequency plan has no positive exposure and periods");
+    if (subframes.empty()) throw sequence_error("capture: no subframes to measure");
+    if (cfg.settle.count() < 0 || cfg.settle > cfg.max_settle)
+        throw sequence_error("capture: settle time " + std::to_string(cfg.settle.count()) +
+                             " us is outside 0.." + std::to_string(cfg.max_settle.count()) + " ms");
+    int planes = 0;
+    for (const auto& s : subframes) {
+        if (s.plane < 0) throw sequence_error("capture: a subframe has a negative plane index");
+        planes = std::max(planes, s.plane + 1);
+    }
+    {
+        std::vector<bool> used(static_cast<std::size_t>(planes), false);
+        for (const auto& s : subframes)
+            used[static_cast<std::size_t>(s.plane)] = true;
+        for (int p = 0; p < planes; ++p)
+            if (!used[static_cast<std::size_t>(p)])
+                throw sequence_error("capture: no subframe measures plane " + std::to_string(p) +
+                                     "; number the planes 0.." + std::to_string(planes - 1));
+    }
+    const auto groups = exposure_groups(subframes, layout);
+    std::set<int> sensors;
+    for (const auto& s : subframes)
+        sensors.insert(s.sensor);
+    for (int s : sensors) {
+        if (s < 0 || static_cast<std::size_t>(s) >= rig.cameras.size() ||
+            !rig.cameras[static_cast<std::size_t>(s)])
+            throw sequence_error("capture: a subframe is on sensor " + std::to_string(s) +
+                                 " but the rig has " + std::to_string(rig.cameras.size()) +
+                                 " camera(s)" +
+                                 (layout == "dual_sensor" ? "; dual_sensor needs two" : ""));
+        if (s > 0 && layout != "dual_sensor")
+            throw sequence_error("capture: sensor " + std::to_string(s) + " is used by layout \"" +
+                                 layout + "\"; only dual_sensor uses a second sensor");
+    }
+    camera* first = rig.cameras[static_cast<std::size_t>(*sensors.begin())];
+    const int width = first->width(), height = first->height();
+    for (int s : sensors) {
+        const camera* c = rig.cameras[static_cast<std::size_t>(s)];
+        if (c->width() != width || c->height() != height)
+            throw sequence_error("capture: camera " + std::to_string(s) + " is " +
+                                 std::to_string(c->width()) + " x " + std::to_string(c->height()) +
+                                 ", camera 0 " + std::to_string(width) + " x " +
+                                 std::to_string(height));
+    }
+    const auto check_route = [&](const output_route& r, const std::string& what) {
+        if (r.generator >= rig.generators.size() || !rig.generators[r.generator])
+            throw sequence_error("capture: " + what + " is routed to generator " +
+                                 std::to_string(r.generator) + ", but the rig has " +
+                                 std::to_string(rig.generators.size()));
+    };
+    check_route(cfg.illumination, "the illumination");
+    for (const auto& g : groups) {
+        std::set<int> inputs;
+        for (int j : g) {
+            const auto& s = subframes[static_cast<std::size_t>(j)];
+            const int in = input_of(s, layout);
+            if (static_cast<std::size_t>(in) >= cfg.sensor_inputs.size())
+                throw sequence_error("capture: subframe " + std::to_string(j) +
+                                     " needs sensor input " + std::to_string(in) + " but only " +
+                                     std::to_string(cfg.sensor_inputs.size()) + " are routed");
+            check_route(cfg.sensor_inputs[static_cast<std::size_t>(in)],
+                        "sensor input " + std::to_string(in));
+            if (!inputs.insert(in).second)
+                throw sequence_error("capture: subframes of one exposure (plane " +
+                                     std::to_string(s.plane) + ") need the same sensor input " +
+                                     std::to_string(in) + "; in layout \"" + layout +
+                                     "\" only the checkerboard's even and odd "
+                                     "sites share a plane");
+        }
+    }
+    double tau = std::chrono::duration<double>(cfg.settle).count();
+    if (cfg.align_to_beat && plan.offset() != 0) {
+        const double q = T / static_cast<double>(std::llabs(plan.offset()));
+        tau = std::ceil(tau / q - 1e-9) * q;
+    }
+
+    // --- the sequence -----------------------------------------------------------
+    acquired_capture out;
+    out.log.tau_s = tau;
+    for (auto* g : rig.generators)
+        if (g) out.log.generators.push_back(g->describe());
+    camera_guard guard;
+    for (int s : sensors) {
+        camera* c = rig.cameras[static_cast<std::size_t>(s)];
+        out.log.cameras.push_back(c->describe());
+        c->open();
+        c->set_exposure(T);
+        c->start();
+        guard.started.push_back(c);
+    }
+    const std::size_t plane_size =
+        static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    capture& cap = out.cap;
+    cap.raw = raw_planes{planes, height, width, std::vector<float>(plane_size * planes, 0.0f)};
+    std::vector<float> intensity(plane_size * planes, 0.0f);
+    bool all_intensity = true;
+    std::vector<subframe> measured = subframes;
+    host_clock::time_point first_sync{};
+
+    for (std::size_t i = 0; i < groups.size(); ++i) {
+        const auto& g = groups[i];
+        std::map<std::size_t, std::vector<channel_program>> programs;
+        std::set<std::pair<std::size_t, int>> outputs;
+        const auto add = [&](const output_route& r, const sine_setting& s,
+                             const std::string& what) {
+            if (!outputs.insert({r.generator, r.channel}).second)
+                throw sequence_error(
+                    "capture: " + what + " and another signal are both routed to generator " +
+                    std::to_string(r.generator) + " channel " + std::to_string(r.channel));
+            programs[r.generator].push_back({r.channel, s});
+        };
+        const auto& il = cfg.illumination;
+        add(il, {plan.illumination_hz(), il.amplitude_vpp, il.offset_v, 0.0}, "the illumination");
+        for (int j : g) {
+            const auto& s = subframes[static_cast<std::size_t>(j)];
+            const auto& r = cfg.sensor_inputs[static_cast<std::size_t>(input_of(s, layout))];
+            add(r, {s.sensor_frequency_hz, r.amplitude_vpp, r.offset_v, s.phase_rad},
+                "subframe " + std::to_string(j));
+        }
+        for (auto& [gen, p] : programs)
+            rig.generators[gen]->program(p, T);
+        host_clock::time_point origin{};
+        bool have_origin = false;
+        for (auto& [gen, p] : programs) {
+            rig.generators[gen]->sync_phase();
+            if (!have_origin) origin = host_clock::now(), have_origin = true;
+        }
+        if (i == 0) first_sync = origin;
+        const double since_first = cfg.simulated_spacing_s
+                                       ? static_cast<double>(i) * *cfg.simulated_spacing_s
+                                       : seconds_between(first_sync, origin);
+        const double shift = std::round(since_first / T) * T;
+        exposure_request req;
+        req.planned_start_s = tau;
+        req.phase_origin = origin;
+        req.index = static_cast<int>(i);
+        std::set<int> group_sensors;
+        for (int j : g) {
+            subframe s = subframes[static_cast<std::size_t>(j)];
+            s.start_s = shift + tau;
+            req.subframes.push_back(s);
+            group_sensors.insert(s.sensor);
+        }
+        if (!cfg.simulated_spacing_s)
+            std::this_thread::sleep_until(origin + std::chrono::duration_cast<host_clock::duration>(
+                                                       std::chrono::duration<double>(tau)));
+        for (int s : group_sensors)
+            rig.cameras[static_cast<std::size_t>(s)]->trigger(req);
+        for (int s : group_sensors) {
+            camera* c = rig.cameras[static_cast<std::size_t>(s)];
+            const frame f = c->read_frame(cfg.frame_timeout);
+            if (f.width != width || f.height != height || f.difference_e.size() != plane_size)
+                throw camera_error(camera_error::kind::bad_frame,
+                                   c->describe() + ": delivered a " + std::to_string(f.width) +
+                                       " x " + std::to_string(f.height) + " frame, expected " +
+                                       std::to_string(width) + " x " + std::to_string(height));
+            all_intensity = all_intensity && f.intensity_e.size() == plane_size;
+            for (int j : g) {
+                auto& m = measured[static_cast<std::size_t>(j)];
+                if (m.sensor != s) continue;
+                m.start_s = shift + f.start_s;
+                std::copy(f.difference_e.begin(), f.difference_e.end(), cap.raw.plane(m.plane));
+                if (f.intensity_e.size() == plane_size)
+                    std::copy(f.intensity_e.begin(), f.intensity_e.end(),
+                              intensity.begin() +
+                                  static_cast<std::ptrdiff_t>(plane_size * m.plane));
+            }
+            out.log.host_start_s.push_back(seconds_between(first_sync, origin) + f.start_s);
+        }
+        out.log.host_sync_s.push_back(seconds_between(first_sync, origin));
+    }
+
+    capture_meta& m = cap.meta;
+    m.width = width;
+    m.height = height;
+    m.exposure_s = T;
+    m.illumination_hz = plan.illumination_hz();
+    m.illumination_harmonics = cfg.illumination_harmonics;
+    m.sensor_harmonics = cfg.sensor_harmonics;
+    m.layout = layout;
+    m.subframes = measured;
+    m.reference_time_s = measured.front().start_s;
+    for (const auto& s : measured)
+        m.reference_time_s = std::min(m.reference_time_s, s.start_s);
+    m.camera = cfg.camera_intrinsics;
+    if (layout == "dual_sensor") m.registration = cfg.registration.value_or(affine2{});
+    if (all_intensity) cap.intensity = raw_planes{planes, height, width, std::move(intensity)};
+    return out;
+}
+
+void write_acquired(const std::filesystem::path& dir, const acquired_capture& a, bool overwrite) {
+#if DTOF_DRIVERS_HAVE_IO
+    nlohmann::json acq;
+    acq["phase_origin"] = "each exposure follows its own phase sync by tau_s; start_s places it on "
+                          "the common time axis in whole exposures";
+    acq["tau_s"] = a.log.tau_s;
+    acq["generators"] = a.log.generators;
+    acq["cameras"] = a.log.cameras;
+    acq["host_sync_s"] = a.log.host_sync_s;
+    acq["host_start_s"] = a.log.host_start_s;
+    nlohmann::json extra = nlohmann::json::object();
+    extra["acquisition"] = acq;
+    dtof::io::write_capture(dir, a.cap, nullptr, overwrite, extra);
+#else
+    (void)a;
+    (void)overwrite;
+    throw driver_error(dir.string() +
+                       ": this build of dtof::drivers has no capture writer (dtof::io)");
+#endif
+}
+
+} // namespace dtof::drivers

@@ -1,0 +1,156 @@
+#include "dtof/drivers/signal_generator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <dtof/core/error.hpp>
+
+#include "dtof/drivers/errors.hpp"
+
+namespace dtof::drivers {
+
+namespace {
+
+/// |x| wrapped into [0, 180] degrees.
+double angle_distance_deg(double a, double b) {
+    double d = std::fmod(std::fabs(a - b), 360.0);
+    return d > 180.0 ? 360.0 - d : d;
+}
+
+std::string num(double v, int decimals = 6) {
+    return format_scpi_number(v, decimals);
+}
+
+} // namespace
+
+signal_generator::signal_generator(scpi_port& port, generator_options options)
+    : port_(&port), opt_(options) {
+    id_ = parse_idn(port_->query("*IDN?"));
+    dialect_ = dialect_for(id_);
+    setup();
+}
+
+signal_generator::signal_generator(scpi_port& port, std::unique_ptr<scpi_dialect> dialect,
+                                   generator_options options)
+    : port_(&port), dialect_(std::move(dialect)), opt_(options) {
+    id_ = parse_idn(port_->query("*IDN?"));
+    setup();
+}
+
+std::string signal_generator::describe() const {
+    return id_.manufacturer + " " + id_.model + " on " + port_->describe();
+}
+
+void signal_generator::setup() {
+    if (opt_.channels < 1) throw driver_error("generator_options::channels must be at least 1");
+    for (const auto& c : dialect_->setup(opt_.channels))
+        send(c);
+    check_errors("setup");
+}
+
+void signal_generator::send(const std::string& command) {
+    port_->write(command);
+}
+
+std::string signal_generator::ask(const std::string& query) {
+    return port_->query(query);
+}
+
+void signal_generator::check_errors(const std::string& context) {
+    const auto q = dialect_->error_query();
+    if (!q) return;
+    std::vector<std::string> errors;
+    for (int i = 0; i < opt_.max_error_entries; ++i) {
+        auto e = dialect_->parse_error(ask(*q));
+        if (!e) break;
+        errors.push_back(*e);
+        if (i + 1 == opt_.max_error_entries)
+            errors.push_back("(the queue was still not empty after " +
+                             std::to_string(opt_.max_error_entries) + " reads)");
+    }
+    if (errors.empty()) return;
+    std::string msg = describe() + " reported an error after " + context + ":";
+    for (const auto& e : errors)
+        msg += "\n    " + e;
+    throw instrument_error(msg);
+}
+
+channel_readback signal_generator::read_back(int channel) {
+    channel_readback r;
+    r.frequency_hz = dialect_->parse_frequency(ask(dialect_->frequency_query(channel)));
+    r.phase_deg = dialect_->parse_phase_deg(ask(dialect_->phase_query(channel)));
+    return r;
+}
+
+void signal_generator::program(std::span<const channel_program> channels, double exposure_s) {
+    if (!(exposure_s > 0) || !std::isfinite(exposure_s))
+        throw dtof::plan_error("generator program: the exposure must be a positive number of "
+                               "seconds, got " +
+                               num(exposure_s, 9));
+    for (const auto& p : channels) {
+        if (p.channel < 1 || p.channel > opt_.channels)
+            throw driver_error(describe() + ": channel " + std::to_string(p.channel) +
+                               " does not exist (it has " + std::to_string(opt_.channels) + ")");
+        const double periods = p.sine.frequency_hz * exposure_s;
+        const double n = std::round(periods);
+        if (!(n >= 1) || std::fabs(periods - n) > opt_.orthogonality_tolerance * n)
+            throw dtof::plan_error(
+                "channel " + std::to_string(p.channel) + ": " + num(p.sine.frequency_hz) +
+                " Hz times the exposure " + num(exposure_s, 12) + " s is " + num(periods, 9) +
+                " periods, not an integer to " + num(opt_.orthogonality_tolerance * 1e9, 3) +
+                " ppb; set f = n / T");
+    }
+    std::string what;
+    for (const auto& p : channels) {
+        for (const auto& c : dialect_->configure(p.channel, p.sine))
+            send(c);
+        if (std::find(enabled_.begin(), enabled_.end(), p.channel) == enabled_.end()) {
+            for (const auto& c : dialect_->output_on(p.channel))
+                send(c);
+            enabled_.push_back(p.channel);
+        }
+        what += (what.empty() ? "" : ", ") + std::string("channel ") + std::to_string(p.channel) +
+                " at " + num(p.sine.frequency_hz) + " Hz";
+    }
+    check_errors("configuring " + what);
+    for (const auto& p : channels)
+        verify(p, exposure_s);
+}
+
+void signal_generator::verify(const channel_program& p, double exposure_s) {
+    const auto r = read_back(p.channel);
+    const double n = std::round(p.sine.frequency_hz * exposure_s);
+    const double err_periods = std::fabs(r.frequency_hz.value * exposure_s - n);
+    const double allowed =
+        std::max(opt_.orthogonality_tolerance * n, r.frequency_hz.resolution * exposure_s);
+    std::vector<std::string> bad;
+    if (!(err_periods <= allowed))
+        bad.push_back("frequency reads back as " + num(r.frequency_hz.value) + " Hz, set " +
+                      num(p.sine.frequency_hz) +
+                      " Hz: " + num(r.frequency_hz.value * exposure_s, 9) +
+                      " periods per exposure instead of " + num(n, 0) + " (tolerance " +
+                      num(allowed, 9) + " periods)");
+    const double want_deg = generator_phase_deg(p.sine.phase_rad);
+    const double dphi = angle_distance_deg(r.phase_deg.value, want_deg);
+    const double phi_allowed = std::max(opt_.phase_tolerance_deg, r.phase_deg.resolution);
+    if (!(dphi <= phi_allowed))
+        bad.push_back("phase reads back as " + num(r.phase_deg.value) + " deg, set " +
+                      num(want_deg) + " deg");
+    if (const auto q = dialect_->state_query(p.channel)) {
+        for (auto& m : dialect_->state_mismatches(ask(*q), p.sine))
+            bad.push_back(std::move(m));
+    }
+    if (bad.empty()) return;
+    std::string msg = describe() + ", channel " + std::to_string(p.channel) + ":";
+    for (const auto& b : bad)
+        msg += "\n    " + b;
+    throw readback_mismatch(msg);
+}
+
+void signal_generator::sync_phase() {
+    for (const auto& c : dialect_->phase_sync())
+        send(c);
+    check_errors("the phase sync");
+}
+
+} // namespace dtof::drivers

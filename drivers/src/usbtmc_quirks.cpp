@@ -1,0 +1,53 @@
+#include "dtof/drivers/usbtmc_quirks.hpp"
+
+#include <vector>
+
+namespace dtof::drivers {
+
+namespace {
+
+usbtmc_quirks rigol_single_request() {
+    usbtmc_quirks q;
+    q.name = "Rigol: one request per message, header-less continuation transfers";
+    q.single_request_per_message = true;
+    return q;
+}
+
+usbtmc_quirks advantest() {
+    usbtmc_quirks q;
+    q.name = "Advantest/ADCMT: reads of at most 63 bytes, no EOM";
+    q.max_transfer_size = 63;
+    q.ends_without_eom = true;
+    return q;
+}
+
+const std::vector<usbtmc_quirk_entry>& table() {
+    static const std::vector<usbtmc_quirk_entry> t = {
+        {0x1AB1, 0x04CE, rigol_single_request()},
+        {0x1AB1, 0x0588, rigol_single_request()},
+        {0x1334, std::nullopt, advantest()},
+    };
+    return t;
+}
+
+const usbtmc_quirk_entry* search(std::span<const usbtmc_quirk_entry> entries, std::uint16_t vid,
+                                 std::uint16_t pid) {
+    for (const auto& e : entries)
+        if (e.vendor_id == vid && (!e.product_id || *e.product_id == pid)) return &e;
+    return nullptr;
+}
+
+} // namespace
+
+std::span<const usbtmc_quirk_entry> builtin_usbtmc_quirks() {
+    return table();
+}
+
+usbtmc_quirks find_usbtmc_quirks(std::uint16_t vid, std::uint16_t pid,
+                                 std::span<const usbtmc_quirk_entry> extra) {
+    if (const auto* e = search(extra, vid, pid)) return e->quirks;
+    if (const auto* e = search(table(), vid, pid)) return e->quirks;
+    return {};
+}
+
+} // namespace dtof::drivers

@@ -1,0 +1,18 @@
+# dtof::drivers tests. No test touches real hardware; every wait is bounded
+# (emulated instruments answer at once, timeouts are milliseconds).
+set(_sources test_usbtmc_header.cpp test_usbtmc_device.cpp test_scpi_dialect.cpp test_generator.cpp
+             test_usb.cpp test_cameras.cpp)
+set(_libs dtof::drivers)
+if(DTOF_HAVE_IO)
+  list(APPEND _sources test_sequencer.cpp test_capture_cli.cpp)
+  list(APPEND _libs dtof::io)
+endif()
+dtof_add_test(dtof_test_drivers SOURCES ${_sources} LIBS ${_libs} LABELS drivers)
+set_tests_properties(dtof_test_drivers PROPERTIES TIMEOUT 120)
+
+# The same library built shared: it links, loads and works.
+if(TARGET dtof_drivers_shared)
+  dtof_add_test(dtof_test_drivers_shared SOURCES test_shared_library.cpp LIBS dtof_drivers_shared
+                LABELS drivers)
+  set_tests_properties(dtof_test_drivers_shared PROPERTIES TIMEOUT 60)
+endif()

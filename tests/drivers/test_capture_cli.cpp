@@ -1,0 +1,192 @@
+// The command-line entry points and the end-to-end path through the
+// simulator: `dtof devices` on a machine without instruments, plan parsing,
+// `dtof capture` with the emulated generator and the simulated camera (and
+// its replay), usage errors, a device lost mid-capture leaving no folder,
+// and a noise-free capture equal to the simulator's direct rendering.
+#include <doctest/doctest.h>
+
+#include <dtof/drivers/capture_sequencer.hpp>
+#include <dtof/drivers/cli.hpp>
+#include <dtof/drivers/emulated_generator.hpp>
+#include <dtof/drivers/sim_renderer.hpp>
+#include <dtof/drivers/usbtmc_device.hpp>
+#include <dtof/io/capture.hpp>
+#include <dtof/sim/plans.hpp>
+#include <dtof/sim/presets.hpp>
+#include <dtof/sim/scenes.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "temp_folder.hpp"
+
+using namespace dtof::drivers;
+using dtof::drivers::test::temp_folder;
+
+namespace {
+bool contains(const std::string& s, const std::string& part) {
+    return s.find(part) != std::string::npos;
+}
+
+capture_options small_sim(const std::filesystem::path& out) {
+    capture_options o;
+    o.out = out;
+    o.preset = "pmd19k";
+    o.scene = "wall";
+    o.noise = false;
+    return o;
+}
+} // namespace
+
+TEST_CASE("dtof devices: says what it found, or plainly that nothing was, and returns 0") {
+    std::ostringstream out, err;
+    CHECK(run_devices(out, err) == 0);
+    const std::string s = out.str();
+    CHECK_FALSE(s.empty());
+    if (!std::filesystem::exists("/dev/bus/usb")) {
+        CHECK(contains(s, "No supported signal generator or camera found"));
+        CHECK(contains(s, "no USB bus is visible"));
+    }
+}
+
+TEST_CASE("plan text") {
+    const auto p = parse_plan_text("30MHz,1.5ms");
+    CHECK(p.k == 45000);
+    CHECK(p.l == 45001);
+    CHECK(p.exposure_ps == 1'500'000'000);
+    const auto q = parse_plan_text(" 30e6 , 1.5e-3 , 2 ");
+    CHECK(q.l - q.k == 2);
+    CHECK(parse_plan_text("30000kHz,1500us").k == 45000);
+    CHECK_THROWS_AS(parse_plan_text("30MHz"), dtof::error);
+    CHECK_THROWS_AS(parse_plan_text("30XHz,1ms"), dtof::error);
+    CHECK_THROWS_AS(parse_plan_text("30MHz,1ms,x"), dtof::error);
+    CHECK_THROWS_AS(parse_plan_text("30MHz,1ms,0"), dtof::plan_error);
+}
+
+TEST_CASE("dtof capture: emulated generator, simulated camera, folder read back") {
+    temp_folder tmp;
+    const auto dir = tmp.path / "c1";
+    std::ostringstream out, err;
+    REQUIRE(run_capture(small_sim(dir), out, err) == 0);
+    CHECK(err.str().empty());
+    CHECK(contains(out.str(), "wrote"));
+    const auto cap = dtof::io::read_capture(dir);
+    REQUIRE(cap.meta.subframes.size() == 3);
+    CHECK(cap.meta.width == 160);
+    CHECK(cap.meta.height == 120);
+    CHECK(cap.meta.subframes[0].sensor_frequency_hz == doctest::Approx(45001 / 1.5e-3));
+    CHECK(cap.meta.subframes[2].phase_rad == doctest::Approx(dtof::pi / 2));
+    CHECK(cap.meta.subframes[2].start_s == doctest::Approx(6e-3));
+    CHECK(cap.meta.camera.has_value());
+
+    SUBCASE("and replayed into a new capture with the same planes") {
+        capture_options r;
+        r.camera = "replay:" + dir.string();
+        r.out = tmp.path / "c2";
+        std::ostringstream o2, e2;
+        REQUIRE(run_capture(r, o2, e2) == 0);
+        const auto again = dtof::io::read_capture(r.out);
+        CHECK(again.raw.electrons == cap.raw.electrons);
+        CHECK(again.meta.subframes.size() == 3);
+    }
+}
+
+TEST_CASE("dtof capture: checkerboard and dual sensor through the simulator") {
+    temp_folder tmp;
+    for (const char* layout : {"checkerboard", "dual_sensor"}) {
+        CAPTURE(layout);
+        auto o = small_sim(tmp.path / layout);
+        o.layout = layout;
+        std::ostringstream out, err;
+        REQUIRE(run_capture(o, out, err) == 0);
+        const auto cap = dtof::io::read_capture(o.out);
+        CHECK(cap.meta.layout == layout);
+        CHECK(cap.meta.subframes.size() == 3);
+        CHECK(contains(out.str(), "generator 1"));
+    }
+}
+
+TEST_CASE("dtof capture: usage errors return 2, device errors 1, and leave no folder") {
+    temp_folder tmp;
+    std::ostringstream out, err;
+    capture_options no_out;
+    CHECK(run_capture(no_out, out, err) == 2);
+    auto bad_layout = small_sim(tmp.path / "x");
+    bad_layout.layout = "rows";
+    CHECK(run_capture(bad_layout, out, err) == 2);
+    auto bad_gen = small_sim(tmp.path / "x");
+    bad_gen.generator = "gpib";
+    CHECK(run_capture(bad_gen, out, err) == 2);
+    auto bad_cam = small_sim(tmp.path / "x");
+    bad_cam.camera = "usb:vid=1";
+    CHECK(run_capture(bad_cam, out, err) == 2);
+    auto bad_plan = small_sim(tmp.path / "x");
+    bad_plan.plan = "30MHz";
+    CHECK(run_capture(bad_plan, out, err) == 2);
+
+    auto lost = small_sim(tmp.path / "lost");
+    lost.faults.lost_at = 60;
+    std::ostringstream e2;
+    CHECK(run_capture(lost, out, e2) == 1);
+    CHECK(contains(e2.str(), "gone"));
+
+    auto usb = small_sim(tmp.path / "usb");
+    usb.generator = "usb:0957:2807";
+    std::ostringstream e3;
+    CHECK(run_capture(usb, out, e3) == 1);
+    CHECK(contains(e3.str(), "dtof capture:"));
+
+    auto replay_missing = small_sim(tmp.path / "r");
+    replay_missing.camera = "replay:" + (tmp.path / "nothing").string();
+    CHECK(run_capture(replay_missing, out, err) == 1);
+    CHECK(tmp.entries() == 0);
+}
+
+TEST_CASE("noise-free: the driver path equals the simulator's direct rendering") {
+    // The same capture two ways: dtof::sim::render over the whole meta (the
+    // simulator's own path, subframes 3 ms apart), and the sequencer driving
+    // an emulated generator and a simulated camera exposure by exposure.
+    const auto preset = dtof::sim::pmd19k();
+    const auto plan = dtof::make_plan(preset.frequency_hz, preset.exposure_s);
+    dtof::sim::meta_request req;
+    req.plan = plan;
+    req.width = preset.camera.width;
+    req.height = preset.camera.height;
+    req.timing.spacing_s = 2 * plan.exposure_s();
+    const auto meta = dtof::sim::make_meta(req);
+    const auto scene = dtof::sim::make_scene("target");
+    const dtof::sim::device dev{preset.camera, preset.sensor, preset.light};
+    dtof::sim::render_options opt;
+    opt.noise = false;
+    const auto direct = dtof::sim::render(scene, dev, meta, dtof::sequential{}, opt);
+
+    emulated_generator emu(generator_family::rigol_dg1000z);
+    usbtmc_device tmc(emu);
+    signal_generator gen(tmc);
+    simulator_setup s;
+    s.scene = scene;
+    s.device = dev;
+    s.illumination_hz = plan.illumination_hz();
+    s.options = opt;
+    simulated_camera cam(simulator_renderer(s), preset.camera.width, preset.camera.height);
+    capture_rig rig{{&gen}, {&cam}};
+    sequencer_config cfg;
+    cfg.simulated_spacing_s = 2 * plan.exposure_s();
+    cfg.settle = std::chrono::microseconds(0);
+    const auto a = acquire(plan, default_subframes(plan, "sequential"), "sequential", cfg, rig);
+
+    REQUIRE(a.cap.raw.electrons.size() == direct.cap.raw.electrons.size());
+    for (std::size_t j = 0; j < meta.subframes.size(); ++j)
+        CHECK(a.cap.meta.subframes[j].start_s ==
+              doctest::Approx(meta.subframes[j].start_s).epsilon(1e-12));
+    double worst = 0, scale = 0;
+    for (std::size_t i = 0; i < direct.cap.raw.electrons.size(); ++i) {
+        worst = std::max(worst,
+                         std::fabs(double(a.cap.raw.electrons[i]) - direct.cap.raw.electrons[i]));
+        scale = std::max(scale, std::fabs(double(direct.cap.raw.electrons[i])));
+    }
+    MESSAGE("largest |driver - direct| = " << worst << " e of " << scale << " e");
+    CHECK(scale > 100.0);
+    CHECK(worst <= 1e-5 * scale);
+}
