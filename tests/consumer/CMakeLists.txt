@@ -1,7 +1,20 @@
+# Consumers are built with the same compiler and flags as this build (a sanitized
+# static drivers library needs the sanitizer runtime at link time).
 foreach(mode find_package add_subdirectory)
   add_test(NAME consumer.${mode}
     COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DSOURCE=${PROJECT_SOURCE_DIR} -DBUILD=${PROJECT_BINARY_DIR}
             -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${mode} -DCXX=${CMAKE_CXX_COMPILER} -DGEN=${CMAKE_GENERATOR}
+            "-DFLAGS=${CMAKE_CXX_FLAGS}" "-DLDFLAGS=${CMAKE_EXE_LINKER_FLAGS}"
             -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
   set_tests_properties(consumer.${mode} PROPERTIES LABELS consumer PASS_REGULAR_EXPRESSION "consumer velocity 10\\.0")
 endforeach()
+
+if(TARGET dtof_drivers)
+  add_test(NAME consumer.find_package_drivers
+    COMMAND ${CMAKE_COMMAND} -DMODE=find_package_drivers -DPROJECT_DIR=drivers_project -DSOURCE=${PROJECT_SOURCE_DIR}
+            -DBUILD=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/find_package_drivers
+            -DCXX=${CMAKE_CXX_COMPILER} -DGEN=${CMAKE_GENERATOR}
+            "-DFLAGS=${CMAKE_CXX_FLAGS}" "-DLDFLAGS=${CMAKE_EXE_LINKER_FLAGS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
+  set_tests_properties(consumer.find_package_drivers PROPERTIES LABELS consumer
+                       PASS_REGULAR_EXPRESSION "drivers: exit 0")
+endif()

@@ -1,7 +1,11 @@
 # cmake -DMODE=find_package|add_subdirectory -DSOURCE=... -DBUILD=... -DWORK=... -DCXX=... -DGEN=... -P run_consumer.cmake
 file(REMOVE_RECURSE ${WORK})
-set(args -S ${SOURCE}/tests/consumer/project -B ${WORK}/build -G ${GEN} -DCMAKE_CXX_COMPILER=${CXX})
-if(MODE STREQUAL "find_package")
+if(NOT PROJECT_DIR)
+  set(PROJECT_DIR project)
+endif()
+set(args -S ${SOURCE}/tests/consumer/${PROJECT_DIR} -B ${WORK}/build -G ${GEN} -DCMAKE_CXX_COMPILER=${CXX}
+    "-DCMAKE_CXX_FLAGS=${FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${LDFLAGS}")
+if(MODE MATCHES "^find_package")
   execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD} --prefix ${WORK}/prefix
                   RESULT_VARIABLE rc OUTPUT_QUIET)
   if(rc)
