@@ -1,0 +1,105 @@
+// dtof simulate: render a named scene with a camera preset into a capture
+// folder, with its ground truth.
+#include <cmath>
+#include <ostream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "dtof/layout/registry.hpp"
+#include "dtof/sim/sim.hpp"
+#include "dtof/sim/write.hpp"
+#include "progress.hpp"
+
+namespace dtof::tool {
+
+int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err) {
+    if (a.supersampling < 1 || a.supersampling > 16)
+        throw usage_error("--supersampling must be 1 to 16 rays per pixel side, got " +
+                          std::to_string(a.supersampling));
+    if (a.spacing_s && !(*a.spacing_s > 0))
+        throw usage_error("--spacing must be a positive number of seconds, got " +
+                          std::to_string(*a.spacing_s));
+    if (!(std::fabs(a.exposure_error) < 0.1))
+        throw usage_error("--exposure-error must be a small relative error (|eps| < 0.1), got " +
+                          std::to_string(a.exposure_error));
+
+    sim::camera_preset preset;
+    sim::scene scene;
+    sim::plan_kind plan_kind{};
+    try {
+        preset = sim::preset(a.preset);
+        scene = sim::make_scene(a.scene);
+        plan_kind = sim::plan_kind_of(a.plan);
+    } catch (const domain_error& e) {
+        throw usage_error(e.what());
+    }
+    const double frequency = a.frequency_hz.value_or(preset.frequency_hz);
+    const double exposure = a.exposure_s.value_or(preset.exposure_s);
+    frequency_plan plan;
+    try {
+        plan = make_plan(frequency, exposure);
+    } catch (const plan_error& e) {
+        throw usage_error(e.what());
+    }
+    sim::device dev{preset.camera, preset.sensor, preset.light};
+    dev.sensor.exposure_error = a.exposure_error;
+
+    sim::meta_request request;
+    request.plan = plan;
+    request.subframes = plan_kind;
+    request.layout = a.layout;
+    request.width = dev.camera.width;
+    request.height = dev.camera.height;
+    // keep the preset's spacing in exposures when the exposure is changed
+    request.timing.spacing_s =
+        a.spacing_s.value_or(preset.subframe_spacing_s * plan.exposure_s() / preset.exposure_s);
+    request.timing.simultaneous = a.simultaneous;
+    request.camera = dev.camera.intrinsics;
+    if (a.waveform == "square") {
+        const auto sq = to_series(square_wave<5>());
+        request.illumination_harmonics = sq.coefficients;
+        request.sensor_harmonics = sq.coefficients;
+    } else if (a.waveform != "sine") {
+        throw usage_error("--waveform must be sine or square, got \"" + a.waveform + "\"");
+    }
+    capture_meta meta;
+    try {
+        meta = sim::make_meta(request);
+    } catch (const domain_error& e) {
+        throw usage_error(e.what());
+    }
+    const any_layout layout = layout_of(meta);
+
+    sim::render_options options;
+    options.supersampling = a.supersampling;
+    options.noise = a.noise;
+    options.seed = a.seed;
+    options.intensity = a.intensity;
+    progress_meter meter(err, "simulate: rendering");
+    options.progress = [&](double f) { meter(f); };
+    const sim::simulation result = sim::render(scene, dev, meta, layout, options);
+    meter.finish();
+
+    nlohmann::json extra;
+    extra["simulation"] = {{"scene", a.scene},
+                           {"preset", a.preset},
+                           {"plan", a.plan},
+                           {"noise", a.noise},
+                           {"seed", a.seed},
+                           {"supersampling", a.supersampling},
+                           {"waveform", a.waveform},
+                           {"simultaneous", a.simultaneous},
+                           {"exposure_error", a.exposure_error}};
+    sim::write_simulation(a.out, result, dev, a.overwrite, extra);
+    out << "wrote " << a.out << ": scene " << a.scene << ", " << a.preset << " " << meta.width
+        << " x " << meta.height << ", plan " << a.plan << " (" << meta.subframes.size()
+        << " subframes, f_g = " << plan.illumination_hz() / 1e6
+        << " MHz, T = " << plan.exposure_s() * 1e3 << " ms), layout " << a.layout
+        << (a.simultaneous ? " (simultaneous)" : "") << ", noise " << (a.noise ? "on" : "off")
+        << " (seed " << a.seed << ")\n";
+    return 0;
+}
+
+} // namespace dtof::tool

@@ -1,0 +1,79 @@
+#pragma once
+// The subcommands of the dtof tool. Each returns the process exit status:
+// 0 success, 1 bad data (a capture that cannot be read or used, an output
+// that cannot be written), 2 bad usage (thrown as usage_error).
+#include <cstdint>
+#include <iosfwd>
+#include <optional>
+#include <string>
+
+#include "dtof/core/error.hpp"
+
+namespace dtof::tool {
+
+/// A command line that asks for something impossible (exit status 2).
+class usage_error : public error {
+  public:
+    using error::error;
+};
+
+struct design_args {
+    double frequency_hz = 0.0;
+    double exposure_s = 0.0;
+    std::int64_t offset = 1;
+    double electrons = 1e5;
+    double contrast = 1.0;
+    bool json = false;
+};
+int run_design(const design_args& a, std::ostream& out);
+
+struct simulate_args {
+    std::string scene;
+    std::string preset;
+    std::string plan = "three";
+    std::string layout = "sequential";
+    bool noise = true;
+    std::uint64_t seed = 1;
+    std::string out;
+    int supersampling = 2;
+    std::optional<double> spacing_s;
+    bool simultaneous = false;
+    double exposure_error = 0.0;
+    std::string waveform = "sine";
+    std::optional<double> frequency_hz;
+    std::optional<double> exposure_s;
+    bool overwrite = false;
+    bool intensity = true;
+};
+int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err);
+
+struct reconstruct_args {
+    std::string capture;
+    std::string out;
+    std::string estimator = "auto";
+    double min_snr = 3.0;
+    double max_speed_mps = 150.0;
+    int threads = 0;
+    bool quiet = false;
+};
+int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& err);
+
+int run_info(const std::string& capture, std::ostream& out, std::ostream& err);
+
+/// A message on one line: line breaks become "; ".
+inline std::string one_line(std::string s) {
+    std::string out;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        if (s[i] == '\r') continue;
+        if (s[i] == '\n') {
+            while (!out.empty() && out.back() == ' ')
+                out.pop_back();
+            if (i + 1 < s.size()) out += "; ";
+            continue;
+        }
+        out += s[i];
+    }
+    return out;
+}
+
+} // namespace dtof::tool

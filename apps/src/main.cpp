@@ -1,0 +1,228 @@
+// dtof: design frequency plans, simulate captures, reconstruct velocity and
+// depth, inspect capture folders (and, with the driver library, capture from
+// hardware). Exit status: 0 success, 1 bad data, 2 bad usage; every failure
+// prints one line on stderr.
+#include <cstdint>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "dtof/core/error.hpp"
+#include "dtof/sim/presets.hpp"
+#include "dtof/sim/scenes.hpp"
+
+#ifdef DTOF_TOOL_HAVE_DRIVERS
+#include "dtof/drivers/cli.hpp"
+#endif
+
+#ifndef DTOF_VERSION
+#define DTOF_VERSION "unknown"
+#endif
+
+namespace {
+
+const std::map<std::string, double> frequency_units{
+    {"hz", 1.0}, {"khz", 1e3}, {"mhz", 1e6}, {"ghz", 1e9}};
+const std::map<std::string, double> time_units{
+    {"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}, {"ns", 1e-9}};
+
+} // namespace
+
+int main(int argc, char** argv) {
+    using namespace dtof::tool;
+    CLI::App app{"dtof: Doppler time-of-flight imaging (design, simulate, reconstruct, inspect)",
+                 "dtof"};
+    app.set_version_flag("--version", DTOF_VERSION);
+    app.require_subcommand(1);
+    app.fallthrough(false);
+
+    // ---- design --------------------------------------------------------------------------------
+    design_args design;
+    auto* cmd_design =
+        app.add_subcommand("design", "the orthogonal frequency plan for a frequency and exposure");
+    cmd_design
+        ->add_option("--frequency", design.frequency_hz,
+                     "illumination frequency [Hz; units Hz, kHz, MHz]")
+        ->required()
+        ->transform(CLI::AsNumberWithUnit(frequency_units, CLI::AsNumberWithUnit::CASE_INSENSITIVE,
+                                          "UNIT"));
+    cmd_design->add_option("--exposure", design.exposure_s, "exposure time T [s; units s, ms, us]")
+        ->required()
+        ->transform(
+            CLI::AsNumberWithUnit(time_units, CLI::AsNumberWithUnit::CASE_INSENSITIVE, "UNIT"));
+    cmd_design->add_option("--offset", design.offset, "heterodyne offset l - k (default 1)");
+    cmd_design->add_option("--electrons", design.electrons,
+                           "electrons per bucket for the precision estimate (default 1e5)");
+    cmd_design->add_option("--contrast", design.contrast,
+                           "modulation contrast for the precision estimate (default 1)");
+    cmd_design->add_flag("--json", design.json, "print one JSON object");
+
+    // ---- simulate ------------------------------------------------------------------------------
+    simulate_args sim;
+    std::string noise = "on";
+    double spacing = 0.0, frequency = 0.0, exposure = 0.0;
+    bool no_intensity = false;
+    auto* cmd_sim = app.add_subcommand(
+        "simulate", "render a scene into a capture folder with its ground truth");
+    cmd_sim->add_option("--scene", sim.scene, "scene")
+        ->required()
+        ->check(CLI::IsMember(dtof::sim::scene_names()));
+    cmd_sim->add_option("--preset", sim.preset, "camera preset")
+        ->required()
+        ->check(CLI::IsMember(dtof::sim::preset_names()));
+    cmd_sim
+        ->add_option("--plan", sim.plan,
+                     "subframe plan: three (the paper's) or quadrature (default three)")
+        ->check(CLI::IsMember({"three", "quadrature"}));
+    cmd_sim->add_option("--layout", sim.layout, "sensor layout (default sequential)")
+        ->check(CLI::IsMember({"sequential", "checkerboard", "dual_sensor"}));
+    cmd_sim->add_option("--noise", noise, "sensor noise on or off (default on)")
+        ->check(CLI::IsMember({"on", "off"}));
+    cmd_sim->add_option("--seed", sim.seed, "noise seed (default 1)");
+    cmd_sim->add_option("--out", sim.out, "capture folder to write")->required();
+    cmd_sim->add_option("--supersampling", sim.supersampling, "N x N rays per pixel (default 2)");
+    auto* opt_spacing = cmd_sim
+                            ->add_option("--spacing", spacing,
+                                         "time between exposure slots [s; default the preset's]")
+                            ->transform(CLI::AsNumberWithUnit(
+                                time_units, CLI::AsNumberWithUnit::CASE_INSENSITIVE, "UNIT"));
+    cmd_sim->add_flag("--simultaneous", sim.simultaneous,
+                      "every subframe starts at t = 0 (an idealised multi-sensor rig)");
+    cmd_sim->add_option("--exposure-error", sim.exposure_error,
+                        "relative exposure error eps: the real exposure is T (1 + eps)");
+    cmd_sim
+        ->add_option("--waveform", sim.waveform,
+                     "modulation waveform: sine or square (5 harmonics) (default sine)")
+        ->check(CLI::IsMember({"sine", "square"}));
+    auto* opt_freq = cmd_sim
+                         ->add_option("--frequency", frequency,
+                                      "illumination frequency [Hz; default the preset's]")
+                         ->transform(CLI::AsNumberWithUnit(
+                             frequency_units, CLI::AsNumberWithUnit::CASE_INSENSITIVE, "UNIT"));
+    auto* opt_exp =
+        cmd_sim->add_option("--exposure", exposure, "exposure time [s; default the preset's]")
+            ->transform(
+                CLI::AsNumberWithUnit(time_units, CLI::AsNumberWithUnit::CASE_INSENSITIVE, "UNIT"));
+    cmd_sim->add_flag("--overwrite", sim.overwrite, "replace an existing capture folder");
+    cmd_sim->add_flag("--no-intensity", no_intensity,
+                      "do not record A + B (saturation then goes undetected)");
+
+    // ---- reconstruct ---------------------------------------------------------------------------
+    reconstruct_args rec;
+    auto* cmd_rec = app.add_subcommand("reconstruct",
+                                       "velocity, depth and amplitude maps from a capture folder");
+    cmd_rec->add_option("capture", rec.capture, "capture folder")->required();
+    cmd_rec
+        ->add_option("--out", rec.out, "result folder to write (replaces an earlier result folder)")
+        ->required();
+    cmd_rec
+        ->add_option("--estimator", rec.estimator,
+                     "auto, ratio, linear, quadrature or fit (default auto)")
+        ->check(CLI::IsMember({"auto", "ratio", "linear", "quadrature", "fit"}));
+    cmd_rec->add_option("--min-snr", rec.min_snr,
+                        "signal below this many noise sigmas is invalid (default 3)");
+    cmd_rec->add_option("--max-speed", rec.max_speed_mps,
+                        "largest |v| [m/s] searched and accepted (default 150)");
+    cmd_rec->add_option("--threads", rec.threads, "worker threads (default: all cores)");
+    cmd_rec->add_flag("--quiet", rec.quiet, "print nothing on success");
+
+    // ---- info ----------------------------------------------------------------------------------
+    std::string info_dir;
+    auto* cmd_info =
+        app.add_subcommand("info", "what a capture folder holds, and whether it is valid");
+    cmd_info->add_option("capture", info_dir, "capture folder")->required();
+
+#ifdef DTOF_TOOL_HAVE_DRIVERS
+    // ---- hardware (the driver library)
+    // -----------------------------------------------------------
+    auto* cmd_devices =
+        app.add_subcommand("devices", "list the supported signal generators and cameras on USB");
+    dtof::drivers::capture_options cap;
+    std::string cap_noise = "on", cap_out;
+    auto* cmd_capture = app.add_subcommand(
+        "capture", "capture from a generator and a camera into a capture folder");
+    cmd_capture->add_option(
+        "--generator", cap.generator,
+        "emulated[:keysight|rigol|siglent], usb, or usb:VID:PID (default emulated)");
+    cmd_capture->add_option("--camera", cap.camera,
+                            "sim, replay:DIR, or usb:DESCRIPTOR (default sim)");
+    cmd_capture->add_option("--plan", cap.plan,
+                            "F,T[,offset], e.g. 30MHz,1.5ms (default 30MHz,1.5ms)");
+    cmd_capture->add_option("--layout", cap.layout, "sensor layout (default sequential)")
+        ->check(CLI::IsMember({"sequential", "checkerboard", "dual_sensor"}));
+    cmd_capture->add_option("--out", cap_out, "capture folder to write")->required();
+    cmd_capture->add_flag("--overwrite", cap.overwrite, "replace an existing capture folder");
+    cmd_capture->add_option("--scene", cap.scene, "--camera sim: scene (default target)")
+        ->check(CLI::IsMember(dtof::sim::scene_names()));
+    cmd_capture->add_option("--preset", cap.preset, "--camera sim: camera preset (default pmd19k)")
+        ->check(CLI::IsMember(dtof::sim::preset_names()));
+    cmd_capture
+        ->add_option("--noise", cap_noise, "--camera sim: sensor noise on or off (default on)")
+        ->check(CLI::IsMember({"on", "off"}));
+    cmd_capture->add_option("--seed", cap.seed, "--camera sim: noise seed (default 1)");
+#endif
+
+    const std::string prefix = "dtof";
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e); // --help, --version
+        std::string where = prefix;
+        for (const auto* sub : app.get_subcommands())
+            where += " " + sub->get_name();
+        std::cerr << where << ": " << one_line(e.what()) << " (see " << where << " --help)\n";
+        return 2;
+    }
+
+    std::string where = prefix;
+    try {
+        if (cmd_design->parsed()) {
+            where += " design";
+            return run_design(design, std::cout);
+        }
+        if (cmd_sim->parsed()) {
+            where += " simulate";
+            sim.noise = noise == "on";
+            sim.intensity = !no_intensity;
+            if (opt_spacing->count()) sim.spacing_s = spacing;
+            if (opt_freq->count()) sim.frequency_hz = frequency;
+            if (opt_exp->count()) sim.exposure_s = exposure;
+            return run_simulate(sim, std::cout, std::cerr);
+        }
+        if (cmd_rec->parsed()) {
+            where += " reconstruct";
+            return run_reconstruct(rec, std::cout, std::cerr);
+        }
+        if (cmd_info->parsed()) {
+            where += " info";
+            return run_info(info_dir, std::cout, std::cerr);
+        }
+#ifdef DTOF_TOOL_HAVE_DRIVERS
+        if (cmd_devices->parsed()) {
+            where += " devices";
+            return dtof::drivers::run_devices(std::cout, std::cerr);
+        }
+        if (cmd_capture->parsed()) {
+            where += " capture";
+            cap.noise = cap_noise == "on";
+            cap.out = cap_out;
+            return dtof::drivers::run_capture(cap, std::cout, std::cerr);
+        }
+#endif
+    } catch (const usage_error& e) {
+        std::cerr << where << ": " << one_line(e.what()) << '\n';
+        return 2;
+    } catch (const dtof::error& e) {
+        std::cerr << where << ": " << one_line(e.what()) << '\n';
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << where << ": " << one_line(e.what()) << '\n';
+        return 1;
+    }
+    std::cerr << prefix << ": no command (see dtof --help)\n";
+    return 2;
+}

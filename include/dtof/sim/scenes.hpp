@@ -1,0 +1,98 @@
+#pragma once
+// Named scenes for the tools and the demo, in front of a background wall.
+// Distances stay inside the 5 m unambiguous range of 30 MHz, and albedos keep
+// the pmd19k preset's buckets below the full well.
+//  - target:          a tilted, textured 40 x 30 cm plate at 1.2 m approaching at 2 m/s
+//  - target_sideways: the plate turned 30 degrees, sliding sideways at 1.5 m/s
+//                     (its intersection with each ray moves: a radial speed of
+//                     about 0.9 m/s although the motion is lateral)
+//  - fan:             a 4-blade fan of 18 cm radius at 0.6 m, 1500 rpm, blades at
+//                     a constant angle so the radial speed grows with the radius
+//                     (up to about 7 m/s at the tips), like the paper's Figure 7
+//  - pellet:          a 6 mm airsoft pellet at 0.4 m flying at the camera at 99 m/s
+//                     (the paper's Figure 12) along the ray of pixel (80, 60);
+//                     meant for simultaneous subframes: in 4 ms it has passed the camera
+//  - pingpong:        a 40 mm ball at 1 m, 8 m/s towards the camera and 2 m/s sideways
+//  - box:             a hand-sized box at 0.7 m swinging 5 cm back and forth along
+//                     the optical axis at 1.5 Hz (peak speed 0.47 m/s)
+//  - wall:            the background alone, static (a calibration target)
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "../core/constants.hpp"
+#include "../core/error.hpp"
+#include "scene.hpp"
+
+namespace dtof::sim {
+
+inline std::vector<std::string> scene_names() {
+    return {"target", "target_sideways", "fan", "pellet", "pingpong", "box", "wall"};
+}
+
+inline scene make_scene(std::string_view name) {
+    scene s;
+    s.name = std::string(name);
+    const double deg = pi / 180.0;
+    if (name == "target") {
+        plate p;
+        p.path = trajectory::uniform({0.02, 0.0, 1.2}, {0.0, 0.0, -2.0});
+        p.axes = tilted_frame(25 * deg, -10 * deg);
+        p.half_width_m = 0.20;
+        p.half_height_m = 0.15;
+        p.albedo = albedo_pattern::checker(0.6, 0.3, 0.05);
+        s.add("target", p).add("wall", wall_at(3.0));
+    } else if (name == "target_sideways") {
+        plate p;
+        p.path = trajectory::uniform({-0.05, 0.0, 1.2}, {1.5, 0.0, 0.0});
+        p.axes = tilted_frame(30 * deg, 0.0);
+        p.half_width_m = 0.20;
+        p.half_height_m = 0.15;
+        p.albedo = albedo_pattern::checker(0.6, 0.3, 0.05);
+        s.add("target", p).add("wall", wall_at(3.0));
+    } else if (name == "fan") {
+        fan f;
+        f.centre = {0.0, 0.0, 0.6};
+        f.blades = 4;
+        f.hub_radius_m = 0.035;
+        f.tip_radius_m = 0.18;
+        f.blade_width_rad = 0.9;
+        f.pitch_m = 0.0;
+        f.slope = -0.25; // dz/dt = slope * rho * omega < 0: the blade faces approach
+        f.rpm = 1500.0;
+        f.blade_albedo =
+            albedo_pattern::plain(0.35); // bright but below the pmd19k full well at 0.6 m
+        s.add("fan", f).add("wall", wall_at(2.0));
+    } else if (name == "pellet") {
+        // along the ray of pixel (80, 60) of a 160 x 120, F = 140 camera
+        const vec3 n = normalized(vec3{0.5, 0.5, 140.0});
+        sphere b;
+        b.radius_m = 0.003;
+        b.path = trajectory::uniform(n * 0.4, n * -99.0);
+        b.albedo = albedo_pattern::plain(0.15);
+        s.add("pellet", b).add("wall", wall_at(2.5));
+    } else if (name == "pingpong") {
+        sphere b;
+        b.radius_m = 0.02;
+        b.path = trajectory::uniform({-0.05, 0.02, 1.0}, {2.0, 0.0, -8.0});
+        b.albedo = albedo_pattern::plain(0.85);
+        s.add("ball", b).add("wall", wall_at(2.5));
+    } else if (name == "box") {
+        box b;
+        b.path = trajectory::oscillating({0.0, 0.0, 0.7}, {0.0, 0.0, 0.05}, 1.5);
+        b.axes = tilted_frame(30 * deg, -20 * deg);
+        b.half_extent_m = {0.04, 0.06, 0.025};
+        b.albedo = albedo_pattern::checker(0.4, 0.2, 0.02);
+        s.add("box", b).add("wall", wall_at(2.0));
+    } else if (name == "wall") {
+        s.add("wall", wall_at(2.0, albedo_pattern::plain(0.6)));
+    } else {
+        std::string known;
+        for (const auto& n : scene_names())
+            known += (known.empty() ? "" : ", ") + n;
+        throw domain_error("unknown scene \"" + std::string(name) + "\"; known: " + known);
+    }
+    return s;
+}
+
+} // namespace dtof::sim

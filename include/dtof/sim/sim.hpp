@@ -1,0 +1,17 @@
+#pragma once
+// The simulator: scenes with analytic geometry and motion, a pinhole camera,
+// a two-bucket sensor with noise, and the renderer that produces captures
+// through any sensor layout policy. Core dependencies only; sim/write.hpp
+// adds the capture-folder writer (dtof::io).
+#include "albedo.hpp"
+#include "camera.hpp"
+#include "geometry.hpp"
+#include "objects.hpp"
+#include "plans.hpp"
+#include "presets.hpp"
+#include "random.hpp"
+#include "render.hpp"
+#include "scene.hpp"
+#include "scenes.hpp"
+#include "sensor.hpp"
+#include "trajectory.hpp"

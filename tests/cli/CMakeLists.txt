@@ -1,0 +1,18 @@
+# The dtof tool as a user runs it: exit statuses, one-line errors, the JSON
+# of `dtof design`, and the demo path (simulate the fan, reconstruct it).
+if(NOT TARGET dtof_tool)
+  return()
+endif()
+
+dtof_add_test(dtof_test_cli SOURCES test_cli.cpp LIBS dtof::io LABELS cli)
+target_compile_definitions(dtof_test_cli PRIVATE DTOF_TOOL="$<TARGET_FILE:dtof_tool>"
+                                                 DTOF_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work")
+add_dependencies(dtof_test_cli dtof_tool)
+
+# The demo path, small: what scripts/demo runs, at the pmd19k size, checked
+# by a CMake script (exit statuses, files, the error table).
+add_test(NAME dtof_cli_demo_path
+         COMMAND ${CMAKE_COMMAND} -DDTOF_TOOL=$<TARGET_FILE:dtof_tool>
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/demo_path
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/demo_path.cmake)
+set_tests_properties(dtof_cli_demo_path PROPERTIES LABELS cli TIMEOUT 300)

@@ -1,0 +1,50 @@
+# cmake -DDTOF_TOOL=... -DWORK=... -P demo_path.cmake
+# Simulates the fan and reconstructs it, as scripts/demo does, and checks the
+# exit statuses, the result folder and the printed error table.
+file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK})
+
+function(run expect_status)
+  execute_process(COMMAND ${DTOF_TOOL} ${ARGN}
+                  RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT status EQUAL expect_status)
+    message(FATAL_ERROR "dtof ${ARGN}\nexited ${status}, expected ${expect_status}\nstdout: ${out}\nstderr: ${err}")
+  endif()
+  set(last_out "${out}" PARENT_SCOPE)
+endfunction()
+
+run(0 simulate --scene fan --preset pmd19k --plan quadrature --layout dual_sensor --simultaneous
+       --noise off --supersampling 1 --out ${WORK}/fan)
+run(0 info ${WORK}/fan)
+if(NOT last_out MATCHES "valid: yes")
+  message(FATAL_ERROR "dtof info does not call the simulated capture valid:\n${last_out}")
+endif()
+run(0 reconstruct ${WORK}/fan --out ${WORK}/fan-result)
+foreach(f velocity.npy depth.npy amplitude.npy velocity.png depth.png amplitude.png result.json)
+  if(NOT EXISTS ${WORK}/fan-result/${f})
+    message(FATAL_ERROR "the result folder lacks ${f}")
+  endif()
+endforeach()
+if(NOT last_out MATCHES "velocity \\[m/s\\]" OR NOT last_out MATCHES "depth \\[m\\]")
+  message(FATAL_ERROR "no error table in the output:\n${last_out}")
+endif()
+file(READ ${WORK}/fan-result/result.json json)
+string(JSON used GET "${json}" estimator used)
+string(JSON p95 GET "${json}" errors velocity_mps p95_abs)
+string(JSON fraction GET "${json}" errors valid_fraction)
+if(NOT used STREQUAL "quadrature")
+  message(FATAL_ERROR "auto chose ${used} for simultaneous quadrature subframes")
+endif()
+if(p95 GREATER 0.001 OR fraction LESS 0.8)
+  message(FATAL_ERROR "noise-free fan: velocity p95 error ${p95} m/s, valid fraction ${fraction}")
+endif()
+
+# the paper's capture: one subframe after another, with noise
+run(0 simulate --scene fan --preset pmd19k --out ${WORK}/fan-paper)
+run(0 reconstruct ${WORK}/fan-paper --out ${WORK}/fan-paper-result --quiet)
+file(READ ${WORK}/fan-paper-result/result.json json)
+string(JSON used GET "${json}" estimator used)
+if(NOT used STREQUAL "fit")
+  message(FATAL_ERROR "auto chose ${used} for sequential subframes")
+endif()
+message(STATUS "demo path: ok")
