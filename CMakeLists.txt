@@ -54,6 +54,7 @@ if(DTOF_BUILD_TESTS)
   enable_testing()
 endif()
 
+add_subdirectory(src/kernels)
 if(DTOF_BUILD_DRIVERS AND EXISTS ${PROJECT_SOURCE_DIR}/drivers/CMakeLists.txt)
   add_subdirectory(drivers)
 endif()

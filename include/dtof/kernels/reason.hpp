@@ -1,0 +1,34 @@
+#pragma once
+// Why a pixel is invalid: one bit per cause, several may be set. A pixel with
+// any bit set has NaN in every output map.
+#include <cstdint>
+#include <string>
+
+namespace dtof::kernels {
+
+namespace reason {
+inline constexpr std::uint8_t none = 0;
+inline constexpr std::uint8_t zero_signal = 1;   ///< the estimator's denominator magnitude is exactly 0
+inline constexpr std::uint8_t low_amplitude = 2; ///< magnitude below pixel_options::min_magnitude_e
+inline constexpr std::uint8_t saturated = 4;     ///< an input at the saturation code, or flagged by the mask
+inline constexpr std::uint8_t out_of_range = 8;  ///< r >= 1, |v| above max_speed_mps, or beyond the sinc lobe
+inline constexpr std::uint8_t not_finite = 16;   ///< an input sample is NaN or infinite
+} // namespace reason
+
+/// "zero_signal|saturated" style text for a reason mask ("ok" for none).
+inline std::string describe_reason(std::uint8_t r) {
+    if (r == reason::none) return "ok";
+    std::string out;
+    auto add = [&](std::uint8_t bit, const char* name) {
+        if (r & bit) out += (out.empty() ? "" : "|") + std::string(name);
+    };
+    add(reason::zero_signal, "zero_signal");
+    add(reason::low_amplitude, "low_amplitude");
+    add(reason::saturated, "saturated");
+    add(reason::out_of_range, "out_of_range");
+    add(reason::not_finite, "not_finite");
+    if (r & ~0x1Fu) out += (out.empty() ? "" : "|") + std::string("unknown");
+    return out;
+}
+
+} // namespace dtof::kernels

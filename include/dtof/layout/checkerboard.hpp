@@ -1,0 +1,188 @@
+#pragma once
+// Checkerboard layout: two subframes share one plane and one exposure; the
+// "even" subframe is measured where (x + y) % 2 == 0 (x the column, y the
+// row), the "odd" one on the other pixels. Recovering a full-resolution image
+// of one subframe needs its samples at the pixels that carry the other.
+//
+// interpolate (default): each missing sample is a weighted mean of its four
+// measured neighbours, guided by the other subframe of the same plane, which
+// IS measured at the missing pixel p. For a neighbour q the guide there is
+// estimated from the guide samples around q (the mean of its complete
+// left/right and up/down pairs, exact on a linear guide); the weight falls with
+// the difference d_q = g(p) - g^(q) as 1 / (1 + (d_q / (edge_threshold * s))^2),
+// s the local guide magnitude. Neighbours across a step of the guide get
+// almost no weight, so edges stay sharp; on a linear guide opposite
+// neighbours get equal weights, so a linear field is reproduced exactly.
+//
+// half_resolution: no arithmetic at all. Pixels 2X and 2X + 1 of a row form a
+// cell holding one sample of each subframe; both pixels of the cell receive
+// the cell's raw sample of the subframe. Every output value is a raw sample,
+// the horizontal resolution is halved, and the full-grid contract of
+// demultiplex is kept (so subframes can be combined pixel by pixel). The last
+// column of an odd-width frame is invalid for the subframe it does not carry.
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string_view>
+
+#include "checks.hpp"
+#include "concept.hpp"
+
+namespace dtof {
+
+enum class checkerboard_mode { interpolate, half_resolution };
+
+struct checkerboard {
+    static constexpr std::string_view name = "checkerboard";
+
+    checkerboard_mode mode = checkerboard_mode::interpolate;
+    /// Relative guide difference at which a neighbour's weight halves.
+    double edge_threshold = 0.05;
+
+    static constexpr int parity_of(pixel_set p) { return p == pixel_set::odd ? 1 : 0; }
+
+    int subframe_at(const capture_meta& m, int plane, int x, int y) const {
+        const int parity = (x + y) % 2;
+        for (std::size_t j = 0; j < m.subframes.size(); ++j) {
+            const auto& s = m.subframes[j];
+            if (s.plane == plane && (s.pixels == pixel_set::all || parity_of(s.pixels) == parity))
+                return static_cast<int>(j);
+        }
+        return -1;
+    }
+
+    std::array<double, 2> scene_position(const capture_meta&, int, int x, int y) const {
+        return {static_cast<double>(x), static_cast<double>(y)};
+    }
+
+    void validate(const capture_meta& m, int plane_count) const {
+        layout_checks::frame_and_planes(name, m, plane_count);
+        const auto pre = layout_checks::prefix(name);
+        if (!(edge_threshold > 0.0) || !std::isfinite(edge_threshold))
+            throw layout_error(pre + "edge_threshold " + std::to_string(edge_threshold) +
+                               " must be a positive, finite number");
+        for (std::size_t j = 0; j < m.subframes.size(); ++j) {
+            const auto& s = m.subframes[j];
+            if (s.pixels == pixel_set::all)
+                throw layout_error(pre + "subframe " + std::to_string(j) +
+                                   " has no \"pixels\": \"even\" or \"odd\" (it says \"all\"); every "
+                                   "checkerboard subframe names the half of its plane it is measured on");
+            if (s.sensor != 0)
+                throw layout_error(pre + "subframe " + std::to_string(j) + " has \"sensor\": " +
+                                   std::to_string(s.sensor) + "; only the dual_sensor layout has a sensor 1");
+            for (std::size_t i = 0; i < j; ++i)
+                if (m.subframes[i].plane == s.plane && m.subframes[i].pixels == s.pixels)
+                    throw layout_error(pre + "subframes " + std::to_string(i) + " and " + std::to_string(j) +
+                                       " both claim the " + layout_checks::pixels_name(s.pixels) +
+                                       " pixels of plane " + std::to_string(s.plane));
+        }
+    }
+
+    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe, image_view<float> out,
+                     image_view<std::uint8_t> valid) const {
+        layout_checks::raw_shape(name, m, raw);
+        validate(m, raw.planes);
+        layout_checks::subframe_index(name, m, subframe);
+        layout_checks::outputs(name, m, out, valid);
+        const auto& s = m.subframes[static_cast<std::size_t>(subframe)];
+        const auto in = layout_checks::plane_view(raw, s.plane);
+        const int parity = parity_of(s.pixels);
+        if (mode == checkerboard_mode::half_resolution)
+            half_resolution(in, parity, out, valid);
+        else
+            interpolate(in, parity, out, valid);
+    }
+
+  private:
+    static constexpr float nan = std::numeric_limits<float>::quiet_NaN();
+
+    static void half_resolution(image_view<const float> in, int parity, image_view<float> out,
+                                image_view<std::uint8_t> valid) {
+        for (int y = 0; y < in.height; ++y)
+            for (int x = 0; x < in.width; ++x) {
+                const int cell = x - x % 2;
+                const int xs = ((cell + y) % 2 == parity) ? cell : cell + 1;
+                const bool ok = xs < in.width && std::isfinite(in(xs, y));
+                out(x, y) = ok ? in(xs, y) : nan;
+                valid(x, y) = ok ? 1 : 0;
+            }
+    }
+
+    void interpolate(image_view<const float> in, int parity, image_view<float> out,
+                     image_view<std::uint8_t> valid) const {
+        const int w = in.width, h = in.height;
+        static constexpr int dx[4] = {-1, 1, 0, 0};
+        static constexpr int dy[4] = {0, 0, -1, 1};
+        auto inside = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h; };
+        auto finite_at = [&](int x, int y) { return inside(x, y) && std::isfinite(in(x, y)); };
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                if ((x + y) % 2 == parity) {
+                    const bool ok = std::isfinite(in(x, y));
+                    out(x, y) = ok ? in(x, y) : nan;
+                    valid(x, y) = ok ? 1 : 0;
+                    continue;
+                }
+                // (x, y) carries the guide; its four neighbours carry the subframe.
+                const bool guided = std::isfinite(in(x, y));
+                const double g = guided ? in(x, y) : 0.0;
+                double value[4] = {0, 0, 0, 0}, guide_diff[4] = {0, 0, 0, 0};
+                double guide_mag = std::fabs(g);
+                bool use[4] = {false, false, false, false};
+                int n = 0, n_guide = guided ? 1 : 0;
+                for (int k = 0; k < 4; ++k) {
+                    const int qx = x + dx[k], qy = y + dy[k];
+                    use[k] = finite_at(qx, qy);
+                    if (!use[k]) continue;
+                    ++n;
+                    value[k] = in(qx, qy);
+                    // Guide at q: the mean of the complete opposite pairs around q (exact on a
+                    // linear guide, also on the border), else of whatever guide samples q has.
+                    double pair_sum = 0.0, any_sum = 0.0;
+                    int pairs = 0, count = 0;
+                    for (int i = 0; i < 4; i += 2) {
+                        const bool a = finite_at(qx + dx[i], qy + dy[i]);
+                        const bool b = finite_at(qx + dx[i + 1], qy + dy[i + 1]);
+                        const double va = a ? in(qx + dx[i], qy + dy[i]) : 0.0;
+                        const double vb = b ? in(qx + dx[i + 1], qy + dy[i + 1]) : 0.0;
+                        if (a && b) {
+                            pair_sum += 0.5 * (va + vb);
+                            ++pairs;
+                        }
+                        any_sum += va + vb;
+                        count += int(a) + int(b);
+                    }
+                    const double g_q = pairs > 0 ? pair_sum / pairs : (count > 0 ? any_sum / count : g);
+                    guide_diff[k] = guided ? g - g_q : 0.0;
+                    if (count > 0) {
+                        guide_mag += std::fabs(g_q);
+                        ++n_guide;
+                    }
+                }
+                if (n == 0) {
+                    out(x, y) = nan;
+                    valid(x, y) = 0;
+                    continue;
+                }
+                // Cauchy weights on the guide difference, relative to the local guide level;
+                // the tiny floor keeps an all-zero guide (no signal) an unweighted mean.
+                const double scale = edge_threshold * (n_guide > 0 ? guide_mag / n_guide : 0.0) + 1e-30;
+                double wsum = 0.0, vsum = 0.0, plain = 0.0;
+                for (int k = 0; k < 4; ++k) {
+                    if (!use[k]) continue;
+                    const double t = guide_diff[k] / scale;
+                    const double wk = 1.0 / (1.0 + t * t);
+                    wsum += wk;
+                    vsum += wk * value[k];
+                    plain += value[k];
+                }
+                out(x, y) = static_cast<float>(wsum > 0.0 ? vsum / wsum : plain / n);
+                valid(x, y) = 1;
+            }
+    }
+};
+
+static_assert(sensor_layout<checkerboard>);
+
+} // namespace dtof

@@ -1,0 +1,119 @@
+#pragma once
+// Dual-sensor layout: two co-axial sensors expose at the same time; each
+// subframe is a whole plane of sensor 0 or sensor 1. meta.registration maps
+// sensor-1 pixel coordinates to sensor-0 pixel coordinates (an affine 2x3
+// map), so a sensor-1 plane is resampled onto the sensor-0 grid through its
+// inverse, bilinearly. Sensor-0 pixels whose preimage falls outside the
+// sensor-1 frame (or touches a non-finite sample) are invalid.
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <string_view>
+
+#include "checks.hpp"
+#include "concept.hpp"
+
+namespace dtof {
+
+/// The inverse of an affine map, or throws layout_error if it is singular or not finite.
+inline affine2 inverse(const affine2& a) {
+    const auto& m = a.m;
+    for (double v : m)
+        if (!std::isfinite(v)) throw layout_error("registration: the affine map has a non-finite entry");
+    const double det = m[0] * m[4] - m[1] * m[3];
+    const double scale = std::fabs(m[0] * m[4]) + std::fabs(m[1] * m[3]);
+    if (det == 0.0 || std::fabs(det) <= 1e-12 * scale)
+        throw layout_error("registration: the affine map is singular (determinant " + std::to_string(det) +
+                           "); it must map sensor-1 pixels one-to-one onto sensor-0 pixels");
+    const double i0 = m[4] / det, i1 = -m[1] / det, i3 = -m[3] / det, i4 = m[0] / det;
+    return affine2{{i0, i1, -(i0 * m[2] + i1 * m[5]), i3, i4, -(i3 * m[2] + i4 * m[5])}};
+}
+
+struct dual_sensor {
+    static constexpr std::string_view name = "dual_sensor";
+
+    int subframe_at(const capture_meta& m, int plane, int /*x*/, int /*y*/) const {
+        for (std::size_t j = 0; j < m.subframes.size(); ++j)
+            if (m.subframes[j].plane == plane) return static_cast<int>(j);
+        return -1;
+    }
+
+    /// Sensor-1 samples look at registration(x, y) on the sensor-0 grid.
+    std::array<double, 2> scene_position(const capture_meta& m, int subframe, int x, int y) const {
+        layout_checks::subframe_index(name, m, subframe);
+        if (m.subframes[static_cast<std::size_t>(subframe)].sensor == 1) {
+            if (!m.registration)
+                throw layout_error(layout_checks::prefix(name) + "subframe " + std::to_string(subframe) +
+                                   " is on sensor 1 but the capture has no \"registration\"");
+            return m.registration->apply(x, y);
+        }
+        return {static_cast<double>(x), static_cast<double>(y)};
+    }
+
+    void validate(const capture_meta& m, int plane_count) const {
+        layout_checks::frame_and_planes(name, m, plane_count);
+        layout_checks::one_plane_per_subframe(name, m, true);
+        bool any_sensor1 = false;
+        for (const auto& s : m.subframes) any_sensor1 = any_sensor1 || s.sensor == 1;
+        if (any_sensor1 && !m.registration)
+            throw layout_error(layout_checks::prefix(name) +
+                               "a subframe is on sensor 1 but the capture has no \"registration\" "
+                               "(the 2x3 affine map from sensor-1 to sensor-0 pixel coordinates)");
+        if (m.registration) (void)inverse(*m.registration);
+    }
+
+    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe, image_view<float> out,
+                     image_view<std::uint8_t> valid) const {
+        layout_checks::raw_shape(name, m, raw);
+        validate(m, raw.planes);
+        layout_checks::subframe_index(name, m, subframe);
+        layout_checks::outputs(name, m, out, valid);
+        const auto& s = m.subframes[static_cast<std::size_t>(subframe)];
+        const auto in = layout_checks::plane_view(raw, s.plane);
+        constexpr float nan = std::numeric_limits<float>::quiet_NaN();
+        if (s.sensor == 0) {
+            for (int y = 0; y < m.height; ++y)
+                for (int x = 0; x < m.width; ++x) {
+                    const bool ok = std::isfinite(in(x, y));
+                    out(x, y) = ok ? in(x, y) : nan;
+                    valid(x, y) = ok ? 1 : 0;
+                }
+            return;
+        }
+        const affine2 to_sensor1 = inverse(*m.registration);
+        for (int y = 0; y < m.height; ++y)
+            for (int x = 0; x < m.width; ++x) {
+                const auto [u, v] = to_sensor1.apply(x, y);
+                const double value = bilinear(in, u, v);
+                const bool ok = std::isfinite(value);
+                out(x, y) = ok ? static_cast<float>(value) : nan;
+                valid(x, y) = ok ? 1 : 0;
+            }
+    }
+
+    /// Bilinear sample at (u, v) in pixel coordinates, NaN outside [0, w-1] x [0, h-1].
+    /// A preimage within 1e-9 pixel of the border counts as on it (rounding of the
+    /// inverse map must not lose the border row).
+    static double bilinear(image_view<const float> in, double u, double v) {
+        constexpr double slack = 1e-9;
+        const double w1 = in.width - 1, h1 = in.height - 1;
+        if (!(u >= -slack && v >= -slack && u <= w1 + slack && v <= h1 + slack))
+            return std::numeric_limits<double>::quiet_NaN();
+        u = u < 0 ? 0 : (u > w1 ? w1 : u);
+        v = v < 0 ? 0 : (v > h1 ? h1 : v);
+        int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(std::floor(v));
+        if (x0 >= in.width - 1) x0 = in.width > 1 ? in.width - 2 : 0;
+        if (y0 >= in.height - 1) y0 = in.height > 1 ? in.height - 2 : 0;
+        const double fx = u - x0, fy = v - y0;
+        const int x1 = in.width > 1 ? x0 + 1 : x0, y1 = in.height > 1 ? y0 + 1 : y0;
+        const double top = (1.0 - fx) * in(x0, y0) + fx * in(x1, y0);
+        const double bottom = (1.0 - fx) * in(x0, y1) + fx * in(x1, y1);
+        return (1.0 - fy) * top + fy * bottom;
+    }
+};
+
+static_assert(sensor_layout<dual_sensor>);
+
+} // namespace dtof

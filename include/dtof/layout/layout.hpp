@@ -1,0 +1,9 @@
+#pragma once
+// Sensor layouts: the concept, the built-in policies, run-time selection.
+#include "any_layout.hpp"
+#include "checkerboard.hpp"
+#include "concept.hpp"
+#include "demultiplex.hpp"
+#include "dual_sensor.hpp"
+#include "registry.hpp"
+#include "sequential.hpp"

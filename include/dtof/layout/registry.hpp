@@ -1,0 +1,95 @@
+#pragma once
+// Layouts by name: meta.json's "layout" string picks the policy here, so no
+// code elsewhere switches on names. The built-in three are registered; a user
+// layout registers once (layout_registry::global().add<my_layout>()) and every
+// tool that reads captures through the registry understands it.
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "any_layout.hpp"
+#include "checkerboard.hpp"
+#include "dual_sensor.hpp"
+#include "sequential.hpp"
+
+namespace dtof {
+
+class layout_registry {
+  public:
+    using factory = std::function<any_layout()>;
+
+    /// An empty registry; global() is the one pre-filled with the built-ins.
+    layout_registry() = default;
+
+    /// Registers a factory under `name`; throws layout_error if the name is taken
+    /// and `replace` is false.
+    void add(std::string name, factory make, bool replace = false) {
+        if (name.empty()) throw layout_error("layout registry: a layout needs a non-empty name");
+        if (!make) throw layout_error("layout registry: empty factory for layout \"" + name + "\"");
+        std::lock_guard lock(mutex_);
+        if (!replace && factories_.count(name))
+            throw layout_error("layout registry: a layout named \"" + name +
+                               "\" is already registered (pass replace = true to override it)");
+        factories_[std::move(name)] = std::move(make);
+    }
+    /// Registers a layout value under its own L::name.
+    template <sensor_layout L>
+    void add(L prototype = L{}, bool replace = false) {
+        add(std::string(L::name), [p = std::move(prototype)] { return any_layout(p); }, replace);
+    }
+
+    bool contains(std::string_view name) const {
+        std::lock_guard lock(mutex_);
+        return factories_.count(std::string(name)) != 0;
+    }
+    std::vector<std::string> names() const {
+        std::lock_guard lock(mutex_);
+        std::vector<std::string> out;
+        for (const auto& kv : factories_) out.push_back(kv.first);
+        return out;
+    }
+    /// The layout registered as `name`, or layout_error listing the known names.
+    any_layout make(std::string_view name) const {
+        factory f;
+        {
+            std::lock_guard lock(mutex_);
+            auto it = factories_.find(std::string(name));
+            if (it != factories_.end()) f = it->second;
+        }
+        if (!f) {
+            std::string known;
+            for (const auto& n : names()) known += (known.empty() ? "\"" : ", \"") + n + "\"";
+            throw layout_error("unknown sensor layout \"" + std::string(name) + "\" (key \"layout\"); known: " +
+                               known);
+        }
+        return f();
+    }
+
+    /// The process-wide registry, holding sequential, checkerboard and dual_sensor.
+    static layout_registry& global() {
+        static layout_registry r = with_builtins();
+        return r;
+    }
+
+  private:
+    static layout_registry with_builtins() {
+        layout_registry r;
+        r.add<sequential>();
+        r.add<checkerboard>();
+        r.add<dual_sensor>();
+        return r;
+    }
+    layout_registry(layout_registry&& o) noexcept : factories_(std::move(o.factories_)) {}
+
+    mutable std::mutex mutex_;
+    std::map<std::string, factory, std::less<>> factories_;
+};
+
+/// The layout a capture names in meta.layout, from the global registry.
+inline any_layout layout_of(const capture_meta& meta) { return layout_registry::global().make(meta.layout); }
+
+} // namespace dtof

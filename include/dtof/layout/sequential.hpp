@@ -1,0 +1,53 @@
+#pragma once
+// Sequential layout: each subframe is a whole raw plane of its own, captured
+// one after another on one sensor. Demultiplexing is the identity.
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string_view>
+
+#include "checks.hpp"
+#include "concept.hpp"
+
+namespace dtof {
+
+struct sequential {
+    static constexpr std::string_view name = "sequential";
+
+    int subframe_at(const capture_meta& m, int plane, int /*x*/, int /*y*/) const {
+        for (std::size_t j = 0; j < m.subframes.size(); ++j)
+            if (m.subframes[j].plane == plane) return static_cast<int>(j);
+        return -1;
+    }
+
+    std::array<double, 2> scene_position(const capture_meta&, int, int x, int y) const {
+        return {static_cast<double>(x), static_cast<double>(y)};
+    }
+
+    void validate(const capture_meta& m, int plane_count) const {
+        layout_checks::frame_and_planes(name, m, plane_count);
+        layout_checks::one_plane_per_subframe(name, m, false);
+    }
+
+    /// Copies the plane; non-finite samples are marked invalid (NaN).
+    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe, image_view<float> out,
+                     image_view<std::uint8_t> valid) const {
+        layout_checks::raw_shape(name, m, raw);
+        validate(m, raw.planes);
+        layout_checks::subframe_index(name, m, subframe);
+        layout_checks::outputs(name, m, out, valid);
+        const auto in = layout_checks::plane_view(raw, m.subframes[static_cast<std::size_t>(subframe)].plane);
+        for (int y = 0; y < m.height; ++y)
+            for (int x = 0; x < m.width; ++x) {
+                const float v = in(x, y);
+                const bool ok = std::isfinite(v);
+                out(x, y) = ok ? v : std::numeric_limits<float>::quiet_NaN();
+                valid(x, y) = ok ? 1 : 0;
+            }
+    }
+};
+
+static_assert(sensor_layout<sequential>);
+
+} // namespace dtof
