@@ -12,8 +12,8 @@ namespace kd = dtof::kernels::detail;
 /// The plan of every benchmark: 30 MHz, 1.5 ms exposures (k = 45 000, l = 45 001).
 inline constexpr dtof::frequency_plan bench_plan = dtof::design<dtof::mhz(30), dtof::ms(1.5)>();
 
-#define DTOF_BENCH_DECLARE(name)                                                                                  \
-    const kd::isa_table& folded_table_##name();                                                                   \
+#define DTOF_BENCH_DECLARE(name)                                                                   \
+    const kd::isa_table& folded_table_##name();                                                    \
     void roof_##name(const kd::row_job& job, int inputs, bool uint16_input);
 DTOF_BENCH_DECLARE(sse2)
 DTOF_BENCH_DECLARE(sse4_2)

@@ -47,8 +47,10 @@ struct frame {
 
     frame(int width, int height) : w(width), h(height) {
         const std::size_t n = std::size_t(w) * h;
-        for (auto& p : in) p.resize(n);
-        for (auto& p : out) p.resize(n);
+        for (auto& p : in)
+            p.resize(n);
+        for (auto& p : out)
+            p.resize(n);
         reason.resize(n);
         if constexpr (std::is_same_v<S, std::uint16_t>) {
             opt.gain_e_per_dn = 0.5f;
@@ -58,10 +60,12 @@ struct frame {
         // A physically plausible scene: 96 % valid pixels, the rest dark (zero signal).
         const auto model = sinusoidal_model(bench_plan, 2e4 / (0.5 * bench_plan.exposure_s()));
         std::mt19937 g(42);
-        std::uniform_real_distribution<double> d(0.3, 4.6), v(-80.0, 80.0), a(0.05, 0.7), dark(0.0, 1.0);
+        std::uniform_real_distribution<double> d(0.3, 4.6), v(-80.0, 80.0), a(0.05, 0.7),
+            dark(0.0, 1.0);
         const double fh = bench_plan.heterodyne_hz(), fg = bench_plan.illumination_hz();
         for (std::size_t i = 0; i < n; ++i) {
-            const auto light = received_light::colocated(dark(g) < 0.04 ? 0.0 : a(g), 0.2, d(g), v(g), 0.0);
+            const auto light =
+                received_light::colocated(dark(g) < 0.04 ? 0.0 : a(g), 0.2, d(g), v(g), 0.0);
             const double e[4] = {model.difference(model.window(fh, 0.0, 0.0), light),
                                  model.difference(model.window(fh, pi / 2, 0.0), light),
                                  model.difference(model.window(fg, 0.0, 0.0), light),
@@ -76,7 +80,10 @@ struct frame {
     }
     image_view<const S> iv(int k) const { return {in[k].data(), w, h}; }
     corrected_maps maps() {
-        return {{out[0].data(), w, h}, {out[1].data(), w, h}, {out[2].data(), w, h}, {out[3].data(), w, h},
+        return {{out[0].data(), w, h},
+                {out[1].data(), w, h},
+                {out[2].data(), w, h},
+                {out[3].data(), w, h},
                 {reason.data(), w, h}};
     }
     ratio_depth_planes<S> planes3() const { return {iv(0), iv(2), iv(3)}; }
@@ -89,8 +96,10 @@ template <class S>
 void set_counters(benchmark::State& state, int w, int h, int subframes, const std::string& label) {
     const double pixels = double(w) * h;
     const double bytes = pixels * (subframes * double(sizeof(S)) + 4 * sizeof(float) + 1);
-    state.counters["pixels/s"] = benchmark::Counter(pixels, benchmark::Counter::kIsIterationInvariantRate);
-    state.counters["bytes/s"] = benchmark::Counter(bytes, benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["pixels/s"] =
+        benchmark::Counter(pixels, benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["bytes/s"] =
+        benchmark::Counter(bytes, benchmark::Counter::kIsIterationInvariantRate);
     state.SetLabel(label);
 }
 
@@ -124,7 +133,8 @@ void bench_dispatched(benchmark::State& state, int w, int h, int subframes, isa 
 }
 
 template <class S>
-void bench_folded(benchmark::State& state, int w, int h, int subframes, isa which, const kd::isa_table* t) {
+void bench_folded(benchmark::State& state, int w, int h, int subframes, isa which,
+                  const kd::isa_table* t) {
     frame<S> f(w, h);
     const auto m = f.maps();
     const auto pc = plan_constants::of(bench_plan);
@@ -183,23 +193,24 @@ std::vector<isa_parts> bench_isas() {
 
 template <class S>
 void register_all(const char* sample, int w, int h, int subframes) {
-    const std::string base = "corrected" + std::to_string(subframes) + "/" + sample + "/" + std::to_string(w) +
-                             "x" + std::to_string(h) + "/";
+    const std::string base = "corrected" + std::to_string(subframes) + "/" + sample + "/" +
+                             std::to_string(w) + "x" + std::to_string(h) + "/";
     benchmark::RegisterBenchmark((base + "reference").c_str(), bench_reference<S>, w, h, subframes)
         ->Unit(benchmark::kMicrosecond);
     const auto parts = bench_isas();
     for (const auto& p : parts) {
         const std::string n(isa_name(p.set));
-        benchmark::RegisterBenchmark((base + "dispatched/" + n).c_str(), bench_dispatched<S>, w, h, subframes,
-                                     p.set)
+        benchmark::RegisterBenchmark((base + "dispatched/" + n).c_str(), bench_dispatched<S>, w, h,
+                                     subframes, p.set)
             ->Unit(benchmark::kMicrosecond);
-        benchmark::RegisterBenchmark((base + "folded/" + n).c_str(), bench_folded<S>, w, h, subframes, p.set,
-                                     p.folded)
+        benchmark::RegisterBenchmark((base + "folded/" + n).c_str(), bench_folded<S>, w, h,
+                                     subframes, p.set, p.folded)
             ->Unit(benchmark::kMicrosecond);
     }
     if (!parts.empty()) // the roof with the widest vectors this CPU has
-        benchmark::RegisterBenchmark((base + "roof/" + std::string(isa_name(parts.back().set))).c_str(),
-                                     bench_roof<S>, w, h, subframes, parts.back().set, parts.back().roof)
+        benchmark::RegisterBenchmark(
+            (base + "roof/" + std::string(isa_name(parts.back().set))).c_str(), bench_roof<S>, w, h,
+            subframes, parts.back().set, parts.back().roof)
             ->Unit(benchmark::kMicrosecond);
 }
 

@@ -20,8 +20,10 @@ void roof_rows(const kd::row_job& job, int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
         const Sample* in[NI];
         float* out[NO];
-        for (int i = 0; i < NI; ++i) in[i] = static_cast<const Sample*>(job.in[i]) + y * job.in_stride[i];
-        for (int o = 0; o < NO; ++o) out[o] = job.out[o] + y * job.out_stride[o];
+        for (int i = 0; i < NI; ++i)
+            in[i] = static_cast<const Sample*>(job.in[i]) + y * job.in_stride[i];
+        for (int o = 0; o < NO; ++o)
+            out[o] = job.out[o] + y * job.out_stride[o];
         std::uint8_t* reason = job.reason + y * job.reason_stride;
         for (int x = 0; x + N <= job.width; x += N) {
             B v[NI];
@@ -31,7 +33,8 @@ void roof_rows(const kd::row_job& job, int y0, int y1) {
                 else
                     v[i] = kd::widen_u16<A>(in[i] + x);
             }
-            for (int o = 0; o < NO; ++o) v[o % NI].store_aligned(out[o] + x);
+            for (int o = 0; o < NO; ++o)
+                v[o % NI].store_aligned(out[o] + x);
             kd::narrow_store_u8<A>(B(0.0f), reason + x);
         }
     }
@@ -39,7 +42,8 @@ void roof_rows(const kd::row_job& job, int y0, int y1) {
 } // namespace
 
 const kd::isa_table& DTOF_BENCH_CAT(folded_table_, DTOF_BENCH_NAME)() {
-    static constexpr auto table = kd::make_isa_table<DTOF_BENCH_ARCH, kd::fixed_constants<bench_plan>>();
+    static constexpr auto table =
+        kd::make_isa_table<DTOF_BENCH_ARCH, kd::fixed_constants<bench_plan>>();
     return table;
 }
 
@@ -49,7 +53,8 @@ void DTOF_BENCH_CAT(roof_, DTOF_BENCH_NAME)(const kd::row_job& job, int inputs, 
         inputs == 3 ? roof_rows<A, std::uint16_t, 3, 4>(job, 0, job.height)
                     : roof_rows<A, std::uint16_t, 4, 4>(job, 0, job.height);
     else
-        inputs == 3 ? roof_rows<A, float, 3, 4>(job, 0, job.height) : roof_rows<A, float, 4, 4>(job, 0, job.height);
+        inputs == 3 ? roof_rows<A, float, 3, 4>(job, 0, job.height)
+                    : roof_rows<A, float, 4, 4>(job, 0, job.height);
 }
 
 } // namespace dtof_bench

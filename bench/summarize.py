@@ -2,7 +2,8 @@
 """Markdown tables from `dtof_bench_kernels --benchmark_format=json` output.
 
     dtof_bench_kernels --benchmark_repetitions=5 --benchmark_format=json > run.json
-    python3 bench/summarize.py run.json
+    python3 bench/summarize.py run.json          # Mpixel/s per variant, and the ratios
+    python3 bench/summarize.py --full run.json   # every benchmark: time, Mpixel/s, GB/s
 
 Of the repetitions of each benchmark the fastest (least CPU time) is kept: on
 a shared machine the slower ones measure the neighbours, not the kernel.
@@ -33,7 +34,7 @@ def split(name):
     return kernel, sample, size, variant, isa
 
 
-def main(path):
+def main(path, full=False):
     context, best = load(path)
     best_isa = context.get("dtof.best_isa", "")
     rows = defaultdict(dict)  # (kernel, sample, size) -> {(variant, isa): bench}
@@ -48,13 +49,29 @@ def main(path):
     print(f"Machine: {context.get('host_name', '?')}, {context.get('num_cpus', '?')} CPUs at "
           f"{context.get('mhz_per_cpu', '?')} MHz, best instruction set {best_isa}; "
           f"library build {context.get('library_build_type', '?')}.\n")
-    print("| kernel | input | frame | variant | time [us] | Mpixel/s | GB/s |")
-    print("| --- | --- | --- | --- | ---: | ---: | ---: |")
-    order = {"reference": 0, "dispatched": 1, "folded": 2, "roof": 3}
+    isas = sorted({isa for r in rows.values() for (v, isa) in r if v == "dispatched"},
+                  key=lambda i: ["sse2", "sse4_2", "avx2", "avx512bw", "native"].index(i))
+    if full:
+        print("| kernel | input | frame | variant | time [us] | Mpixel/s | GB/s |")
+        print("| --- | --- | --- | --- | ---: | ---: | ---: |")
+        order = {"reference": 0, "dispatched": 1, "folded": 2, "roof": 3}
+        for key in sorted(rows, key=lambda k: (k[0], k[1], int(k[2].split("x")[0]))):
+            for (variant, isa), b in sorted(rows[key].items(), key=lambda kv: (order[kv[0][0]], kv[0][1])):
+                print(f"| {key[0]} | {key[1]} | {key[2]} | {variant} {isa} | {us(b):.1f} | "
+                      f"{b['pixels/s'] / 1e6:.1f} | {b['bytes/s'] / 1e9:.2f} |")
+        print()
+    # One row per kernel, input and frame: Mpixel/s of every variant, GB/s of the best and the roof.
+    head = ["scalar"] + isas + [f"folded {best_isa}", f"roof {best_isa}"]
+    print("| kernel | input | frame | " + " | ".join(head) + f" | GB/s {best_isa} | GB/s roof |")
+    print("| --- | --- | --- |" + " ---: |" * (len(head) + 2))
     for key in sorted(rows, key=lambda k: (k[0], k[1], int(k[2].split("x")[0]))):
-        for (variant, isa), b in sorted(rows[key].items(), key=lambda kv: (order[kv[0][0]], kv[0][1])):
-            print(f"| {key[0]} | {key[1]} | {key[2]} | {variant} {isa} | {us(b):.1f} | "
-                  f"{b['pixels/s'] / 1e6:.1f} | {b['bytes/s'] / 1e9:.2f} |")
+        r = rows[key]
+        cells = [r.get(("reference", "scalar"))] + [r.get(("dispatched", i)) for i in isas] + \
+                [r.get(("folded", best_isa)), r.get(("roof", best_isa))]
+        mpx = [f"{c['pixels/s'] / 1e6:.0f}" if c else "-" for c in cells]
+        best, roof = r.get(("dispatched", best_isa)), r.get(("roof", best_isa))
+        gbs = [f"{c['bytes/s'] / 1e9:.1f}" if c else "-" for c in (best, roof)]
+        print(f"| {key[0]} | {key[1]} | {key[2]} | " + " | ".join(mpx + gbs) + " |")
 
     print("\n| kernel | input | dispatched / scalar at 640x480 | dispatched / roof bytes/s at 1024x1024 "
           "| folded / run-time plan at 640x480 |")
@@ -72,4 +89,5 @@ def main(path):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "/dev/stdin")
+    args = [a for a in sys.argv[1:] if a != "--full"]
+    main(args[0] if args else "/dev/stdin", full="--full" in sys.argv)

@@ -29,14 +29,16 @@ int main() {
     // The scene: a slanted surface 0.2 .. 0.8 m away, all of it moving at 12.5 m/s.
     const auto model = dtof::sinusoidal_model(plan, 2e7); // electrons per unit of the integral
     const dtof::any_layout layout = dtof::layout_of(meta);
-    dtof::raw_planes raw{1, meta.height, meta.width, std::vector<float>(std::size_t(meta.width) * meta.height)};
+    dtof::raw_planes raw{1, meta.height, meta.width,
+                         std::vector<float>(std::size_t(meta.width) * meta.height)};
     for (int y = 0; y < meta.height; ++y)
         for (int x = 0; x < meta.width; ++x) {
             const int j = layout.subframe_at(meta, 0, x, y);
             const auto& s = meta.subframes[std::size_t(j)];
-            const auto light = dtof::received_light::colocated(1.0, 0.2, 0.2 + 0.02 * x, true_velocity);
-            raw.plane(0)[std::size_t(y) * meta.width + x] = static_cast<float>(
-                model.difference(model.window(s.sensor_frequency_hz, s.phase_rad, s.start_s), light));
+            const auto light =
+                dtof::received_light::colocated(1.0, 0.2, 0.2 + 0.02 * x, true_velocity);
+            raw.plane(0)[std::size_t(y) * meta.width + x] = static_cast<float>(model.difference(
+                model.window(s.sensor_frequency_hz, s.phase_rad, s.start_s), light));
         }
 
     const auto frames = dtof::demultiplex_all(layout, meta, raw);
@@ -58,7 +60,7 @@ int main() {
     const double mean = sum / valid;
     std::printf("layout \"%s\": %d of %d pixels valid\n", std::string(layout.name()).c_str(), valid,
                 meta.width * meta.height);
-    std::printf("recovered v = %.3f m/s (true %.3f m/s), worst pixel off by %.2e m/s\n", mean, true_velocity,
-                worst);
+    std::printf("recovered v = %.3f m/s (true %.3f m/s), worst pixel off by %.2e m/s\n", mean,
+                true_velocity, worst);
     return valid == meta.width * meta.height && worst < 1e-3 ? 0 : 1;
 }

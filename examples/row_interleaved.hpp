@@ -18,26 +18,29 @@ struct row_interleaved {
 
     int subframe_at(const dtof::capture_meta& m, int plane, int, int y) const {
         for (std::size_t j = 0; j < m.subframes.size(); ++j)
-            if (m.subframes[j].plane == plane && parity(m.subframes[j].pixels) == y % 2) return int(j);
+            if (m.subframes[j].plane == plane && parity(m.subframes[j].pixels) == y % 2)
+                return int(j);
         return -1;
     }
     std::array<double, 2> scene_position(const dtof::capture_meta&, int, int x, int y) const {
         return {double(x), double(y)};
     }
     void validate(const dtof::capture_meta& m, int plane_count) const {
-        if (m.width <= 0 || m.height < 2) throw dtof::layout_error("row_interleaved: need at least 2 rows");
+        if (m.width <= 0 || m.height < 2)
+            throw dtof::layout_error("row_interleaved: need at least 2 rows");
         for (std::size_t j = 0; j < m.subframes.size(); ++j) {
             const auto& s = m.subframes[j];
             if (s.plane < 0 || s.plane >= plane_count)
-                throw dtof::layout_error("row_interleaved: subframe " + std::to_string(j) + " reads plane " +
-                                         std::to_string(s.plane) + " of " + std::to_string(plane_count));
+                throw dtof::layout_error("row_interleaved: subframe " + std::to_string(j) +
+                                         " reads plane " + std::to_string(s.plane) + " of " +
+                                         std::to_string(plane_count));
             if (s.pixels == dtof::pixel_set::all)
                 throw dtof::layout_error("row_interleaved: subframe " + std::to_string(j) +
                                          " needs \"pixels\": \"even\" or \"odd\" (its rows)");
             for (std::size_t i = 0; i < j; ++i)
                 if (m.subframes[i].plane == s.plane && m.subframes[i].pixels == s.pixels)
-                    throw dtof::layout_error("row_interleaved: subframes " + std::to_string(i) + " and " +
-                                             std::to_string(j) + " claim the same rows");
+                    throw dtof::layout_error("row_interleaved: subframes " + std::to_string(i) +
+                                             " and " + std::to_string(j) + " claim the same rows");
         }
     }
     void demultiplex(const dtof::capture_meta& m, const dtof::raw_planes& raw, int subframe,

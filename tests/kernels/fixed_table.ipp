@@ -11,7 +11,8 @@ namespace kt_fixed {
 inline constexpr dtof::frequency_plan plan = dtof::design<dtof::mhz(30), dtof::ms(1.5)>();
 const dtof::kernels::detail::isa_table& DTOF_TEST_TABLE() {
     static constexpr auto table =
-        dtof::kernels::detail::make_isa_table<DTOF_TEST_ARCH, dtof::kernels::detail::fixed_constants<plan>>();
+        dtof::kernels::detail::make_isa_table<DTOF_TEST_ARCH,
+                                              dtof::kernels::detail::fixed_constants<plan>>();
     return table;
 }
 } // namespace kt_fixed

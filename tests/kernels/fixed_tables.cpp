@@ -15,18 +15,23 @@ static_assert(test_plan == dtof::design<dtof::mhz(30), dtof::ms(1.5)>());
 const kd::isa_table* fixed_table(isa which) {
     switch (which) {
 #if DTOF_TEST_HAVE_SSE2
-    case isa::sse2: return &kt_fixed::fixed_table_sse2();
+    case isa::sse2:
+        return &kt_fixed::fixed_table_sse2();
 #endif
 #if DTOF_TEST_HAVE_SSE4_2
-    case isa::sse4_2: return &kt_fixed::fixed_table_sse4_2();
+    case isa::sse4_2:
+        return &kt_fixed::fixed_table_sse4_2();
 #endif
 #if DTOF_TEST_HAVE_AVX2
-    case isa::avx2: return &kt_fixed::fixed_table_avx2();
+    case isa::avx2:
+        return &kt_fixed::fixed_table_avx2();
 #endif
 #if DTOF_TEST_HAVE_AVX512BW
-    case isa::avx512bw: return &kt_fixed::fixed_table_avx512bw();
+    case isa::avx512bw:
+        return &kt_fixed::fixed_table_avx512bw();
 #endif
-    default: return nullptr;
+    default:
+        return nullptr;
     }
 }
 } // namespace kt

@@ -37,7 +37,8 @@ struct plane {
     int width = 0, height = 0, pad = 0;
     std::vector<T> data;
     plane() = default;
-    plane(int w, int h, int p, T fill) : width(w), height(h), pad(p), data(std::size_t(w + p) * h + 1, fill) {}
+    plane(int w, int h, int p, T fill)
+        : width(w), height(h), pad(p), data(std::size_t(w + p) * h + 1, fill) {}
     std::ptrdiff_t stride() const { return width + pad; }
     T& at(int x, int y) { return data[std::size_t(y) * stride() + x]; }
     const T& at(int x, int y) const { return data[std::size_t(y) * stride() + x]; }
@@ -48,32 +49,44 @@ struct plane {
 enum class kernel { ratio, phase, quadrature, corrected3, corrected4 };
 inline const char* kernel_name(kernel k) {
     switch (k) {
-    case kernel::ratio: return "ratio_velocity";
-    case kernel::phase: return "phase_depth";
-    case kernel::quadrature: return "quadrature_velocity";
-    case kernel::corrected3: return "corrected_depth/3";
-    case kernel::corrected4: return "corrected_depth/4";
+    case kernel::ratio:
+        return "ratio_velocity";
+    case kernel::phase:
+        return "phase_depth";
+    case kernel::quadrature:
+        return "quadrature_velocity";
+    case kernel::corrected3:
+        return "corrected_depth/3";
+    case kernel::corrected4:
+        return "corrected_depth/4";
     }
     return "?";
 }
 inline int input_count(kernel k) {
     switch (k) {
     case kernel::ratio:
-    case kernel::phase: return 2;
-    case kernel::corrected3: return 3;
-    default: return 4;
+    case kernel::phase:
+        return 2;
+    case kernel::corrected3:
+        return 3;
+    default:
+        return 4;
     }
 }
 inline int output_count(kernel k) {
     switch (k) {
-    case kernel::ratio: return 1;
-    case kernel::phase: return 3;
-    default: return 4;
+    case kernel::ratio:
+        return 1;
+    case kernel::phase:
+        return 3;
+    default:
+        return 4;
     }
 }
 
 /// Inputs of one kernel call in the order of its planes struct
-/// (ratio: h, m; phase: m0, m90; quadrature and corrected4: h0, h90, m0, m90; corrected3: h0, m0, m90).
+/// (ratio: h, m; phase: m0, m90; quadrature and corrected4: h0, h90, m0, m90; corrected3: h0, m0,
+/// m90).
 template <class S>
 struct inputs {
     std::vector<plane<S>> p;
@@ -84,7 +97,8 @@ struct outputs {
     std::vector<plane<float>> o;
     plane<std::uint8_t> reason;
     outputs(kernel k, int w, int h, int pad) : reason(w, h, pad, 0xEE) {
-        for (int i = 0; i < output_count(k); ++i) o.emplace_back(w, h, pad, -12345.0f);
+        for (int i = 0; i < output_count(k); ++i)
+            o.emplace_back(w, h, pad, -12345.0f);
     }
     image_view<float> v(int i) { return o[std::size_t(i)].view(); }
 };
@@ -95,10 +109,14 @@ struct runner {
     isa set = isa::sse2;
     std::string name() const {
         switch (how) {
-        case dispatched: return "dispatched/" + std::string(isa_name(set));
-        case fixed: return "folded-plan/" + std::string(isa_name(set));
-        case header_template: return "header-only folded-plan/default_arch";
-        case header_runtime: return "header-only run-time plan/default_arch";
+        case dispatched:
+            return "dispatched/" + std::string(isa_name(set));
+        case fixed:
+            return "folded-plan/" + std::string(isa_name(set));
+        case header_template:
+            return "header-only folded-plan/default_arch";
+        case header_runtime:
+            return "header-only run-time plan/default_arch";
         }
         return "?";
     }
@@ -107,7 +125,8 @@ struct runner {
 /// Every way this build and CPU can run the kernels.
 inline std::vector<runner> all_runners() {
     std::vector<runner> r;
-    for (isa i : available_isas()) r.push_back({runner::dispatched, i});
+    for (isa i : available_isas())
+        r.push_back({runner::dispatched, i});
     for (isa i : {isa::sse2, isa::sse4_2, isa::avx2, isa::avx512bw})
         if (fixed_table(i) && cpu_supports(i)) r.push_back({runner::fixed, i});
     r.push_back({runner::header_template, isa::sse2});
@@ -121,15 +140,17 @@ void run(const runner& how, kernel k, const plan_constants& pc, const inputs<S>&
     auto c = [&](int i) { return in.p[std::size_t(i)].cview(); };
     const ratio_planes<S> rp{c(0), c(1)};
     const homodyne_planes<S> hp{c(0), c(1)};
-    const quadrature_planes<S> qp = input_count(k) == 4 ? quadrature_planes<S>{c(0), c(1), c(2), c(3)}
-                                                        : quadrature_planes<S>{};
-    const ratio_depth_planes<S> dp = input_count(k) == 3 ? ratio_depth_planes<S>{c(0), c(1), c(2)}
-                                                         : ratio_depth_planes<S>{};
+    const quadrature_planes<S> qp =
+        input_count(k) == 4 ? quadrature_planes<S>{c(0), c(1), c(2), c(3)} : quadrature_planes<S>{};
+    const ratio_depth_planes<S> dp =
+        input_count(k) == 3 ? ratio_depth_planes<S>{c(0), c(1), c(2)} : ratio_depth_planes<S>{};
     const auto rv = out.reason.view();
     const velocity_maps vm = k == kernel::ratio ? velocity_maps{out.v(0), rv} : velocity_maps{};
-    const phase_maps pm = k == kernel::phase ? phase_maps{out.v(0), out.v(1), out.v(2), rv} : phase_maps{};
-    const quadrature_maps qm =
-        k == kernel::quadrature ? quadrature_maps{out.v(0), out.v(1), out.v(2), out.v(3), rv} : quadrature_maps{};
+    const phase_maps pm =
+        k == kernel::phase ? phase_maps{out.v(0), out.v(1), out.v(2), rv} : phase_maps{};
+    const quadrature_maps qm = k == kernel::quadrature
+                                   ? quadrature_maps{out.v(0), out.v(1), out.v(2), out.v(3), rv}
+                                   : quadrature_maps{};
     const corrected_maps cm = (k == kernel::corrected3 || k == kernel::corrected4)
                                   ? corrected_maps{out.v(0), out.v(1), out.v(2), out.v(3), rv}
                                   : corrected_maps{};
@@ -137,11 +158,16 @@ void run(const runner& how, kernel k, const plan_constants& pc, const inputs<S>&
     switch (how.how) {
     case runner::dispatched:
         switch (k) {
-        case kernel::ratio: return dispatched::ratio_velocity(pc, rp, vm, opt, how.set);
-        case kernel::phase: return dispatched::phase_depth(pc, hp, pm, opt, how.set);
-        case kernel::quadrature: return dispatched::quadrature_velocity(pc, qp, qm, opt, how.set);
-        case kernel::corrected3: return dispatched::corrected_depth(pc, dp, cm, dt, opt, how.set);
-        case kernel::corrected4: return dispatched::corrected_depth(pc, qp, cm, dt, opt, how.set);
+        case kernel::ratio:
+            return dispatched::ratio_velocity(pc, rp, vm, opt, how.set);
+        case kernel::phase:
+            return dispatched::phase_depth(pc, hp, pm, opt, how.set);
+        case kernel::quadrature:
+            return dispatched::quadrature_velocity(pc, qp, qm, opt, how.set);
+        case kernel::corrected3:
+            return dispatched::corrected_depth(pc, dp, cm, dt, opt, how.set);
+        case kernel::corrected4:
+            return dispatched::corrected_depth(pc, qp, cm, dt, opt, how.set);
         }
         return;
     case runner::fixed: {
@@ -149,37 +175,49 @@ void run(const runner& how, kernel k, const plan_constants& pc, const inputs<S>&
         const std::size_t align = t->alignment;
         switch (k) {
         case kernel::ratio:
-            return kd::run_table(*t, kd::kernel_id::ratio, u16, pc, kd::ratio_job(rp, vm, opt, align), opt);
+            return kd::run_table(*t, kd::kernel_id::ratio, u16, pc,
+                                 kd::ratio_job(rp, vm, opt, align), opt);
         case kernel::phase:
-            return kd::run_table(*t, kd::kernel_id::phase, u16, pc, kd::phase_job(hp, pm, opt, align), opt);
+            return kd::run_table(*t, kd::kernel_id::phase, u16, pc,
+                                 kd::phase_job(hp, pm, opt, align), opt);
         case kernel::quadrature:
             return kd::run_table(*t, kd::kernel_id::quadrature, u16, pc,
-                                     kd::quadrature_job(qp, qm, opt, align), opt);
+                                 kd::quadrature_job(qp, qm, opt, align), opt);
         case kernel::corrected3:
             return kd::run_table(*t, kd::kernel_id::corrected3, u16, pc,
-                                     kd::corrected_job(dp, cm, dt, opt, align), opt);
+                                 kd::corrected_job(dp, cm, dt, opt, align), opt);
         case kernel::corrected4:
             return kd::run_table(*t, kd::kernel_id::corrected4, u16, pc,
-                                     kd::corrected_job(qp, cm, dt, opt, align), opt);
+                                 kd::corrected_job(qp, cm, dt, opt, align), opt);
         }
         return;
     }
     case runner::header_template:
         switch (k) {
-        case kernel::ratio: return ratio_velocity<test_plan>(rp, vm, opt);
-        case kernel::phase: return phase_depth<test_plan>(hp, pm, opt);
-        case kernel::quadrature: return quadrature_velocity<test_plan>(qp, qm, opt);
-        case kernel::corrected3: return corrected_depth<test_plan>(dp, cm, dt, opt);
-        case kernel::corrected4: return corrected_depth<test_plan>(qp, cm, dt, opt);
+        case kernel::ratio:
+            return ratio_velocity<test_plan>(rp, vm, opt);
+        case kernel::phase:
+            return phase_depth<test_plan>(hp, pm, opt);
+        case kernel::quadrature:
+            return quadrature_velocity<test_plan>(qp, qm, opt);
+        case kernel::corrected3:
+            return corrected_depth<test_plan>(dp, cm, dt, opt);
+        case kernel::corrected4:
+            return corrected_depth<test_plan>(qp, cm, dt, opt);
         }
         return;
     case runner::header_runtime:
         switch (k) {
-        case kernel::ratio: return ratio_velocity(xsimd::default_arch{}, pc, rp, vm, opt);
-        case kernel::phase: return phase_depth(xsimd::default_arch{}, pc, hp, pm, opt);
-        case kernel::quadrature: return quadrature_velocity(xsimd::default_arch{}, pc, qp, qm, opt);
-        case kernel::corrected3: return corrected_depth(xsimd::default_arch{}, pc, dp, cm, dt, opt);
-        case kernel::corrected4: return corrected_depth(xsimd::default_arch{}, pc, qp, cm, dt, opt);
+        case kernel::ratio:
+            return ratio_velocity(xsimd::default_arch{}, pc, rp, vm, opt);
+        case kernel::phase:
+            return phase_depth(xsimd::default_arch{}, pc, hp, pm, opt);
+        case kernel::quadrature:
+            return quadrature_velocity(xsimd::default_arch{}, pc, qp, qm, opt);
+        case kernel::corrected3:
+            return corrected_depth(xsimd::default_arch{}, pc, dp, cm, dt, opt);
+        case kernel::corrected4:
+            return corrected_depth(xsimd::default_arch{}, pc, qp, cm, dt, opt);
         }
         return;
     }
@@ -187,16 +225,21 @@ void run(const runner& how, kernel k, const plan_constants& pc, const inputs<S>&
 
 /// The reference result of pixel (x, y).
 template <class S>
-reference::pixel_result expected(const frequency_plan& plan, kernel k, const inputs<S>& in, int x, int y,
-                                 const pixel_options& opt, double dt) {
+reference::pixel_result expected(const frequency_plan& plan, kernel k, const inputs<S>& in, int x,
+                                 int y, const pixel_options& opt, double dt) {
     auto s = [&](int i) { return in.p[std::size_t(i)].at(x, y); };
     const bool masked = opt.saturation_mask.data && opt.saturation_mask(x, y) != 0;
     switch (k) {
-    case kernel::ratio: return reference::ratio_pixel(plan, s(0), s(1), masked, opt);
-    case kernel::phase: return reference::phase_pixel(plan, s(0), s(1), masked, opt);
-    case kernel::quadrature: return reference::quadrature_pixel(plan, s(0), s(1), s(2), s(3), masked, opt);
-    case kernel::corrected3: return reference::corrected_pixel(plan, false, s(0), S(0), s(1), s(2), dt, masked, opt);
-    case kernel::corrected4: return reference::corrected_pixel(plan, true, s(0), s(1), s(2), s(3), dt, masked, opt);
+    case kernel::ratio:
+        return reference::ratio_pixel(plan, s(0), s(1), masked, opt);
+    case kernel::phase:
+        return reference::phase_pixel(plan, s(0), s(1), masked, opt);
+    case kernel::quadrature:
+        return reference::quadrature_pixel(plan, s(0), s(1), s(2), s(3), masked, opt);
+    case kernel::corrected3:
+        return reference::corrected_pixel(plan, false, s(0), S(0), s(1), s(2), dt, masked, opt);
+    case kernel::corrected4:
+        return reference::corrected_pixel(plan, true, s(0), s(1), s(2), s(3), dt, masked, opt);
     }
     return {};
 }
@@ -204,28 +247,38 @@ reference::pixel_result expected(const frequency_plan& plan, kernel k, const inp
 /// The kernel's value of output `i` against the reference, in the order of the maps struct.
 inline double expected_output(kernel k, const reference::pixel_result& p, int i) {
     switch (k) {
-    case kernel::ratio: return p.velocity;
-    case kernel::phase: return i == 0 ? p.phase : i == 1 ? p.depth : p.magnitude;
-    case kernel::quadrature: return i == 0 ? p.velocity : i == 1 ? p.phase : i == 2 ? p.depth : p.magnitude;
-    default: return i == 0 ? p.velocity : i == 1 ? p.phase : i == 2 ? p.depth : p.amplitude;
+    case kernel::ratio:
+        return p.velocity;
+    case kernel::phase:
+        return i == 0 ? p.phase : i == 1 ? p.depth : p.magnitude;
+    case kernel::quadrature:
+        return i == 0 ? p.velocity : i == 1 ? p.phase : i == 2 ? p.depth : p.magnitude;
+    default:
+        return i == 0 ? p.velocity : i == 1 ? p.phase : i == 2 ? p.depth : p.amplitude;
     }
 }
 enum class quantity { velocity, phase, depth, magnitude };
 inline quantity quantity_of(kernel k, int i) {
     switch (k) {
-    case kernel::ratio: return quantity::velocity;
-    case kernel::phase: return i == 0 ? quantity::phase : i == 1 ? quantity::depth : quantity::magnitude;
+    case kernel::ratio:
+        return quantity::velocity;
+    case kernel::phase:
+        return i == 0 ? quantity::phase : i == 1 ? quantity::depth : quantity::magnitude;
     default:
-        return i == 0 ? quantity::velocity : i == 1 ? quantity::phase : i == 2 ? quantity::depth : quantity::magnitude;
+        return i == 0   ? quantity::velocity
+               : i == 1 ? quantity::phase
+               : i == 2 ? quantity::depth
+                        : quantity::magnitude;
     }
 }
 
 /// Tolerances of the kernels against the reference (float32 against double).
-inline constexpr double phase_tol = 2e-6;            // rad
-inline constexpr double velocity_rel = 1e-5;         // relative
-inline constexpr double velocity_abs = 1e-4;         // m/s
-inline constexpr double magnitude_rel = 1e-6;        // relative
-inline double depth_tol(const frequency_plan& plan) { // phase_tol in metres, plus float rounding of depth
+inline constexpr double phase_tol = 2e-6;     // rad
+inline constexpr double velocity_rel = 1e-5;  // relative
+inline constexpr double velocity_abs = 1e-4;  // m/s
+inline constexpr double magnitude_rel = 1e-6; // relative
+inline double
+depth_tol(const frequency_plan& plan) { // phase_tol in metres, plus float rounding of depth
     return phase_tol * speed_of_light / (2.0 * plan.illumination_rad_s()) + 1e-6;
 }
 

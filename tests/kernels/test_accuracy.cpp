@@ -15,8 +15,8 @@ using namespace kt;
 
 namespace {
 
-constexpr kernel all_kernels[] = {kernel::ratio, kernel::phase, kernel::quadrature, kernel::corrected3,
-                                  kernel::corrected4};
+constexpr kernel all_kernels[] = {kernel::ratio, kernel::phase, kernel::quadrature,
+                                  kernel::corrected3, kernel::corrected4};
 
 /// Electrons of each input of kernel k for one pixel: a phasor M, a ratio r, H = r M (+ a little
 /// disagreement so the quadrature fit has a residual).
@@ -26,10 +26,14 @@ struct pixel_source {
 
 std::vector<double> arrange(kernel k, const pixel_source& s) {
     switch (k) {
-    case kernel::ratio: return {s.h0, s.m0};
-    case kernel::phase: return {s.m0, s.m90};
-    case kernel::corrected3: return {s.h0, s.m0, s.m90};
-    default: return {s.h0, s.h90, s.m0, s.m90};
+    case kernel::ratio:
+        return {s.h0, s.m0};
+    case kernel::phase:
+        return {s.m0, s.m90};
+    case kernel::corrected3:
+        return {s.h0, s.m0, s.m90};
+    default:
+        return {s.h0, s.h90, s.m0, s.m90};
     }
 }
 
@@ -38,9 +42,9 @@ pixel_source random_pixel(std::mt19937& g, double scale) {
     std::uniform_real_distribution<double> u(-1.0, 1.0), r(-0.5, 0.3), kind(0.0, 1.0);
     pixel_source s{scale * u(g), scale * u(g), 0, 0};
     const double which = kind(g);
-    if (which < 0.03) s.m0 = 0.0;                       // ratio denominator zero
-    if (which > 0.97) s.m0 = s.m90 = 0.0;               // no signal at all
-    if (which > 0.05 && which < 0.08) s.m0 *= 1e-3;     // weak
+    if (which < 0.03) s.m0 = 0.0;                   // ratio denominator zero
+    if (which > 0.97) s.m0 = s.m90 = 0.0;           // no signal at all
+    if (which > 0.05 && which < 0.08) s.m0 *= 1e-3; // weak
     double ratio = r(g);
     if (which > 0.90 && which < 0.92) ratio = 1.0 + kind(g); // beyond the pole
     s.h0 = ratio * s.m0 + 1e-3 * scale * u(g);
@@ -57,7 +61,9 @@ pixel_source physical_pixel(const truth& t, double electrons_per_unit) {
     const auto model = sinusoidal_model(test_plan, electrons_per_unit);
     const auto light = received_light::colocated(t.amplitude, 0.3, t.distance, t.velocity, 0.0);
     const double fh = test_plan.heterodyne_hz(), fg = test_plan.illumination_hz();
-    auto measure = [&](double f, double psi) { return model.difference(model.window(f, psi, 0.0), light); };
+    auto measure = [&](double f, double psi) {
+        return model.difference(model.window(f, psi, 0.0), light);
+    };
     return {measure(fg, 0.0), measure(fg, pi / 2), measure(fh, 0.0), measure(fh, pi / 2)};
 }
 
@@ -72,14 +78,16 @@ S to_sample(double e, const pixel_options& opt) {
 }
 
 template <class S>
-inputs<S> make_inputs(kernel k, int w, int h, int pad, const std::function<pixel_source(int, int)>& f,
-                      const pixel_options& opt) {
+inputs<S> make_inputs(kernel k, int w, int h, int pad,
+                      const std::function<pixel_source(int, int)>& f, const pixel_options& opt) {
     inputs<S> in;
-    for (int i = 0; i < input_count(k); ++i) in.p.emplace_back(w, h, pad, S(77));
+    for (int i = 0; i < input_count(k); ++i)
+        in.p.emplace_back(w, h, pad, S(77));
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const auto e = arrange(k, f(x, y));
-            for (int i = 0; i < input_count(k); ++i) in.p[std::size_t(i)].at(x, y) = to_sample<S>(e[i], opt);
+            for (int i = 0; i < input_count(k); ++i)
+                in.p[std::size_t(i)].at(x, y) = to_sample<S>(e[i], opt);
         }
     return in;
 }
@@ -94,7 +102,8 @@ comparison check_all_runners(kernel k, const inputs<S>& in, const pixel_options&
     comparison total;
     for (const auto& how : all_runners()) {
         INFO("kernel " << std::string(kernel_name(k)) << ", " << how.name() << ", "
-                       << (std::is_same_v<S, float> ? "float32" : "uint16") << ", " << w << " x " << h);
+                       << (std::is_same_v<S, float> ? "float32" : "uint16") << ", " << w << " x "
+                       << h);
         outputs out(k, w, h, pad);
         run(how, k, pc, in, out, opt, dt);
         comparison c;
@@ -129,10 +138,12 @@ comparison check_all_runners(kernel k, const inputs<S>& in, const pixel_options&
                     const double e = expected_output(k, ref, i);
                     switch (quantity_of(k, i)) {
                     case quantity::velocity: {
-                        const double err = std::fabs(v - e), tol = velocity_rel * std::fabs(e) + velocity_abs;
+                        const double err = std::fabs(v - e),
+                                     tol = velocity_rel * std::fabs(e) + velocity_abs;
                         c.worst_velocity_excess = std::max(c.worst_velocity_excess, err / tol);
                         if (err > tol) {
-                            INFO("pixel (" << x << ", " << y << ") velocity " << v << " reference " << e);
+                            INFO("pixel (" << x << ", " << y << ") velocity " << v << " reference "
+                                           << e);
                             CHECK(err <= tol);
                         }
                         break;
@@ -143,7 +154,8 @@ comparison check_all_runners(kernel k, const inputs<S>& in, const pixel_options&
                         CHECK(v >= 0.0f);
                         CHECK(v < two_pi);
                         if (err > phase_tol) {
-                            INFO("pixel (" << x << ", " << y << ") phase " << v << " reference " << e);
+                            INFO("pixel (" << x << ", " << y << ") phase " << v << " reference "
+                                           << e);
                             CHECK(err <= phase_tol);
                         }
                         break;
@@ -153,7 +165,8 @@ comparison check_all_runners(kernel k, const inputs<S>& in, const pixel_options&
                         err = std::min(err, std::fabs(err - range));
                         c.worst_depth = std::max(c.worst_depth, err);
                         if (err > depth_tol(test_plan)) {
-                            INFO("pixel (" << x << ", " << y << ") depth " << v << " reference " << e);
+                            INFO("pixel (" << x << ", " << y << ") depth " << v << " reference "
+                                           << e);
                             CHECK(err <= depth_tol(test_plan));
                         }
                         break;
@@ -162,7 +175,8 @@ comparison check_all_runners(kernel k, const inputs<S>& in, const pixel_options&
                         const double err = std::fabs(v - e) / std::fabs(e);
                         c.worst_magnitude_rel = std::max(c.worst_magnitude_rel, err);
                         if (err > magnitude_rel) {
-                            INFO("pixel (" << x << ", " << y << ") magnitude " << v << " reference " << e);
+                            INFO("pixel (" << x << ", " << y << ") magnitude " << v << " reference "
+                                           << e);
                             CHECK(err <= magnitude_rel);
                         }
                         break;
@@ -174,14 +188,16 @@ comparison check_all_runners(kernel k, const inputs<S>& in, const pixel_options&
         // nothing written into the row padding
         for (int y = 0; y < h; ++y)
             for (int x = w; x < w + pad; ++x) {
-                for (const auto& o : out.o) CHECK(o.at(x, y) == -12345.0f);
+                for (const auto& o : out.o)
+                    CHECK(o.at(x, y) == -12345.0f);
                 CHECK(out.reason.at(x, y) == 0xEE);
             }
         total.compared += c.compared;
         total.valid += c.valid;
         total.reasons_checked += c.reasons_checked;
         total.worst_phase = std::max(total.worst_phase, c.worst_phase);
-        total.worst_velocity_excess = std::max(total.worst_velocity_excess, c.worst_velocity_excess);
+        total.worst_velocity_excess =
+            std::max(total.worst_velocity_excess, c.worst_velocity_excess);
         total.worst_magnitude_rel = std::max(total.worst_magnitude_rel, c.worst_magnitude_rel);
         total.worst_depth = std::max(total.worst_depth, c.worst_depth);
     }
@@ -201,7 +217,8 @@ TEST_CASE("the build and CPU offer the expected instruction sets") {
     const auto compiled = compiled_isas();
     const auto available = available_isas();
     std::string list;
-    for (isa i : available) list += std::string(isa_name(i)) + " ";
+    for (isa i : available)
+        list += std::string(isa_name(i)) + " ";
     MESSAGE("available instruction sets: " << list << "(best " << isa_name(best_isa()) << ")");
     REQUIRE_FALSE(available.empty());
     CHECK(best_isa() == available.back());
@@ -221,11 +238,13 @@ TEST_CASE("random inputs, float32: every kernel, every instruction set") {
     for (kernel k : all_kernels) {
         std::mt19937 g(1234 + static_cast<unsigned>(k));
         const auto opt = random_options();
-        const auto in = make_inputs<float>(k, 61, 13, 3, [&](int, int) { return random_pixel(g, 2e4); }, opt);
+        const auto in = make_inputs<float>(
+            k, 61, 13, 3, [&](int, int) { return random_pixel(g, 2e4); }, opt);
         const auto c = check_all_runners(k, in, opt, 2.5e-3);
-        MESSAGE(std::string(kernel_name(k)) << ": valid " << c.valid << " of " << c.compared << ", worst phase " << c.worst_phase
-                               << " rad, velocity error / tolerance " << c.worst_velocity_excess
-                               << ", magnitude rel " << c.worst_magnitude_rel);
+        MESSAGE(std::string(kernel_name(k))
+                << ": valid " << c.valid << " of " << c.compared << ", worst phase "
+                << c.worst_phase << " rad, velocity error / tolerance " << c.worst_velocity_excess
+                << ", magnitude rel " << c.worst_magnitude_rel);
         CHECK(c.valid > c.compared / 2);
         CHECK(c.valid < c.compared); // some pixels are invalid on purpose
     }
@@ -238,7 +257,8 @@ TEST_CASE("random inputs, uint16 with gain and offset: every kernel, every instr
         opt.gain_e_per_dn = 0.5f;
         opt.offset_dn = 32768.0f;
         opt.saturation_dn = 64000;
-        const auto in = make_inputs<std::uint16_t>(k, 45, 9, 5, [&](int, int) { return random_pixel(g, 1.6e4); }, opt);
+        const auto in = make_inputs<std::uint16_t>(
+            k, 45, 9, 5, [&](int, int) { return random_pixel(g, 1.6e4); }, opt);
         const auto c = check_all_runners(k, in, opt, -1.0e-3);
         CHECK(c.valid > c.compared / 2);
     }
@@ -251,7 +271,8 @@ TEST_CASE("physical inputs from the exact forward model") {
     std::uniform_real_distribution<double> d(0.3, 4.6), v(-90.0, 90.0), a(0.2, 1.0);
     const int w = 40, h = 10;
     std::vector<truth> t(std::size_t(w) * h);
-    for (auto& p : t) p = {d(g), v(g), a(g)};
+    for (auto& p : t)
+        p = {d(g), v(g), a(g)};
     auto src = [&](int x, int y) { return physical_pixel(t[std::size_t(y) * w + x], kappa); };
     const double t_mid = 0.5 * test_plan.exposure_s(); // homodyne midpoint; t_ref = 0
     pixel_options opt;
@@ -259,9 +280,11 @@ TEST_CASE("physical inputs from the exact forward model") {
     for (kernel k : all_kernels) {
         const auto in = make_inputs<float>(k, w, h, 0, src, opt);
         const auto c = check_all_runners(k, in, opt, t_mid);
-        MESSAGE(std::string(kernel_name(k)) << " (physical): worst phase " << c.worst_phase << " rad, velocity error / tolerance "
-                               << c.worst_velocity_excess << ", magnitude rel " << c.worst_magnitude_rel
-                               << ", depth " << c.worst_depth << " m");
+        MESSAGE(std::string(kernel_name(k))
+                << " (physical): worst phase " << c.worst_phase
+                << " rad, velocity error / tolerance " << c.worst_velocity_excess
+                << ", magnitude rel " << c.worst_magnitude_rel << ", depth " << c.worst_depth
+                << " m");
     }
 
     // And against the truth itself, through the best instruction set. The kernels invert the
@@ -281,12 +304,14 @@ TEST_CASE("physical inputs from the exact forward model") {
                 worst_v = std::max(worst_v, std::fabs(out.o[0].at(x, y) - tr.velocity) /
                                                 (sum_terms * std::fabs(tr.velocity) + 1e-3));
                 worst_d = std::max(worst_d, std::fabs(out.o[2].at(x, y) - tr.distance));
-                worst_a = std::max(worst_a, std::fabs(out.o[3].at(x, y) / (kappa * tr.amplitude) - 1.0));
+                worst_a =
+                    std::max(worst_a, std::fabs(out.o[3].at(x, y) / (kappa * tr.amplitude) - 1.0));
             }
-        MESSAGE("corrected_depth/4 against the truth: velocity error / (2 v / (k + l) + 1e-3 m/s) " << worst_v
-                << ", depth " << worst_d << " m, amplitude relative " << worst_a);
+        MESSAGE("corrected_depth/4 against the truth: velocity error / (2 v / (k + l) + 1e-3 m/s) "
+                << worst_v << ", depth " << worst_d << " m, amplitude relative " << worst_a);
         CHECK(worst_v <= 1.0);
-        CHECK(worst_d < 1e-5); // the depth at t_ref = 0 is the distance: the midpoint phase moved back by dw T / 2
+        CHECK(worst_d < 1e-5); // the depth at t_ref = 0 is the distance: the midpoint phase moved
+                               // back by dw T / 2
         CHECK(worst_a < 1e-5);
     }
     {
@@ -298,7 +323,8 @@ TEST_CASE("physical inputs from the exact forward model") {
             for (int x = 0; x < w; ++x) {
                 const auto& tr = t[std::size_t(y) * w + x];
                 const double m = in.p[1].at(x, y);
-                if (std::fabs(m) < 0.2 * kappa * tr.amplitude * 0.5 * test_plan.exposure_s()) continue;
+                if (std::fabs(m) < 0.2 * kappa * tr.amplitude * 0.5 * test_plan.exposure_s())
+                    continue;
                 ++compared;
                 const double tol = 5.0 * sum_terms * std::fabs(tr.velocity) / 0.2 + 1e-3;
                 CHECK(std::fabs(out.o[0].at(x, y) - tr.velocity) <= tol);
@@ -313,10 +339,11 @@ TEST_CASE("tails and strides: widths 1..17, padded rows, nothing read or written
             std::mt19937 g(static_cast<unsigned>(w) * 31 + static_cast<unsigned>(k));
             const auto opt = random_options();
             const int pad = (w % 3) * 2 + 1;
-            const auto in = make_inputs<float>(k, w, 3, pad, [&](int, int) { return random_pixel(g, 1e4); }, opt);
+            const auto in = make_inputs<float>(
+                k, w, 3, pad, [&](int, int) { return random_pixel(g, 1e4); }, opt);
             check_all_runners(k, in, opt, 1e-3);
-            const auto in16 =
-                make_inputs<std::uint16_t>(k, w, 2, pad, [&](int, int) { return random_pixel(g, 1e4); }, opt);
+            const auto in16 = make_inputs<std::uint16_t>(
+                k, w, 2, pad, [&](int, int) { return random_pixel(g, 1e4); }, opt);
             check_all_runners(k, in16, opt, 1e-3);
         }
 }
@@ -327,13 +354,15 @@ TEST_CASE("a pixel's result does not depend on its position in the row") {
     std::mt19937 g(3);
     const auto s = random_pixel(g, 1e4);
     for (kernel k : all_kernels) {
-        const auto in = make_inputs<float>(k, 19, 1, 0, [&](int, int) { return s; }, opt);
+        const auto in = make_inputs<float>(
+            k, 19, 1, 0, [&](int, int) { return s; }, opt);
         for (const auto& how : all_runners()) {
             outputs out(k, 19, 1, 0);
             run(how, k, plan_constants::of(test_plan), in, out, opt, 1e-3);
             for (int i = 0; i < output_count(k); ++i)
                 for (int x = 1; x < 19; ++x) {
-                    const float a = out.o[std::size_t(i)].at(0, 0), b = out.o[std::size_t(i)].at(x, 0);
+                    const float a = out.o[std::size_t(i)].at(0, 0),
+                                b = out.o[std::size_t(i)].at(x, 0);
                     CHECK(std::memcmp(&a, &b, sizeof a) == 0);
                 }
         }

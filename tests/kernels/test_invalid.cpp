@@ -12,8 +12,8 @@ using namespace kt;
 
 namespace {
 
-constexpr kernel all_kernels[] = {kernel::ratio, kernel::phase, kernel::quadrature, kernel::corrected3,
-                                  kernel::corrected4};
+constexpr kernel all_kernels[] = {kernel::ratio, kernel::phase, kernel::quadrature,
+                                  kernel::corrected3, kernel::corrected4};
 
 /// A one-row frame of the given pixels, each given as (h0, h90, m0, m90) electrons.
 struct pix {
@@ -24,17 +24,26 @@ template <class S = float>
 inputs<S> row_of(kernel k, const std::vector<pix>& px) {
     inputs<S> in;
     const int w = static_cast<int>(px.size());
-    for (int i = 0; i < input_count(k); ++i) in.p.emplace_back(w, 1, 0, S(0));
+    for (int i = 0; i < input_count(k); ++i)
+        in.p.emplace_back(w, 1, 0, S(0));
     for (int x = 0; x < w; ++x) {
         const pix& p = px[std::size_t(x)];
         std::vector<float> v;
         switch (k) {
-        case kernel::ratio: v = {p.h0, p.m0}; break;
-        case kernel::phase: v = {p.m0, p.m90}; break;
-        case kernel::corrected3: v = {p.h0, p.m0, p.m90}; break;
-        default: v = {p.h0, p.h90, p.m0, p.m90};
+        case kernel::ratio:
+            v = {p.h0, p.m0};
+            break;
+        case kernel::phase:
+            v = {p.m0, p.m90};
+            break;
+        case kernel::corrected3:
+            v = {p.h0, p.m0, p.m90};
+            break;
+        default:
+            v = {p.h0, p.h90, p.m0, p.m90};
         }
-        for (int i = 0; i < input_count(k); ++i) in.p[std::size_t(i)].at(x, 0) = static_cast<S>(v[std::size_t(i)]);
+        for (int i = 0; i < input_count(k); ++i)
+            in.p[std::size_t(i)].at(x, 0) = static_cast<S>(v[std::size_t(i)]);
     }
     return in;
 }
@@ -48,7 +57,9 @@ std::string error_of(F&& f) {
     }
     return "no error";
 }
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool has(const std::string& s, const std::string& part) {
+    return s.find(part) != std::string::npos;
+}
 
 } // namespace
 
@@ -61,15 +72,15 @@ TEST_CASE("invalid pixels: each reason, NaN outputs, and valid neighbours untouc
     // r = 0.02 -> v = 3331 * 0.02 / (0.02 - 1) = -68 m/s (valid, |v| < 100);
     // r = 0.05 -> |v| = 175 m/s (> max); r = 1.5 is beyond the pole.
     const std::vector<pix> px = {
-        {20, 10, 1000, 500},   // 0 valid
-        {20, 10, 0, 0},        // 1 no signal
-        {0.4f, 0.2f, 20, 10},  // 2 r = 0.02 but |m| = 20, |M| = 22 < 50
-        {50, 25, 1000, 500},   // 3 r = 0.05: |v| = 175 > 100
+        {20, 10, 1000, 500},    // 0 valid
+        {20, 10, 0, 0},         // 1 no signal
+        {0.4f, 0.2f, 20, 10},   // 2 r = 0.02 but |m| = 20, |M| = 22 < 50
+        {50, 25, 1000, 500},    // 3 r = 0.05: |v| = 175 > 100
         {1500, 750, 1000, 500}, // 4 r = 1.5
-        {nan, 10, 1000, 500},  // 5 not finite (h0)
-        {20, 10, inf, 500},    // 6 not finite (m0)
-        {20, 10, 1000, 500},   // 7 valid, but flagged by the mask
-        {20, 10, 0, 500},      // 8 m0 = 0 with m90 != 0
+        {nan, 10, 1000, 500},   // 5 not finite (h0)
+        {20, 10, inf, 500},     // 6 not finite (m0)
+        {20, 10, 1000, 500},    // 7 valid, but flagged by the mask
+        {20, 10, 0, 500},       // 8 m0 = 0 with m90 != 0
     };
     std::uint8_t mask[9] = {0, 0, 0, 0, 0, 0, 0, 1, 0};
     opt.saturation_mask = image_view<const std::uint8_t>(mask, 9, 1);
@@ -80,16 +91,21 @@ TEST_CASE("invalid pixels: each reason, NaN outputs, and valid neighbours untouc
         std::uint8_t r[9];
     };
     const expectation table[] = {
-        {kernel::ratio, {none, zero_signal, low_amplitude, out_of_range, out_of_range, not_finite, not_finite,
-                         saturated, zero_signal}},
+        {kernel::ratio,
+         {none, zero_signal, low_amplitude, out_of_range, out_of_range, not_finite, not_finite,
+          saturated, zero_signal}},
         // phase ignores h and speed; m0 = 0 alone is a valid phase
-        {kernel::phase, {none, zero_signal, low_amplitude, none, none, none, not_finite, saturated, none}},
-        {kernel::quadrature, {none, zero_signal, low_amplitude, out_of_range, out_of_range, not_finite, not_finite,
-                              saturated, none}},
-        {kernel::corrected3, {none, zero_signal, low_amplitude, out_of_range, out_of_range, not_finite, not_finite,
-                              saturated, zero_signal}},
-        {kernel::corrected4, {none, zero_signal, low_amplitude, out_of_range, out_of_range, not_finite, not_finite,
-                              saturated, none}},
+        {kernel::phase,
+         {none, zero_signal, low_amplitude, none, none, none, not_finite, saturated, none}},
+        {kernel::quadrature,
+         {none, zero_signal, low_amplitude, out_of_range, out_of_range, not_finite, not_finite,
+          saturated, none}},
+        {kernel::corrected3,
+         {none, zero_signal, low_amplitude, out_of_range, out_of_range, not_finite, not_finite,
+          saturated, zero_signal}},
+        {kernel::corrected4,
+         {none, zero_signal, low_amplitude, out_of_range, out_of_range, not_finite, not_finite,
+          saturated, none}},
     };
     for (const auto& e : table) {
         const auto in = row_of(e.k, px);
@@ -100,12 +116,15 @@ TEST_CASE("invalid pixels: each reason, NaN outputs, and valid neighbours untouc
             for (int x = 0; x < 9; ++x) {
                 INFO("pixel " << x << ": " << describe_reason(out.reason.at(x, 0)));
                 CHECK(out.reason.at(x, 0) == e.r[x]);
-                for (const auto& o : out.o) CHECK(std::isnan(o.at(x, 0)) == (e.r[x] != none));
+                for (const auto& o : out.o)
+                    CHECK(std::isnan(o.at(x, 0)) == (e.r[x] != none));
             }
             // pixel 0 by hand: r = 0.02, v = D c / (2 w_g) r / (r - 1)
             const double expected_v = plan_constants::of(test_plan).beat_rad_s *
-                                      plan_constants::of(test_plan).metres_per_rad * 0.02 / (0.02 - 1.0);
-            if (e.k != kernel::phase) CHECK(out.o[0].at(0, 0) == doctest::Approx(expected_v).epsilon(1e-6));
+                                      plan_constants::of(test_plan).metres_per_rad * 0.02 /
+                                      (0.02 - 1.0);
+            if (e.k != kernel::phase)
+                CHECK(out.o[0].at(0, 0) == doctest::Approx(expected_v).epsilon(1e-6));
         }
     }
 }
@@ -116,8 +135,9 @@ TEST_CASE("uint16 input: the saturation code and everything above it are saturat
     opt.offset_dn = 100.0f;
     opt.saturation_dn = 4095; // a 12-bit camera
     // electrons = 2 (dn - 100): dn 600 -> 1000 e
-    const std::vector<pix> px = {{110, 105, 600, 350}, {4095, 105, 600, 350}, {110, 105, 4095, 350},
-                                 {110, 105, 600, 65535}, {110, 105, 100, 100}, {110, 105, 4094, 350}};
+    const std::vector<pix> px = {{110, 105, 600, 350},  {4095, 105, 600, 350},
+                                 {110, 105, 4095, 350}, {110, 105, 600, 65535},
+                                 {110, 105, 100, 100},  {110, 105, 4094, 350}};
     using namespace dtof::kernels::reason;
     for (kernel k : all_kernels) {
         const auto in = row_of<std::uint16_t>(k, px);
@@ -129,14 +149,16 @@ TEST_CASE("uint16 input: the saturation code and everything above it are saturat
             // h0 saturated: the phase kernel does not read h
             CHECK((out.reason.at(1, 0) & saturated) == (k == kernel::phase ? none : saturated));
             CHECK((out.reason.at(2, 0) & saturated) != 0);
-            CHECK(out.reason.at(3, 0) == (k == kernel::ratio ? none : saturated)); // ratio reads no m90
+            CHECK(out.reason.at(3, 0) ==
+                  (k == kernel::ratio ? none : saturated)); // ratio reads no m90
             // dn == offset: exactly zero electrons on m0 (and m90)
             CHECK((out.reason.at(4, 0) & zero_signal) != 0);
             CHECK((out.reason.at(5, 0) & saturated) == 0);
             if (k == kernel::phase) {
                 // m0 = 1000 e, m90 = 500 e: phase atan2(-500, 1000) wrapped, magnitude hypot
                 CHECK(out.o[0].at(0, 0) == doctest::Approx(two_pi - std::atan(0.5)).epsilon(1e-6));
-                CHECK(out.o[2].at(0, 0) == doctest::Approx(std::hypot(1000.0, 500.0)).epsilon(1e-6));
+                CHECK(out.o[2].at(0, 0) ==
+                      doctest::Approx(std::hypot(1000.0, 500.0)).epsilon(1e-6));
             }
         }
     }
@@ -155,7 +177,8 @@ TEST_CASE("the row pool gives the same bits as one thread") {
         for (int i = 0; i < input_count(k); ++i) {
             in.p.emplace_back(w, h, 1, 0.0f);
             for (int y = 0; y < h; ++y)
-                for (int x = 0; x < w; ++x) in.p.back().at(x, y) = u(g) * (i < input_count(k) - 2 ? 0.03f : 1.0f);
+                for (int x = 0; x < w; ++x)
+                    in.p.back().at(x, y) = u(g) * (i < input_count(k) - 2 ? 0.03f : 1.0f);
         }
         for (const auto& how : all_runners()) {
             INFO(std::string(kernel_name(k)) << ", " << how.name());
@@ -165,20 +188,23 @@ TEST_CASE("the row pool gives the same bits as one thread") {
             threaded.pool = &pool;
             run(how, k, plan_constants::of(test_plan), in, many, threaded, 1e-3);
             for (std::size_t i = 0; i < one.o.size(); ++i)
-                CHECK(std::memcmp(one.o[i].data.data(), many.o[i].data.data(), one.o[i].data.size() * sizeof(float)) ==
-                      0);
+                CHECK(std::memcmp(one.o[i].data.data(), many.o[i].data.data(),
+                                  one.o[i].data.size() * sizeof(float)) == 0);
             CHECK(one.reason.data == many.reason.data);
         }
     }
     // more threads than rows
     row_pool wide(8);
     inputs<float> in;
-    for (int i = 0; i < 2; ++i) in.p.emplace_back(5, 2, 0, 1000.0f + 10.0f * i);
+    for (int i = 0; i < 2; ++i)
+        in.p.emplace_back(5, 2, 0, 1000.0f + 10.0f * i);
     outputs a(kernel::phase, 5, 2, 0), b(kernel::phase, 5, 2, 0);
     pixel_options o2;
-    run(runner{runner::dispatched, best_isa()}, kernel::phase, plan_constants::of(test_plan), in, a, o2, 0.0);
+    run(runner{runner::dispatched, best_isa()}, kernel::phase, plan_constants::of(test_plan), in, a,
+        o2, 0.0);
     o2.pool = &wide;
-    run(runner{runner::dispatched, best_isa()}, kernel::phase, plan_constants::of(test_plan), in, b, o2, 0.0);
+    run(runner{runner::dispatched, best_isa()}, kernel::phase, plan_constants::of(test_plan), in, b,
+        o2, 0.0);
     CHECK(a.o[0].data == b.o[0].data);
 }
 
@@ -200,9 +226,12 @@ TEST_CASE("bad calls are rejected before any pixel is touched") {
         auto call = [&](ratio_planes<float> in, velocity_maps o, pixel_options opt = {}) {
             return error_of([&] { dispatched::ratio_velocity(pc, in, o, opt, which); });
         };
-        CHECK(has(call({h8, {m.data(), 8, 7}}, out), "input plane homodyne is 8 x 7 but the first input plane is 8 x 8"));
-        CHECK(has(call({{h.data(), 8, 8, 6}, m8}, out), "row stride 6 elements is smaller than the width 8"));
-        CHECK(has(call({{nullptr, 8, 8}, m8}, out), "input plane heterodyne has a null pixel pointer"));
+        CHECK(has(call({h8, {m.data(), 8, 7}}, out),
+                  "input plane homodyne is 8 x 7 but the first input plane is 8 x 8"));
+        CHECK(has(call({{h.data(), 8, 8, 6}, m8}, out),
+                  "row stride 6 elements is smaller than the width 8"));
+        CHECK(has(call({{nullptr, 8, 8}, m8}, out),
+                  "input plane heterodyne has a null pixel pointer"));
         CHECK(has(call({h8, m8}, {{v.data(), 4, 8}, {}}), "output map velocity"));
         CHECK(has(call({h8, m8}, {{v.data(), 8, 8}, {r.data(), 8, 4}}), "reason mask"));
         pixel_options o;
@@ -225,11 +254,14 @@ TEST_CASE("bad calls are rejected before any pixel is touched") {
         CHECK(has(call({shifted, m87}, {{v.data(), 8, 7}, {}}, o), "is not aligned to"));
         CHECK(untouched());
         // a bad plan and a bad time
-        CHECK(has(error_of([&] { dispatched::ratio_velocity(plan_constants{}, {h8, m8}, out, {}, which); }),
+        CHECK(has(error_of([&] {
+                      dispatched::ratio_velocity(plan_constants{}, {h8, m8}, out, {}, which);
+                  }),
                   "plan beat"));
         CHECK(has(error_of([&] {
                       dispatched::corrected_depth(pc, ratio_depth_planes<float>{h8, m8, m8},
-                                                  corrected_maps{{v.data(), 8, 8}, {}, {}, {}, {}}, NAN, {}, which);
+                                                  corrected_maps{{v.data(), 8, 8}, {}, {}, {}, {}},
+                                                  NAN, {}, which);
                   }),
                   "t_mid - t_ref"));
         CHECK(untouched());
@@ -240,13 +272,17 @@ TEST_CASE("bad calls are rejected before any pixel is touched") {
         const auto av = available_isas();
         if (std::find(av.begin(), av.end(), which) != av.end()) continue;
         found_missing = true;
-        CHECK(has(error_of([&] { dispatched::ratio_velocity(pc, {h8, m8}, out, {}, which); }),
+        CHECK(has(error_of([&] {
+                      dispatched::ratio_velocity(pc, {h8, m8}, out, {}, which);
+                  }),
                   "instruction set " + std::string(isa_name(which))));
     }
     CHECK(found_missing); // "native" is only compiled where no x86 set is
     CHECK(untouched());
     // header-only paths check the same way
-    CHECK(has(error_of([&] { ratio_velocity<test_plan>(ratio_planes<float>{h8, {m.data(), 7, 8}}, out); }),
+    CHECK(has(error_of([&] {
+                  ratio_velocity<test_plan>(ratio_planes<float>{h8, {m.data(), 7, 8}}, out);
+              }),
               "input plane homodyne"));
     CHECK(untouched());
 }
@@ -262,8 +298,10 @@ TEST_CASE("aligned mode accepts aligned buffers and gives the unaligned result")
     for (isa which : available_isas()) {
         pixel_options aligned;
         aligned.require_aligned = true;
-        dispatched::ratio_velocity(plan_constants::of(test_plan), in, {{out_a, w, h, stride}, {}}, aligned, which);
-        dispatched::ratio_velocity(plan_constants::of(test_plan), in, {{out_u, w, h, stride}, {}}, {}, which);
+        dispatched::ratio_velocity(plan_constants::of(test_plan), in, {{out_a, w, h, stride}, {}},
+                                   aligned, which);
+        dispatched::ratio_velocity(plan_constants::of(test_plan), in, {{out_u, w, h, stride}, {}},
+                                   {}, which);
         CHECK(std::memcmp(out_a, out_u, sizeof out_a) == 0);
     }
 }

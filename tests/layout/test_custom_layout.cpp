@@ -25,9 +25,11 @@ TEST_CASE("a layout defined outside the library plugs into the registry") {
     // plane value = 10 y + x
     raw_planes raw{1, 5, 3, std::vector<float>(15)};
     for (int y = 0; y < 5; ++y)
-        for (int x = 0; x < 3; ++x) raw.plane(0)[y * 3 + x] = float(10 * y + x);
+        for (int x = 0; x < 3; ++x)
+            raw.plane(0)[y * 3 + x] = float(10 * y + x);
     const auto d = demultiplex_all(L, m, raw);
-    // even rows measured (0, 2, 4); odd rows the mean of their neighbours: row 1 -> 10 + x, row 3 -> 30 + x
+    // even rows measured (0, 2, 4); odd rows the mean of their neighbours: row 1 -> 10 + x, row 3
+    // -> 30 + x
     for (int x = 0; x < 3; ++x) {
         CHECK(d.subframes[0](x, 0) == float(x));
         CHECK(d.subframes[0](x, 1) == float(10 + x));
@@ -41,7 +43,8 @@ TEST_CASE("a layout defined outside the library plugs into the registry") {
     }
     auto bad = m;
     bad.subframes[1].pixels = pixel_set::even;
-    CHECK_THROWS_WITH_AS(L.validate(bad, 1), "row_interleaved: subframes 0 and 1 claim the same rows", layout_error);
+    CHECK_THROWS_WITH_AS(L.validate(bad, 1),
+                         "row_interleaved: subframes 0 and 1 claim the same rows", layout_error);
     bad.subframes[1].pixels = pixel_set::all;
     CHECK_THROWS_AS(L.validate(bad, 1), layout_error);
 }

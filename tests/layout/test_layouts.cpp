@@ -36,7 +36,8 @@ raw_planes raw_of(int planes, int w, int h, const std::function<float(int, int, 
     raw_planes r{planes, h, w, std::vector<float>(static_cast<std::size_t>(planes) * w * h)};
     for (int p = 0; p < planes; ++p)
         for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) r.plane(p)[y * w + x] = f(p, x, y);
+            for (int x = 0; x < w; ++x)
+                r.plane(p)[y * w + x] = f(p, x, y);
     return r;
 }
 
@@ -47,7 +48,8 @@ struct demuxed {
 
 template <class L>
 demuxed demux(const L& layout, const capture_meta& m, const raw_planes& raw, int subframe) {
-    demuxed d{image_buffer<float>(m.width, m.height, -1.0f), image_buffer<std::uint8_t>(m.width, m.height, 7)};
+    demuxed d{image_buffer<float>(m.width, m.height, -1.0f),
+              image_buffer<std::uint8_t>(m.width, m.height, 7)};
     layout.demultiplex(m, raw, subframe, d.value.view(), d.valid.view());
     return d;
 }
@@ -62,7 +64,9 @@ std::string error_of(F&& f) {
     return "no error";
 }
 
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool has(const std::string& s, const std::string& part) {
+    return s.find(part) != std::string::npos;
+}
 
 } // namespace
 
@@ -92,15 +96,22 @@ TEST_CASE("sequential: identity per plane, non-finite samples invalid") {
 
 TEST_CASE("sequential: validate rejects captures that do not fit") {
     const sequential L;
-    CHECK(has(error_of([&] { L.validate(meta_of(4, 4, "sequential", {sub(0), sub(3)}), 3); }),
+    CHECK(has(error_of([&] {
+                  L.validate(meta_of(4, 4, "sequential", {sub(0), sub(3)}), 3);
+              }),
               "subframe 1 reads \"plane\": 3 but the raw data has 3 planes"));
-    CHECK(has(error_of([&] { L.validate(meta_of(4, 4, "sequential", {sub(1), sub(1)}), 3); }),
+    CHECK(has(error_of([&] {
+                  L.validate(meta_of(4, 4, "sequential", {sub(1), sub(1)}), 3);
+              }),
               "subframes 0 and 1 both claim all samples of plane 1"));
-    CHECK(has(error_of([&] { L.validate(meta_of(4, 4, "sequential", {sub(0, pixel_set::even)}), 1); }),
-              "\"pixels\": \"even\""));
-    CHECK(has(error_of([&] { L.validate(meta_of(4, 4, "sequential", {sub(0, pixel_set::all, 1)}), 1); }),
-              "only the dual_sensor layout has a sensor 1"));
-    CHECK(has(error_of([&] { L.validate(meta_of(0, 4, "sequential", {sub(0)}), 1); }), "\"width\""));
+    CHECK(has(
+        error_of([&] { L.validate(meta_of(4, 4, "sequential", {sub(0, pixel_set::even)}), 1); }),
+        "\"pixels\": \"even\""));
+    CHECK(has(
+        error_of([&] { L.validate(meta_of(4, 4, "sequential", {sub(0, pixel_set::all, 1)}), 1); }),
+        "only the dual_sensor layout has a sensor 1"));
+    CHECK(
+        has(error_of([&] { L.validate(meta_of(0, 4, "sequential", {sub(0)}), 1); }), "\"width\""));
     CHECK(has(error_of([&] { L.validate(meta_of(4, 4, "sequential", {}), 1); }), "no subframes"));
     // raw planes of the wrong size are caught before any pixel is read
     const auto m = meta_of(4, 4, "sequential", {sub(0)});
@@ -110,12 +121,13 @@ TEST_CASE("sequential: validate rejects captures that do not fit") {
     CHECK(has(error_of([&] { L.demultiplex(m, small, 0, out.view(), valid.view()); }),
               "raw planes are 4 x 3 but meta.json says 4 x 4"));
     image_buffer<float> wrong(3, 4);
-    CHECK_THROWS_AS(L.demultiplex(m, raw_of(1, 4, 4, [](int, int, int) { return 1.0f; }), 0, wrong.view(),
-                                  valid.view()),
+    CHECK_THROWS_AS(L.demultiplex(m, raw_of(1, 4, 4, [](int, int, int) { return 1.0f; }), 0,
+                                  wrong.view(), valid.view()),
                     domain_error);
     CHECK(has(error_of([&] {
-              L.demultiplex(m, raw_of(1, 4, 4, [](int, int, int) { return 1.0f; }), 2, out.view(), valid.view());
-          }),
+                  L.demultiplex(m, raw_of(1, 4, 4, [](int, int, int) { return 1.0f; }), 2,
+                                out.view(), valid.view());
+              }),
               "subframe index 2"));
 }
 
@@ -145,8 +157,10 @@ TEST_CASE("checkerboard: carried samples pass through, a linear field is reprodu
             REQUIRE(odd.valid(x, y) == 1);
             // inside, opposite neighbours get equal weights on a linear guide: exact
             const bool interior = x > 0 && y > 0 && x < w - 1 && y < h - 1;
-            if ((x + y) % 2 == 0 || interior) CHECK(even.value(x, y) == doctest::Approx(f(x, y)).epsilon(1e-6));
-            if ((x + y) % 2 == 1 || interior) CHECK(odd.value(x, y) == doctest::Approx(g(x, y)).epsilon(1e-6));
+            if ((x + y) % 2 == 0 || interior)
+                CHECK(even.value(x, y) == doctest::Approx(f(x, y)).epsilon(1e-6));
+            if ((x + y) % 2 == 1 || interior)
+                CHECK(odd.value(x, y) == doctest::Approx(g(x, y)).epsilon(1e-6));
         }
     CHECK(L.subframe_at(m, 0, 2, 2) == 0);
     CHECK(L.subframe_at(m, 0, 2, 1) == 1);
@@ -225,23 +239,30 @@ TEST_CASE("checkerboard: half resolution copies raw samples within 2-pixel cells
 TEST_CASE("checkerboard: validate rejects captures that do not fit") {
     const checkerboard L;
     CHECK(has(error_of([&] {
-              L.validate(meta_of(4, 4, "checkerboard", {sub(0, pixel_set::even), sub(0, pixel_set::all)}), 1);
-          }),
+                  L.validate(meta_of(4, 4, "checkerboard",
+                                     {sub(0, pixel_set::even), sub(0, pixel_set::all)}),
+                             1);
+              }),
               "subframe 1 has no \"pixels\": \"even\" or \"odd\""));
     CHECK(has(error_of([&] {
-              L.validate(meta_of(4, 4, "checkerboard", {sub(0, pixel_set::odd), sub(0, pixel_set::odd)}), 1);
-          }),
+                  L.validate(meta_of(4, 4, "checkerboard",
+                                     {sub(0, pixel_set::odd), sub(0, pixel_set::odd)}),
+                             1);
+              }),
               "subframes 0 and 1 both claim the odd pixels of plane 0"));
     CHECK(has(error_of([&] {
-              L.validate(meta_of(4, 4, "checkerboard", {sub(0, pixel_set::even), sub(1, pixel_set::odd)}), 1);
-          }),
+                  L.validate(meta_of(4, 4, "checkerboard",
+                                     {sub(0, pixel_set::even), sub(1, pixel_set::odd)}),
+                             1);
+              }),
               "reads \"plane\": 1 but the raw data has 1 planes"));
     CHECK(has(error_of([&] {
-              L.validate(meta_of(4, 4, "checkerboard", {sub(0, pixel_set::even, 1)}), 1);
-          }),
+                  L.validate(meta_of(4, 4, "checkerboard", {sub(0, pixel_set::even, 1)}), 1);
+              }),
               "sensor"));
-    CHECK(has(error_of([&] { checkerboard{.edge_threshold = 0.0}.validate(checker_meta(4, 4), 1); }),
-              "edge_threshold"));
+    CHECK(
+        has(error_of([&] { checkerboard{.edge_threshold = 0.0}.validate(checker_meta(4, 4), 1); }),
+            "edge_threshold"));
     CHECK_NOTHROW(L.validate(checker_meta(4, 4), 1));
 }
 
@@ -257,7 +278,8 @@ capture_meta dual_meta(int w, int h, std::optional<affine2> reg) {
 
 TEST_CASE("dual_sensor: identity registration copies the sensor-1 plane") {
     const auto m = dual_meta(6, 5, affine2{});
-    const auto raw = raw_of(2, 6, 5, [](int p, int x, int y) { return 1000.0f * p + 7.0f * x - 3.0f * y; });
+    const auto raw =
+        raw_of(2, 6, 5, [](int p, int x, int y) { return 1000.0f * p + 7.0f * x - 3.0f * y; });
     const dual_sensor L;
     const auto s1 = demux(L, m, raw, 1);
     for (int y = 0; y < 5; ++y)
@@ -275,7 +297,8 @@ TEST_CASE("dual_sensor: a sub-pixel shift reproduces a linear ramp exactly, outs
     const affine2 reg{{1.0, 0.0, 0.3, 0.0, 1.0, -0.6}};
     const auto m = dual_meta(w, h, reg);
     auto ramp = [](double u, double v) { return 5.0 + 2.0 * u + 3.0 * v; };
-    const auto raw = raw_of(2, w, h, [&](int, int x, int y) { return static_cast<float>(ramp(x, y)); });
+    const auto raw =
+        raw_of(2, w, h, [&](int, int x, int y) { return static_cast<float>(ramp(x, y)); });
     const dual_sensor L;
     const auto d = demux(L, m, raw, 1);
     for (int y = 0; y < h; ++y)
@@ -301,7 +324,8 @@ TEST_CASE("dual_sensor: a rotated, scaled registration inverts correctly") {
     const affine2 reg{{c, -s, 1.5, s, c, -0.5}};
     const auto m = dual_meta(w, h, reg);
     auto ramp = [](double u, double v) { return 100.0 - 4.0 * u + 1.5 * v; };
-    const auto raw = raw_of(2, w, h, [&](int, int x, int y) { return static_cast<float>(ramp(x, y)); });
+    const auto raw =
+        raw_of(2, w, h, [&](int, int x, int y) { return static_cast<float>(ramp(x, y)); });
     const auto d = demux(dual_sensor{}, m, raw, 1);
     const affine2 inv = inverse(reg);
     int checked = 0;
@@ -324,8 +348,12 @@ TEST_CASE("dual_sensor: a rotated, scaled registration inverts correctly") {
 
 TEST_CASE("dual_sensor: validate rejects captures that do not fit") {
     const dual_sensor L;
-    CHECK(has(error_of([&] { L.validate(dual_meta(4, 4, std::nullopt), 2); }), "no \"registration\""));
-    CHECK(has(error_of([&] { L.validate(dual_meta(4, 4, affine2{{1, 2, 0, 2, 4, 0}}), 2); }), "singular"));
+    CHECK(has(error_of([&] { L.validate(dual_meta(4, 4, std::nullopt), 2); }),
+              "no \"registration\""));
+    CHECK(has(error_of([&] {
+                  L.validate(dual_meta(4, 4, affine2{{1, 2, 0, 2, 4, 0}}), 2);
+              }),
+              "singular"));
     CHECK(has(error_of([&] { L.validate(dual_meta(4, 4, affine2{}), 1); }), "\"plane\": 1"));
     auto bad_pixels = dual_meta(4, 4, affine2{});
     bad_pixels.subframes[1].pixels = pixel_set::odd;
@@ -347,7 +375,8 @@ struct doubling {
         return {double(x), double(y)};
     }
     void validate(const capture_meta& m, int planes) const {
-        if (planes < 1 || m.subframes.size() != 1) throw layout_error("doubling: one subframe on plane 0");
+        if (planes < 1 || m.subframes.size() != 1)
+            throw layout_error("doubling: one subframe on plane 0");
     }
     void demultiplex(const capture_meta& m, const raw_planes& raw, int, image_view<float> out,
                      image_view<std::uint8_t> valid) const {
@@ -388,7 +417,8 @@ TEST_CASE("registry: built-ins by name, unknown names listed, user layouts regis
 }
 
 TEST_CASE("layout_of + demultiplex_all: one mask for every subframe") {
-    auto m = dual_meta(6, 4, affine2{{1.0, 0.0, 1.0, 0.0, 1.0, 0.0}}); // sensor 1 shifted by one column
+    auto m =
+        dual_meta(6, 4, affine2{{1.0, 0.0, 1.0, 0.0, 1.0, 0.0}}); // sensor 1 shifted by one column
     m.layout = "dual_sensor";
     const auto raw = raw_of(2, 6, 4, [](int p, int x, int) { return float(p * 100 + x); });
     const auto d = demultiplex_all(layout_of(m), m, raw);

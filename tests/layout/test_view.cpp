@@ -21,7 +21,8 @@ std::string message_of(F&& f) {
 
 TEST_CASE("image_view addresses pixel (x, y) at data[y * stride + x]") {
     std::vector<float> buf(4 * 3);
-    for (std::size_t i = 0; i < buf.size(); ++i) buf[i] = static_cast<float>(i);
+    for (std::size_t i = 0; i < buf.size(); ++i)
+        buf[i] = static_cast<float>(i);
     const image_view<float> v(buf.data(), 3, 3, 4); // one padding column
     CHECK(v(0, 0) == 0.0f);
     CHECK(v(2, 0) == 2.0f);
@@ -70,24 +71,30 @@ TEST_CASE("Eigen maps share the view's pixels without a copy") {
 
 TEST_CASE("view validation names the problem") {
     float x[8] = {};
-    CHECK(message_of([&] { require_valid(image_view<float>(nullptr, 2, 2, 2), "velocity"); })
-              .find("velocity: null pixel pointer") != std::string::npos);
-    CHECK(message_of([&] { require_valid(image_view<float>(x, 4, 2, 3), "depth"); })
-              .find("row stride 3 elements is smaller than the width 4") != std::string::npos);
-    CHECK(message_of([&] { require_valid(image_view<float>(x, -1, 2, 3), "a"); }).find("negative") !=
-          std::string::npos);
-    CHECK(message_of([&] { require_size(image_view<float>(x, 2, 2, 2), 2, 3, "mask"); })
-              .find("size 2 x 2 does not match the expected 2 x 3") != std::string::npos);
+    CHECK(message_of([&] {
+              require_valid(image_view<float>(nullptr, 2, 2, 2), "velocity");
+          }).find("velocity: null pixel pointer") != std::string::npos);
+    CHECK(message_of([&] {
+              require_valid(image_view<float>(x, 4, 2, 3), "depth");
+          }).find("row stride 3 elements is smaller than the width 4") != std::string::npos);
+    CHECK(message_of([&] {
+              require_valid(image_view<float>(x, -1, 2, 3), "a");
+          }).find("negative") != std::string::npos);
+    CHECK(message_of([&] {
+              require_size(image_view<float>(x, 2, 2, 2), 2, 3, "mask");
+          }).find("size 2 x 2 does not match the expected 2 x 3") != std::string::npos);
     CHECK(message_of([&] {
               require_same_size(image_view<float>(x, 2, 2), "h", image_view<float>(x, 4, 1), "m");
           }).find("m (against h)") != std::string::npos);
     CHECK_NOTHROW(require_valid(image_view<float>(nullptr, 0, 0, 0), "empty"));
     alignas(64) float aligned[32] = {};
     CHECK_NOTHROW(require_aligned(image_view<float>(aligned, 4, 2, 16), 64, "a"));
-    CHECK(message_of([&] { require_aligned(image_view<float>(aligned + 1, 4, 2, 16), 64, "a"); })
-              .find("not aligned to 64 bytes") != std::string::npos);
-    CHECK(message_of([&] { require_aligned(image_view<float>(aligned, 4, 2, 5), 64, "a"); })
-              .find("row pitch of 20 bytes") != std::string::npos);
+    CHECK(message_of([&] {
+              require_aligned(image_view<float>(aligned + 1, 4, 2, 16), 64, "a");
+          }).find("not aligned to 64 bytes") != std::string::npos);
+    CHECK(message_of([&] {
+              require_aligned(image_view<float>(aligned, 4, 2, 5), 64, "a");
+          }).find("row pitch of 20 bytes") != std::string::npos);
 }
 
 TEST_CASE("image_buffer owns dense storage") {

@@ -32,8 +32,8 @@ struct image_view {
     constexpr image_view(T* d, int w, int h) : image_view(d, w, h, w) {}
     /// A mutable view converts to a read-only one.
     template <class U>
-        requires(std::is_same_v<const U, T> && !std::is_same_v<U, T>)
-    constexpr image_view(const image_view<U>& v)
+    requires(std::is_same_v<const U, T> &&
+             !std::is_same_v<U, T>) constexpr image_view(const image_view<U>& v)
         : data(v.data), width(v.width), height(v.height), row_stride(v.row_stride) {}
 
     constexpr T& operator()(int x, int y) const { return data[y * row_stride + x]; }
@@ -67,7 +67,9 @@ struct image_buffer {
     image_view<T> view() { return {pixels.data(), width, height, width}; }
     image_view<const T> view() const { return {pixels.data(), width, height, width}; }
     T& operator()(int x, int y) { return pixels[static_cast<std::size_t>(y) * width + x]; }
-    const T& operator()(int x, int y) const { return pixels[static_cast<std::size_t>(y) * width + x]; }
+    const T& operator()(int x, int y) const {
+        return pixels[static_cast<std::size_t>(y) * width + x];
+    }
 };
 
 // ---- validation: throw before any pixel is touched ---------------------------------------
@@ -104,7 +106,8 @@ template <class T, class U>
 void require_same_size(const image_view<T>& a, std::string_view a_name, const image_view<U>& b,
                        std::string_view b_name) {
     require_valid(a, a_name);
-    require_size(b, a.width, a.height, std::string(b_name) + " (against " + std::string(a_name) + ")");
+    require_size(b, a.width, a.height,
+                 std::string(b_name) + " (against " + std::string(a_name) + ")");
 }
 
 /// Throws unless every row of the view starts on an `alignment`-byte boundary
@@ -116,8 +119,9 @@ void require_aligned(const image_view<T>& v, std::size_t alignment, std::string_
     const auto address = reinterpret_cast<std::uintptr_t>(v.data);
     const std::size_t pitch = static_cast<std::size_t>(v.row_stride) * sizeof(T);
     if (address % alignment != 0)
-        throw domain_error(std::string(what) + ": pixel buffer at address " + std::to_string(address) +
-                           " is not aligned to " + std::to_string(alignment) + " bytes");
+        throw domain_error(std::string(what) + ": pixel buffer at address " +
+                           std::to_string(address) + " is not aligned to " +
+                           std::to_string(alignment) + " bytes");
     if (v.height > 1 && pitch % alignment != 0)
         throw domain_error(std::string(what) + ": row pitch of " + std::to_string(pitch) +
                            " bytes is not a multiple of the " + std::to_string(alignment) +
@@ -128,8 +132,8 @@ template <class T>
 image_view<T> image_view<T>::subview(int x0, int y0, int w, int h) const {
     if (x0 < 0 || y0 < 0 || w < 0 || h < 0 || x0 + w > width || y0 + h > height)
         throw domain_error("image_view::subview: window (" + std::to_string(x0) + ", " +
-                           std::to_string(y0) + ") " + std::to_string(w) + " x " + std::to_string(h) +
-                           " does not fit a " + std::to_string(width) + " x " +
+                           std::to_string(y0) + ") " + std::to_string(w) + " x " +
+                           std::to_string(h) + " does not fit a " + std::to_string(width) + " x " +
                            std::to_string(height) + " view");
     return {data + y0 * row_stride + x0, w, h, row_stride};
 }
@@ -137,7 +141,8 @@ image_view<T> image_view<T>::subview(int x0, int y0, int w, int h) const {
 // ---- Eigen interoperability (no copies) ----------------------------------------------------
 
 template <class T>
-using eigen_image = Eigen::Matrix<std::remove_const_t<T>, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using eigen_image =
+    Eigen::Matrix<std::remove_const_t<T>, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 /// Row-major Eigen map with a run-time row stride; rows = height, columns = width.
 template <class T>
@@ -155,11 +160,11 @@ eigen_image_map<T> as_eigen(const image_view<T>& v) {
 /// A view of any row-major, directly addressable Eigen object (Matrix, Map,
 /// Block of one) whose elements are contiguous within a row.
 template <class M>
-    requires requires(M& m) {
-        m.data();
-        m.outerStride();
-        m.innerStride();
-    }
+requires requires(M& m) {
+    m.data();
+    m.outerStride();
+    m.innerStride();
+}
 auto as_view(M& m) {
     static_assert(static_cast<bool>(std::remove_cvref_t<M>::IsRowMajor),
                   "dtof::as_view: the Eigen object must be row-major (rows are image rows); "
@@ -167,7 +172,8 @@ auto as_view(M& m) {
     using pointer = decltype(m.data());
     using element = std::remove_pointer_t<pointer>;
     if (m.innerStride() != 1)
-        throw domain_error("as_view: Eigen object has inner stride " + std::to_string(m.innerStride()) +
+        throw domain_error("as_view: Eigen object has inner stride " +
+                           std::to_string(m.innerStride()) +
                            "; pixels within a row must be contiguous");
     return image_view<element>(m.data(), static_cast<int>(m.cols()), static_cast<int>(m.rows()),
                                static_cast<std::ptrdiff_t>(m.outerStride()));

@@ -53,20 +53,26 @@ void phase_depth(const plan_constants&, const homodyne_planes<float>&, const pha
 void phase_depth(const plan_constants&, const homodyne_planes<std::uint16_t>&, const phase_maps&,
                  const pixel_options& = {}, std::optional<isa> which = std::nullopt);
 
-void quadrature_velocity(const plan_constants&, const quadrature_planes<float>&, const quadrature_maps&,
-                         const pixel_options& = {}, std::optional<isa> which = std::nullopt);
-void quadrature_velocity(const plan_constants&, const quadrature_planes<std::uint16_t>&, const quadrature_maps&,
-                         const pixel_options& = {}, std::optional<isa> which = std::nullopt);
+void quadrature_velocity(const plan_constants&, const quadrature_planes<float>&,
+                         const quadrature_maps&, const pixel_options& = {},
+                         std::optional<isa> which = std::nullopt);
+void quadrature_velocity(const plan_constants&, const quadrature_planes<std::uint16_t>&,
+                         const quadrature_maps&, const pixel_options& = {},
+                         std::optional<isa> which = std::nullopt);
 
 /// mid_minus_ref_s = t_mid - t_ref [s].
 void corrected_depth(const plan_constants&, const ratio_depth_planes<float>&, const corrected_maps&,
-                     double mid_minus_ref_s, const pixel_options& = {}, std::optional<isa> which = std::nullopt);
-void corrected_depth(const plan_constants&, const ratio_depth_planes<std::uint16_t>&, const corrected_maps&,
-                     double mid_minus_ref_s, const pixel_options& = {}, std::optional<isa> which = std::nullopt);
+                     double mid_minus_ref_s, const pixel_options& = {},
+                     std::optional<isa> which = std::nullopt);
+void corrected_depth(const plan_constants&, const ratio_depth_planes<std::uint16_t>&,
+                     const corrected_maps&, double mid_minus_ref_s, const pixel_options& = {},
+                     std::optional<isa> which = std::nullopt);
 void corrected_depth(const plan_constants&, const quadrature_planes<float>&, const corrected_maps&,
-                     double mid_minus_ref_s, const pixel_options& = {}, std::optional<isa> which = std::nullopt);
-void corrected_depth(const plan_constants&, const quadrature_planes<std::uint16_t>&, const corrected_maps&,
-                     double mid_minus_ref_s, const pixel_options& = {}, std::optional<isa> which = std::nullopt);
+                     double mid_minus_ref_s, const pixel_options& = {},
+                     std::optional<isa> which = std::nullopt);
+void corrected_depth(const plan_constants&, const quadrature_planes<std::uint16_t>&,
+                     const corrected_maps&, double mid_minus_ref_s, const pixel_options& = {},
+                     std::optional<isa> which = std::nullopt);
 
 } // namespace dispatched
 } // namespace dtof::kernels

@@ -52,10 +52,11 @@ struct quadrature_maps {
     image_view<std::uint8_t> reason;
 };
 struct corrected_maps {
-    image_view<float> velocity;  ///< [m/s]
-    image_view<float> phase;     ///< [rad] in [0, 2 pi), moved to t_ref with dw
-    image_view<float> depth;     ///< [m] at t_ref
-    image_view<float> amplitude; ///< [electrons per (T/2)] |M| / (T sinc(dw T / 2) / 2), the model's kappa a
+    image_view<float> velocity; ///< [m/s]
+    image_view<float> phase;    ///< [rad] in [0, 2 pi), moved to t_ref with dw
+    image_view<float> depth;    ///< [m] at t_ref
+    image_view<float>
+        amplitude; ///< [electrons per (T/2)] |M| / (T sinc(dw T / 2) / 2), the model's kappa a
     image_view<std::uint8_t> reason;
 };
 
@@ -73,8 +74,9 @@ struct pixel_options {
     float min_magnitude_e = 0.0f;
     /// |v| [m/s] above which a pixel is out_of_range.
     float max_speed_mps = std::numeric_limits<float>::infinity();
-    /// Require every view to be aligned to the instruction set's vector width and
-    /// use aligned loads and stores (domain_error otherwise).
+    /// Require every float32 plane and map to be aligned to the instruction set's
+    /// vector width (first pixel and row pitch) and use aligned loads and stores
+    /// (domain_error otherwise). uint16 planes and uint8 masks are always read unaligned.
     bool require_aligned = false;
     /// Row-parallel execution; nullptr runs on the calling thread. Results are
     /// bit-identical either way.

@@ -38,8 +38,9 @@ namespace detail {
 
 template <class Sample>
 constexpr void check_sample() {
-    static_assert(std::is_same_v<Sample, float> || std::is_same_v<Sample, std::uint16_t>,
-                  "dtof::kernels: input planes are float (electrons) or std::uint16_t (digital numbers)");
+    static_assert(
+        std::is_same_v<Sample, float> || std::is_same_v<Sample, std::uint16_t>,
+        "dtof::kernels: input planes are float (electrons) or std::uint16_t (digital numbers)");
 }
 
 /// Runs kernel K over a checked job, on this thread or the pool.
@@ -66,7 +67,8 @@ void execute_fixed(const row_job& job, const pixel_options& opt) {
 }
 /// A plan known at run time.
 template <kernel_id K, class A, class Sample>
-void execute_runtime(const char* name, const plan_constants& plan, const row_job& job, const pixel_options& opt) {
+void execute_runtime(const char* name, const plan_constants& plan, const row_job& job,
+                     const pixel_options& opt) {
     check_plan(name, plan);
     execute<K, A, runtime_constants, Sample>(job, make_runtime_constants(plan), opt);
 }
@@ -76,17 +78,19 @@ void execute_runtime(const char* name, const plan_constants& plan, const row_job
 // ---- (a) exact ratio -> velocity ------------------------------------------------------------
 
 template <frequency_plan Plan, class Arch, class Sample>
-void ratio_velocity(Arch, const ratio_planes<Sample>& in, const velocity_maps& out, const pixel_options& opt = {}) {
+void ratio_velocity(Arch, const ratio_planes<Sample>& in, const velocity_maps& out,
+                    const pixel_options& opt = {}) {
     detail::execute_fixed<detail::kernel_id::ratio, Plan, Arch, Sample>(
         detail::ratio_job(in, out, opt, Arch::alignment()), opt);
 }
 template <frequency_plan Plan, class Sample>
-void ratio_velocity(const ratio_planes<Sample>& in, const velocity_maps& out, const pixel_options& opt = {}) {
+void ratio_velocity(const ratio_planes<Sample>& in, const velocity_maps& out,
+                    const pixel_options& opt = {}) {
     ratio_velocity<Plan>(xsimd::default_arch{}, in, out, opt);
 }
 template <class Arch, class Sample>
-void ratio_velocity(Arch, const plan_constants& plan, const ratio_planes<Sample>& in, const velocity_maps& out,
-                    const pixel_options& opt = {}) {
+void ratio_velocity(Arch, const plan_constants& plan, const ratio_planes<Sample>& in,
+                    const velocity_maps& out, const pixel_options& opt = {}) {
     detail::execute_runtime<detail::kernel_id::ratio, Arch, Sample>(
         "ratio_velocity", plan, detail::ratio_job(in, out, opt, Arch::alignment()), opt);
 }
@@ -94,22 +98,25 @@ void ratio_velocity(Arch, const plan_constants& plan, const ratio_planes<Sample>
 // ---- (b) homodyne quadrature -> phase, depth, magnitude ----------------------------------------
 
 template <frequency_plan Plan, class Arch, class Sample>
-void phase_depth(Arch, const homodyne_planes<Sample>& in, const phase_maps& out, const pixel_options& opt = {}) {
+void phase_depth(Arch, const homodyne_planes<Sample>& in, const phase_maps& out,
+                 const pixel_options& opt = {}) {
     detail::execute_fixed<detail::kernel_id::phase, Plan, Arch, Sample>(
         detail::phase_job(in, out, opt, Arch::alignment()), opt);
 }
 template <frequency_plan Plan, class Sample>
-void phase_depth(const homodyne_planes<Sample>& in, const phase_maps& out, const pixel_options& opt = {}) {
+void phase_depth(const homodyne_planes<Sample>& in, const phase_maps& out,
+                 const pixel_options& opt = {}) {
     phase_depth<Plan>(xsimd::default_arch{}, in, out, opt);
 }
 template <class Arch, class Sample>
-void phase_depth(Arch, const plan_constants& plan, const homodyne_planes<Sample>& in, const phase_maps& out,
-                 const pixel_options& opt = {}) {
+void phase_depth(Arch, const plan_constants& plan, const homodyne_planes<Sample>& in,
+                 const phase_maps& out, const pixel_options& opt = {}) {
     detail::execute_runtime<detail::kernel_id::phase, Arch, Sample>(
         "phase_depth", plan, detail::phase_job(in, out, opt, Arch::alignment()), opt);
 }
 
-// ---- (c) quadrature velocity ---------------------------------------------------------------------
+// ---- (c) quadrature velocity
+// ---------------------------------------------------------------------
 
 template <frequency_plan Plan, class Arch, class Sample>
 void quadrature_velocity(Arch, const quadrature_planes<Sample>& in, const quadrature_maps& out,
@@ -129,42 +136,47 @@ void quadrature_velocity(Arch, const plan_constants& plan, const quadrature_plan
         "quadrature_velocity", plan, detail::quadrature_job(in, out, opt, Arch::alignment()), opt);
 }
 
-// ---- (d) velocity-corrected depth (3 or 4 subframes) ----------------------------------------------
-// mid_minus_ref_s: t_mid - t_ref [s], t_mid the midpoint the homodyne phase refers to.
+// ---- (d) velocity-corrected depth (3 or 4 subframes)
+// ---------------------------------------------- mid_minus_ref_s: t_mid - t_ref [s], t_mid the
+// midpoint the homodyne phase refers to.
 
 template <frequency_plan Plan, class Arch, class Sample>
-void corrected_depth(Arch, const ratio_depth_planes<Sample>& in, const corrected_maps& out, double mid_minus_ref_s,
-                     const pixel_options& opt = {}) {
+void corrected_depth(Arch, const ratio_depth_planes<Sample>& in, const corrected_maps& out,
+                     double mid_minus_ref_s, const pixel_options& opt = {}) {
     detail::execute_fixed<detail::kernel_id::corrected3, Plan, Arch, Sample>(
         detail::corrected_job(in, out, mid_minus_ref_s, opt, Arch::alignment()), opt);
 }
 template <frequency_plan Plan, class Arch, class Sample>
-void corrected_depth(Arch, const quadrature_planes<Sample>& in, const corrected_maps& out, double mid_minus_ref_s,
-                     const pixel_options& opt = {}) {
+void corrected_depth(Arch, const quadrature_planes<Sample>& in, const corrected_maps& out,
+                     double mid_minus_ref_s, const pixel_options& opt = {}) {
     detail::execute_fixed<detail::kernel_id::corrected4, Plan, Arch, Sample>(
         detail::corrected_job(in, out, mid_minus_ref_s, opt, Arch::alignment()), opt);
 }
 template <frequency_plan Plan, class Sample>
-void corrected_depth(const ratio_depth_planes<Sample>& in, const corrected_maps& out, double mid_minus_ref_s,
-                     const pixel_options& opt = {}) {
+void corrected_depth(const ratio_depth_planes<Sample>& in, const corrected_maps& out,
+                     double mid_minus_ref_s, const pixel_options& opt = {}) {
     corrected_depth<Plan>(xsimd::default_arch{}, in, out, mid_minus_ref_s, opt);
 }
 template <frequency_plan Plan, class Sample>
-void corrected_depth(const quadrature_planes<Sample>& in, const corrected_maps& out, double mid_minus_ref_s,
-                     const pixel_options& opt = {}) {
+void corrected_depth(const quadrature_planes<Sample>& in, const corrected_maps& out,
+                     double mid_minus_ref_s, const pixel_options& opt = {}) {
     corrected_depth<Plan>(xsimd::default_arch{}, in, out, mid_minus_ref_s, opt);
 }
 template <class Arch, class Sample>
 void corrected_depth(Arch, const plan_constants& plan, const ratio_depth_planes<Sample>& in,
-                     const corrected_maps& out, double mid_minus_ref_s, const pixel_options& opt = {}) {
+                     const corrected_maps& out, double mid_minus_ref_s,
+                     const pixel_options& opt = {}) {
     detail::execute_runtime<detail::kernel_id::corrected3, Arch, Sample>(
-        "corrected_depth", plan, detail::corrected_job(in, out, mid_minus_ref_s, opt, Arch::alignment()), opt);
+        "corrected_depth", plan,
+        detail::corrected_job(in, out, mid_minus_ref_s, opt, Arch::alignment()), opt);
 }
 template <class Arch, class Sample>
 void corrected_depth(Arch, const plan_constants& plan, const quadrature_planes<Sample>& in,
-                     const corrected_maps& out, double mid_minus_ref_s, const pixel_options& opt = {}) {
+                     const corrected_maps& out, double mid_minus_ref_s,
+                     const pixel_options& opt = {}) {
     detail::execute_runtime<detail::kernel_id::corrected4, Arch, Sample>(
-        "corrected_depth", plan, detail::corrected_job(in, out, mid_minus_ref_s, opt, Arch::alignment()), opt);
+        "corrected_depth", plan,
+        detail::corrected_job(in, out, mid_minus_ref_s, opt, Arch::alignment()), opt);
 }
 
 } // namespace dtof::kernels

@@ -33,8 +33,8 @@ struct runtime_constants {
 
 inline runtime_constants make_runtime_constants(const plan_constants& p) {
     return {static_cast<float>(p.beat_rad_s), static_cast<float>(p.metres_per_rad),
-            static_cast<float>(p.beat_rad_s * p.metres_per_rad), static_cast<float>(0.5 * p.exposure_s),
-            static_cast<float>(2.0 / p.exposure_s)};
+            static_cast<float>(p.beat_rad_s * p.metres_per_rad),
+            static_cast<float>(0.5 * p.exposure_s), static_cast<float>(2.0 / p.exposure_s)};
 }
 
 /// The same constants folded from a plan template argument.

@@ -51,7 +51,8 @@ struct samples {
     }
 };
 
-inline std::uint8_t combine(bool zero, bool low, bool saturated, bool out_of_range, bool not_finite) {
+inline std::uint8_t combine(bool zero, bool low, bool saturated, bool out_of_range,
+                            bool not_finite) {
     std::uint8_t r = reason::none;
     if (zero) r |= reason::zero_signal;
     if (low) r |= reason::low_amplitude;
@@ -80,7 +81,8 @@ inline double velocity_of_difference_ratio(const frequency_plan& plan, double r)
 
 /// (a) h / m -> v, exact inversion.
 template <class Sample>
-pixel_result ratio_pixel(const frequency_plan& plan, Sample h, Sample m, bool masked, const pixel_options& opt) {
+pixel_result ratio_pixel(const frequency_plan& plan, Sample h, Sample m, bool masked,
+                         const pixel_options& opt) {
     const samples<Sample, 2> s({h, m}, masked, opt);
     pixel_result p;
     const double mag = std::fabs(s.e[1]);
@@ -89,7 +91,8 @@ pixel_result ratio_pixel(const frequency_plan& plan, Sample h, Sample m, bool ma
     const double r = zero ? 0.0 : heterodyne_ratio(s.e[0], s.e[1]);
     p.velocity = velocity_of_difference_ratio(plan, r);
     p.magnitude = p.tested_magnitude = mag;
-    p.reason = combine(zero, low, s.saturated, !zero && speed_out_of_range(r, p.velocity, opt), s.not_finite);
+    p.reason = combine(zero, low, s.saturated, !zero && speed_out_of_range(r, p.velocity, opt),
+                       s.not_finite);
     return p;
 }
 
@@ -111,8 +114,8 @@ pixel_result phase_pixel(const frequency_plan& plan, Sample m0, Sample m90, bool
 
 /// (c) quadrature ratio Re(H conj M) / |M|^2 -> v; phase, depth, |M| from M.
 template <class Sample>
-pixel_result quadrature_pixel(const frequency_plan& plan, Sample h0, Sample h90, Sample m0, Sample m90,
-                              bool masked, const pixel_options& opt) {
+pixel_result quadrature_pixel(const frequency_plan& plan, Sample h0, Sample h90, Sample m0,
+                              Sample m90, bool masked, const pixel_options& opt) {
     const samples<Sample, 4> s({h0, h90, m0, m90}, masked, opt);
     pixel_result p;
     const double mm = s.e[2] * s.e[2] + s.e[3] * s.e[3];
@@ -125,7 +128,8 @@ pixel_result quadrature_pixel(const frequency_plan& plan, Sample h0, Sample h90,
     p.phase = q.phase_rad;
     p.depth = depth_of_phase(plan, q.phase_rad);
     p.magnitude = p.tested_magnitude = mag;
-    p.reason = combine(zero, low, s.saturated, !zero && speed_out_of_range(r, p.velocity, opt), s.not_finite);
+    p.reason = combine(zero, low, s.saturated, !zero && speed_out_of_range(r, p.velocity, opt),
+                       s.not_finite);
     return p;
 }
 
@@ -133,8 +137,9 @@ pixel_result quadrature_pixel(const frequency_plan& plan, Sample h0, Sample h90,
 /// amplitude = |M| / (T sinc(dw T / 2) / 2). Quadrature: h90 is used and r is
 /// the quadrature ratio; otherwise r = h0 / m0 (3 subframes).
 template <class Sample>
-pixel_result corrected_pixel(const frequency_plan& plan, bool quadrature, Sample h0, Sample h90, Sample m0,
-                             Sample m90, double mid_minus_ref_s, bool masked, const pixel_options& opt) {
+pixel_result corrected_pixel(const frequency_plan& plan, bool quadrature, Sample h0, Sample h90,
+                             Sample m0, Sample m90, double mid_minus_ref_s, bool masked,
+                             const pixel_options& opt) {
     const samples<Sample, 4> s({h0, quadrature ? h90 : Sample(0), m0, m90}, masked, opt);
     pixel_result p;
     const double magnitude = std::hypot(s.e[2], s.e[3]);
@@ -142,7 +147,8 @@ pixel_result corrected_pixel(const frequency_plan& plan, bool quadrature, Sample
     const bool zero = quadrature ? (s.e[2] * s.e[2] + s.e[3] * s.e[3] == 0.0) : s.e[2] == 0.0;
     const bool low = !zero && denominator < opt.min_magnitude_e;
     const double r =
-        zero ? 0.0 : (quadrature ? quadrature_ratio(s.e[0], s.e[1], s.e[2], s.e[3]) : s.e[0] / s.e[2]);
+        zero ? 0.0
+             : (quadrature ? quadrature_ratio(s.e[0], s.e[1], s.e[2], s.e[3]) : s.e[0] / s.e[2]);
     const double dw = doppler_shift_of_ratio(plan, r);
     p.velocity = plan.velocity_of_shift(dw);
     const auto q = homodyne_phase(s.e[2], s.e[3]);
@@ -152,8 +158,9 @@ pixel_result corrected_pixel(const frequency_plan& plan, bool quadrature, Sample
     p.tested_magnitude = denominator;
     p.amplitude = amplitude_of_magnitude(plan, magnitude, dw);
     const bool beyond_lobe = !(std::fabs(0.5 * dw * plan.exposure_s()) < pi);
-    p.reason = combine(zero, low, s.saturated,
-                       !zero && (speed_out_of_range(r, p.velocity, opt) || beyond_lobe), s.not_finite);
+    p.reason =
+        combine(zero, low, s.saturated,
+                !zero && (speed_out_of_range(r, p.velocity, opt) || beyond_lobe), s.not_finite);
     return p;
 }
 
@@ -170,24 +177,26 @@ inline bool masked(const pixel_options& opt, int x, int y) {
 } // namespace detail
 
 template <class Sample>
-void ratio_velocity(const frequency_plan& plan, const ratio_planes<Sample>& in, const velocity_maps& out,
-                    const pixel_options& opt = {}) {
+void ratio_velocity(const frequency_plan& plan, const ratio_planes<Sample>& in,
+                    const velocity_maps& out, const pixel_options& opt = {}) {
     const auto job = kernels::detail::ratio_job(in, out, opt, 1);
     for (int y = 0; y < job.height; ++y)
         for (int x = 0; x < job.width; ++x) {
-            const auto p = invalidate(ratio_pixel(plan, in.heterodyne(x, y), in.homodyne(x, y), detail::masked(opt, x, y), opt));
+            const auto p = invalidate(ratio_pixel(plan, in.heterodyne(x, y), in.homodyne(x, y),
+                                                  detail::masked(opt, x, y), opt));
             detail::put(out.velocity, x, y, p.velocity);
             detail::put(out.reason, x, y, p.reason);
         }
 }
 
 template <class Sample>
-void phase_depth(const frequency_plan& plan, const homodyne_planes<Sample>& in, const phase_maps& out,
-                 const pixel_options& opt = {}) {
+void phase_depth(const frequency_plan& plan, const homodyne_planes<Sample>& in,
+                 const phase_maps& out, const pixel_options& opt = {}) {
     const auto job = kernels::detail::phase_job(in, out, opt, 1);
     for (int y = 0; y < job.height; ++y)
         for (int x = 0; x < job.width; ++x) {
-            const auto p = invalidate(phase_pixel(plan, in.m0(x, y), in.m90(x, y), detail::masked(opt, x, y), opt));
+            const auto p = invalidate(
+                phase_pixel(plan, in.m0(x, y), in.m90(x, y), detail::masked(opt, x, y), opt));
             detail::put(out.phase, x, y, p.phase);
             detail::put(out.depth, x, y, p.depth);
             detail::put(out.magnitude, x, y, p.magnitude);
@@ -201,8 +210,9 @@ void quadrature_velocity(const frequency_plan& plan, const quadrature_planes<Sam
     const auto job = kernels::detail::quadrature_job(in, out, opt, 1);
     for (int y = 0; y < job.height; ++y)
         for (int x = 0; x < job.width; ++x) {
-            const auto p = invalidate(quadrature_pixel(plan, in.h0(x, y), in.h90(x, y), in.m0(x, y), in.m90(x, y),
-                                            detail::masked(opt, x, y), opt));
+            const auto p =
+                invalidate(quadrature_pixel(plan, in.h0(x, y), in.h90(x, y), in.m0(x, y),
+                                            in.m90(x, y), detail::masked(opt, x, y), opt));
             detail::put(out.velocity, x, y, p.velocity);
             detail::put(out.phase, x, y, p.phase);
             detail::put(out.depth, x, y, p.depth);
@@ -212,13 +222,15 @@ void quadrature_velocity(const frequency_plan& plan, const quadrature_planes<Sam
 }
 
 template <class Sample>
-void corrected_depth(const frequency_plan& plan, const ratio_depth_planes<Sample>& in, const corrected_maps& out,
-                     double mid_minus_ref_s, const pixel_options& opt = {}) {
+void corrected_depth(const frequency_plan& plan, const ratio_depth_planes<Sample>& in,
+                     const corrected_maps& out, double mid_minus_ref_s,
+                     const pixel_options& opt = {}) {
     const auto job = kernels::detail::corrected_job(in, out, mid_minus_ref_s, opt, 1);
     for (int y = 0; y < job.height; ++y)
         for (int x = 0; x < job.width; ++x) {
-            const auto p = invalidate(corrected_pixel(plan, false, in.h0(x, y), Sample(0), in.m0(x, y), in.m90(x, y),
-                                           mid_minus_ref_s, detail::masked(opt, x, y), opt));
+            const auto p = invalidate(corrected_pixel(plan, false, in.h0(x, y), Sample(0),
+                                                      in.m0(x, y), in.m90(x, y), mid_minus_ref_s,
+                                                      detail::masked(opt, x, y), opt));
             detail::put(out.velocity, x, y, p.velocity);
             detail::put(out.phase, x, y, p.phase);
             detail::put(out.depth, x, y, p.depth);
@@ -228,13 +240,15 @@ void corrected_depth(const frequency_plan& plan, const ratio_depth_planes<Sample
 }
 
 template <class Sample>
-void corrected_depth(const frequency_plan& plan, const quadrature_planes<Sample>& in, const corrected_maps& out,
-                     double mid_minus_ref_s, const pixel_options& opt = {}) {
+void corrected_depth(const frequency_plan& plan, const quadrature_planes<Sample>& in,
+                     const corrected_maps& out, double mid_minus_ref_s,
+                     const pixel_options& opt = {}) {
     const auto job = kernels::detail::corrected_job(in, out, mid_minus_ref_s, opt, 1);
     for (int y = 0; y < job.height; ++y)
         for (int x = 0; x < job.width; ++x) {
-            const auto p = invalidate(corrected_pixel(plan, true, in.h0(x, y), in.h90(x, y), in.m0(x, y), in.m90(x, y),
-                                           mid_minus_ref_s, detail::masked(opt, x, y), opt));
+            const auto p = invalidate(corrected_pixel(plan, true, in.h0(x, y), in.h90(x, y),
+                                                      in.m0(x, y), in.m90(x, y), mid_minus_ref_s,
+                                                      detail::masked(opt, x, y), opt));
             detail::put(out.velocity, x, y, p.velocity);
             detail::put(out.phase, x, y, p.phase);
             detail::put(out.depth, x, y, p.depth);

@@ -27,7 +27,8 @@ class row_pool {
     row_pool(const row_pool&) = delete;
     row_pool& operator=(const row_pool&) = delete;
     ~row_pool() {
-        for (auto& w : workers_) w.request_stop();
+        for (auto& w : workers_)
+            w.request_stop();
         {
             std::lock_guard lock(mutex_);
             ++generation_;
@@ -41,7 +42,8 @@ class row_pool {
     /// body must not throw (kernels check everything before they start).
     void run(int rows, const std::function<void(int, int)>& body) {
         if (rows <= 0) return;
-        const unsigned bands = size() < static_cast<unsigned>(rows) ? size() : static_cast<unsigned>(rows);
+        const unsigned bands =
+            size() < static_cast<unsigned>(rows) ? size() : static_cast<unsigned>(rows);
         if (bands <= 1) {
             body(0, rows);
             return;

@@ -16,8 +16,9 @@ namespace dtof {
 class any_layout {
   public:
     template <class L>
-        requires(sensor_layout<std::remove_cvref_t<L>> && !std::is_same_v<std::remove_cvref_t<L>, any_layout>)
-    any_layout(L&& layout) // NOLINT: implicit on purpose, any layout converts
+    requires(sensor_layout<std::remove_cvref_t<L>> &&
+             !std::is_same_v<std::remove_cvref_t<L>, any_layout>)
+        any_layout(L&& layout) // NOLINT: implicit on purpose, any layout converts
         : self_(std::make_shared<model<std::remove_cvref_t<L>>>(std::forward<L>(layout))) {}
 
     std::string_view name() const { return self_->name(); }
@@ -28,8 +29,8 @@ class any_layout {
         return self_->scene_position(m, subframe, x, y);
     }
     void validate(const capture_meta& m, int plane_count) const { self_->validate(m, plane_count); }
-    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe, image_view<float> out,
-                     image_view<std::uint8_t> valid) const {
+    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
+                     image_view<float> out, image_view<std::uint8_t> valid) const {
         self_->demultiplex(m, raw, subframe, out, valid);
     }
     /// The concrete layout, or nullptr if it is not an L.
@@ -57,7 +58,8 @@ class any_layout {
         int subframe_at(const capture_meta& m, int p, int x, int y) const override {
             return layout.subframe_at(m, p, x, y);
         }
-        std::array<double, 2> scene_position(const capture_meta& m, int s, int x, int y) const override {
+        std::array<double, 2> scene_position(const capture_meta& m, int s, int x,
+                                             int y) const override {
             return layout.scene_position(m, s, x, y);
         }
         void validate(const capture_meta& m, int n) const override { layout.validate(m, n); }

@@ -65,22 +65,25 @@ struct checkerboard {
         for (std::size_t j = 0; j < m.subframes.size(); ++j) {
             const auto& s = m.subframes[j];
             if (s.pixels == pixel_set::all)
-                throw layout_error(pre + "subframe " + std::to_string(j) +
-                                   " has no \"pixels\": \"even\" or \"odd\" (it says \"all\"); every "
-                                   "checkerboard subframe names the half of its plane it is measured on");
+                throw layout_error(
+                    pre + "subframe " + std::to_string(j) +
+                    " has no \"pixels\": \"even\" or \"odd\" (it says \"all\"); every "
+                    "checkerboard subframe names the half of its plane it is measured on");
             if (s.sensor != 0)
-                throw layout_error(pre + "subframe " + std::to_string(j) + " has \"sensor\": " +
-                                   std::to_string(s.sensor) + "; only the dual_sensor layout has a sensor 1");
+                throw layout_error(pre + "subframe " + std::to_string(j) +
+                                   " has \"sensor\": " + std::to_string(s.sensor) +
+                                   "; only the dual_sensor layout has a sensor 1");
             for (std::size_t i = 0; i < j; ++i)
                 if (m.subframes[i].plane == s.plane && m.subframes[i].pixels == s.pixels)
-                    throw layout_error(pre + "subframes " + std::to_string(i) + " and " + std::to_string(j) +
-                                       " both claim the " + layout_checks::pixels_name(s.pixels) +
-                                       " pixels of plane " + std::to_string(s.plane));
+                    throw layout_error(pre + "subframes " + std::to_string(i) + " and " +
+                                       std::to_string(j) + " both claim the " +
+                                       layout_checks::pixels_name(s.pixels) + " pixels of plane " +
+                                       std::to_string(s.plane));
         }
     }
 
-    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe, image_view<float> out,
-                     image_view<std::uint8_t> valid) const {
+    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
+                     image_view<float> out, image_view<std::uint8_t> valid) const {
         layout_checks::raw_shape(name, m, raw);
         validate(m, raw.planes);
         layout_checks::subframe_index(name, m, subframe);
@@ -153,7 +156,8 @@ struct checkerboard {
                         any_sum += va + vb;
                         count += int(a) + int(b);
                     }
-                    const double g_q = pairs > 0 ? pair_sum / pairs : (count > 0 ? any_sum / count : g);
+                    const double g_q =
+                        pairs > 0 ? pair_sum / pairs : (count > 0 ? any_sum / count : g);
                     guide_diff[k] = guided ? g - g_q : 0.0;
                     if (count > 0) {
                         guide_mag += std::fabs(g_q);
@@ -167,7 +171,8 @@ struct checkerboard {
                 }
                 // Cauchy weights on the guide difference, relative to the local guide level;
                 // the tiny floor keeps an all-zero guide (no signal) an unweighted mean.
-                const double scale = edge_threshold * (n_guide > 0 ? guide_mag / n_guide : 0.0) + 1e-30;
+                const double scale =
+                    edge_threshold * (n_guide > 0 ? guide_mag / n_guide : 0.0) + 1e-30;
                 double wsum = 0.0, vsum = 0.0, plain = 0.0;
                 for (int k = 0; k < 4; ++k) {
                     if (!use[k]) continue;

@@ -13,13 +13,18 @@
 
 namespace dtof::layout_checks {
 
-inline std::string prefix(std::string_view layout) { return "layout \"" + std::string(layout) + "\": "; }
+inline std::string prefix(std::string_view layout) {
+    return "layout \"" + std::string(layout) + "\": ";
+}
 
 inline const char* pixels_name(pixel_set p) {
     switch (p) {
-    case pixel_set::all: return "all";
-    case pixel_set::even: return "even";
-    case pixel_set::odd: return "odd";
+    case pixel_set::all:
+        return "all";
+    case pixel_set::even:
+        return "even";
+    case pixel_set::odd:
+        return "odd";
     }
     return "?";
 }
@@ -28,34 +33,42 @@ inline const char* pixels_name(pixel_set p) {
 inline void frame_and_planes(std::string_view layout, const capture_meta& m, int plane_count) {
     if (m.width <= 0 || m.height <= 0)
         throw layout_error(prefix(layout) + "capture size " + std::to_string(m.width) + " x " +
-                           std::to_string(m.height) + " must be positive (keys \"width\", \"height\")");
-    if (m.subframes.empty()) throw layout_error(prefix(layout) + "the capture has no subframes (key \"subframes\")");
+                           std::to_string(m.height) +
+                           " must be positive (keys \"width\", \"height\")");
+    if (m.subframes.empty())
+        throw layout_error(prefix(layout) + "the capture has no subframes (key \"subframes\")");
     if (plane_count <= 0)
-        throw layout_error(prefix(layout) + "the capture has no raw planes (" + std::to_string(plane_count) + ")");
+        throw layout_error(prefix(layout) + "the capture has no raw planes (" +
+                           std::to_string(plane_count) + ")");
     for (std::size_t j = 0; j < m.subframes.size(); ++j) {
         const int p = m.subframes[j].plane;
         if (p < 0 || p >= plane_count)
-            throw layout_error(prefix(layout) + "subframe " + std::to_string(j) + " reads \"plane\": " +
-                               std::to_string(p) + " but the raw data has " + std::to_string(plane_count) +
-                               " planes (0.." + std::to_string(plane_count - 1) + ")");
+            throw layout_error(prefix(layout) + "subframe " + std::to_string(j) +
+                               " reads \"plane\": " + std::to_string(p) + " but the raw data has " +
+                               std::to_string(plane_count) + " planes (0.." +
+                               std::to_string(plane_count - 1) + ")");
         if (m.subframes[j].sensor != 0 && m.subframes[j].sensor != 1)
-            throw layout_error(prefix(layout) + "subframe " + std::to_string(j) + " has \"sensor\": " +
-                               std::to_string(m.subframes[j].sensor) + "; expected 0 or 1");
+            throw layout_error(prefix(layout) + "subframe " + std::to_string(j) +
+                               " has \"sensor\": " + std::to_string(m.subframes[j].sensor) +
+                               "; expected 0 or 1");
     }
 }
 
 /// Every subframe measures all pixels of a plane of its own, on sensor 0 unless
 /// `allow_sensor1`.
-inline void one_plane_per_subframe(std::string_view layout, const capture_meta& m, bool allow_sensor1) {
+inline void one_plane_per_subframe(std::string_view layout, const capture_meta& m,
+                                   bool allow_sensor1) {
     for (std::size_t j = 0; j < m.subframes.size(); ++j) {
         const auto& s = m.subframes[j];
         if (s.pixels != pixel_set::all)
-            throw layout_error(prefix(layout) + "subframe " + std::to_string(j) + " has \"pixels\": \"" +
-                               pixels_name(s.pixels) + "\"; this layout measures all pixels of a plane " +
+            throw layout_error(prefix(layout) + "subframe " + std::to_string(j) +
+                               " has \"pixels\": \"" + pixels_name(s.pixels) +
+                               "\"; this layout measures all pixels of a plane " +
                                "(\"even\"/\"odd\" belong to the checkerboard layout)");
         if (!allow_sensor1 && s.sensor != 0)
-            throw layout_error(prefix(layout) + "subframe " + std::to_string(j) + " has \"sensor\": " +
-                               std::to_string(s.sensor) + "; only the dual_sensor layout has a sensor 1");
+            throw layout_error(prefix(layout) + "subframe " + std::to_string(j) +
+                               " has \"sensor\": " + std::to_string(s.sensor) +
+                               "; only the dual_sensor layout has a sensor 1");
         for (std::size_t i = 0; i < j; ++i)
             if (m.subframes[i].plane == s.plane)
                 throw layout_error(prefix(layout) + "subframes " + std::to_string(i) + " and " +
@@ -67,22 +80,24 @@ inline void one_plane_per_subframe(std::string_view layout, const capture_meta& 
 inline void subframe_index(std::string_view layout, const capture_meta& m, int subframe) {
     if (subframe < 0 || static_cast<std::size_t>(subframe) >= m.subframes.size())
         throw layout_error(prefix(layout) + "subframe index " + std::to_string(subframe) +
-                           " is outside the capture's " + std::to_string(m.subframes.size()) + " subframes");
+                           " is outside the capture's " + std::to_string(m.subframes.size()) +
+                           " subframes");
 }
 
 /// The raw planes have the capture's size and hold planes x height x width values.
 inline void raw_shape(std::string_view layout, const capture_meta& m, const raw_planes& raw) {
     if (raw.width != m.width || raw.height != m.height)
         throw layout_error(prefix(layout) + "raw planes are " + std::to_string(raw.width) + " x " +
-                           std::to_string(raw.height) + " but meta.json says " + std::to_string(m.width) +
-                           " x " + std::to_string(m.height));
-    const std::size_t expected =
-        static_cast<std::size_t>(raw.planes < 0 ? 0 : raw.planes) * static_cast<std::size_t>(raw.height) *
-        static_cast<std::size_t>(raw.width);
+                           std::to_string(raw.height) + " but meta.json says " +
+                           std::to_string(m.width) + " x " + std::to_string(m.height));
+    const std::size_t expected = static_cast<std::size_t>(raw.planes < 0 ? 0 : raw.planes) *
+                                 static_cast<std::size_t>(raw.height) *
+                                 static_cast<std::size_t>(raw.width);
     if (raw.electrons.size() != expected)
-        throw layout_error(prefix(layout) + "raw planes hold " + std::to_string(raw.electrons.size()) +
-                           " values; " + std::to_string(raw.planes) + " planes of " + std::to_string(raw.width) +
-                           " x " + std::to_string(raw.height) + " need " + std::to_string(expected));
+        throw layout_error(
+            prefix(layout) + "raw planes hold " + std::to_string(raw.electrons.size()) +
+            " values; " + std::to_string(raw.planes) + " planes of " + std::to_string(raw.width) +
+            " x " + std::to_string(raw.height) + " need " + std::to_string(expected));
 }
 
 inline void outputs(std::string_view layout, const capture_meta& m, const image_view<float>& out,

@@ -16,7 +16,8 @@ struct demultiplexed {
 
 /// Validates the capture against the layout first, then demultiplexes each subframe.
 template <class Layout>
-demultiplexed demultiplex_all(const Layout& layout, const capture_meta& meta, const raw_planes& raw) {
+demultiplexed demultiplex_all(const Layout& layout, const capture_meta& meta,
+                              const raw_planes& raw) {
     layout.validate(meta, raw.planes);
     demultiplexed out;
     out.valid = image_buffer<std::uint8_t>(meta.width, meta.height, 1);
@@ -24,7 +25,8 @@ demultiplexed demultiplex_all(const Layout& layout, const capture_meta& meta, co
     for (std::size_t j = 0; j < meta.subframes.size(); ++j) {
         out.subframes.emplace_back(meta.width, meta.height, 0.0f);
         layout.demultiplex(meta, raw, static_cast<int>(j), out.subframes.back().view(), one.view());
-        for (std::size_t i = 0; i < one.pixels.size(); ++i) out.valid.pixels[i] &= one.pixels[i];
+        for (std::size_t i = 0; i < one.pixels.size(); ++i)
+            out.valid.pixels[i] &= one.pixels[i];
     }
     return out;
 }

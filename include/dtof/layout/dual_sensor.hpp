@@ -21,11 +21,13 @@ namespace dtof {
 inline affine2 inverse(const affine2& a) {
     const auto& m = a.m;
     for (double v : m)
-        if (!std::isfinite(v)) throw layout_error("registration: the affine map has a non-finite entry");
+        if (!std::isfinite(v))
+            throw layout_error("registration: the affine map has a non-finite entry");
     const double det = m[0] * m[4] - m[1] * m[3];
     const double scale = std::fabs(m[0] * m[4]) + std::fabs(m[1] * m[3]);
     if (det == 0.0 || std::fabs(det) <= 1e-12 * scale)
-        throw layout_error("registration: the affine map is singular (determinant " + std::to_string(det) +
+        throw layout_error("registration: the affine map is singular (determinant " +
+                           std::to_string(det) +
                            "); it must map sensor-1 pixels one-to-one onto sensor-0 pixels");
     const double i0 = m[4] / det, i1 = -m[1] / det, i3 = -m[3] / det, i4 = m[0] / det;
     return affine2{{i0, i1, -(i0 * m[2] + i1 * m[5]), i3, i4, -(i3 * m[2] + i4 * m[5])}};
@@ -45,7 +47,8 @@ struct dual_sensor {
         layout_checks::subframe_index(name, m, subframe);
         if (m.subframes[static_cast<std::size_t>(subframe)].sensor == 1) {
             if (!m.registration)
-                throw layout_error(layout_checks::prefix(name) + "subframe " + std::to_string(subframe) +
+                throw layout_error(layout_checks::prefix(name) + "subframe " +
+                                   std::to_string(subframe) +
                                    " is on sensor 1 but the capture has no \"registration\"");
             return m.registration->apply(x, y);
         }
@@ -56,7 +59,8 @@ struct dual_sensor {
         layout_checks::frame_and_planes(name, m, plane_count);
         layout_checks::one_plane_per_subframe(name, m, true);
         bool any_sensor1 = false;
-        for (const auto& s : m.subframes) any_sensor1 = any_sensor1 || s.sensor == 1;
+        for (const auto& s : m.subframes)
+            any_sensor1 = any_sensor1 || s.sensor == 1;
         if (any_sensor1 && !m.registration)
             throw layout_error(layout_checks::prefix(name) +
                                "a subframe is on sensor 1 but the capture has no \"registration\" "
@@ -64,8 +68,8 @@ struct dual_sensor {
         if (m.registration) (void)inverse(*m.registration);
     }
 
-    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe, image_view<float> out,
-                     image_view<std::uint8_t> valid) const {
+    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
+                     image_view<float> out, image_view<std::uint8_t> valid) const {
         layout_checks::raw_shape(name, m, raw);
         validate(m, raw.planes);
         layout_checks::subframe_index(name, m, subframe);

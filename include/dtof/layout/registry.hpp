@@ -39,7 +39,8 @@ class layout_registry {
     /// Registers a layout value under its own L::name.
     template <sensor_layout L>
     void add(L prototype = L{}, bool replace = false) {
-        add(std::string(L::name), [p = std::move(prototype)] { return any_layout(p); }, replace);
+        add(
+            std::string(L::name), [p = std::move(prototype)] { return any_layout(p); }, replace);
     }
 
     bool contains(std::string_view name) const {
@@ -49,7 +50,8 @@ class layout_registry {
     std::vector<std::string> names() const {
         std::lock_guard lock(mutex_);
         std::vector<std::string> out;
-        for (const auto& kv : factories_) out.push_back(kv.first);
+        for (const auto& kv : factories_)
+            out.push_back(kv.first);
         return out;
     }
     /// The layout registered as `name`, or layout_error listing the known names.
@@ -62,9 +64,10 @@ class layout_registry {
         }
         if (!f) {
             std::string known;
-            for (const auto& n : names()) known += (known.empty() ? "\"" : ", \"") + n + "\"";
-            throw layout_error("unknown sensor layout \"" + std::string(name) + "\" (key \"layout\"); known: " +
-                               known);
+            for (const auto& n : names())
+                known += (known.empty() ? "\"" : ", \"") + n + "\"";
+            throw layout_error("unknown sensor layout \"" + std::string(name) +
+                               "\" (key \"layout\"); known: " + known);
         }
         return f();
     }
@@ -90,6 +93,8 @@ class layout_registry {
 };
 
 /// The layout a capture names in meta.layout, from the global registry.
-inline any_layout layout_of(const capture_meta& meta) { return layout_registry::global().make(meta.layout); }
+inline any_layout layout_of(const capture_meta& meta) {
+    return layout_registry::global().make(meta.layout);
+}
 
 } // namespace dtof

@@ -31,13 +31,14 @@ struct sequential {
     }
 
     /// Copies the plane; non-finite samples are marked invalid (NaN).
-    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe, image_view<float> out,
-                     image_view<std::uint8_t> valid) const {
+    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
+                     image_view<float> out, image_view<std::uint8_t> valid) const {
         layout_checks::raw_shape(name, m, raw);
         validate(m, raw.planes);
         layout_checks::subframe_index(name, m, subframe);
         layout_checks::outputs(name, m, out, valid);
-        const auto in = layout_checks::plane_view(raw, m.subframes[static_cast<std::size_t>(subframe)].plane);
+        const auto in =
+            layout_checks::plane_view(raw, m.subframes[static_cast<std::size_t>(subframe)].plane);
         for (int y = 0; y < m.height; ++y)
             for (int x = 0; x < m.width; ++x) {
                 const float v = in(x, y);

@@ -27,28 +27,31 @@ constexpr C constants_of(const runtime_constants& rc) {
 
 template <class A, class C, class Sample, bool Aligned>
 void ratio_rows(const row_job& job, const runtime_constants& rc, int y0, int y1) {
-    run_rows<A, Sample, Aligned>(ratio_op<C>{constants_of<C>(rc), job.min_magnitude, job.max_speed}, job, y0, y1);
+    run_rows<A, Sample, Aligned>(ratio_op<C>{constants_of<C>(rc), job.min_magnitude, job.max_speed},
+                                 job, y0, y1);
 }
 template <class A, class C, class Sample, bool Aligned>
 void phase_rows(const row_job& job, const runtime_constants& rc, int y0, int y1) {
-    run_rows<A, Sample, Aligned>(phase_op<C>{constants_of<C>(rc), job.min_magnitude, job.gain}, job, y0, y1);
-}
-template <class A, class C, class Sample, bool Aligned>
-void quadrature_rows(const row_job& job, const runtime_constants& rc, int y0, int y1) {
-    run_rows<A, Sample, Aligned>(quadrature_op<C>{constants_of<C>(rc), job.min_magnitude, job.max_speed, job.gain}, job,
+    run_rows<A, Sample, Aligned>(phase_op<C>{constants_of<C>(rc), job.min_magnitude, job.gain}, job,
                                  y0, y1);
 }
 template <class A, class C, class Sample, bool Aligned>
-void corrected3_rows(const row_job& job, const runtime_constants& rc, int y0, int y1) {
+void quadrature_rows(const row_job& job, const runtime_constants& rc, int y0, int y1) {
     run_rows<A, Sample, Aligned>(
-        corrected_op<C, false>{constants_of<C>(rc), job.min_magnitude, job.max_speed, job.mid_minus_ref, job.gain}, job, y0,
+        quadrature_op<C>{constants_of<C>(rc), job.min_magnitude, job.max_speed, job.gain}, job, y0,
         y1);
 }
 template <class A, class C, class Sample, bool Aligned>
+void corrected3_rows(const row_job& job, const runtime_constants& rc, int y0, int y1) {
+    run_rows<A, Sample, Aligned>(corrected_op<C, false>{constants_of<C>(rc), job.min_magnitude,
+                                                        job.max_speed, job.mid_minus_ref, job.gain},
+                                 job, y0, y1);
+}
+template <class A, class C, class Sample, bool Aligned>
 void corrected4_rows(const row_job& job, const runtime_constants& rc, int y0, int y1) {
-    run_rows<A, Sample, Aligned>(
-        corrected_op<C, true>{constants_of<C>(rc), job.min_magnitude, job.max_speed, job.mid_minus_ref, job.gain}, job, y0,
-        y1);
+    run_rows<A, Sample, Aligned>(corrected_op<C, true>{constants_of<C>(rc), job.min_magnitude,
+                                                       job.max_speed, job.mid_minus_ref, job.gain},
+                                 job, y0, y1);
 }
 
 /// The row function of kernel K.

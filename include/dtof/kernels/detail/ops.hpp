@@ -31,7 +31,8 @@ inline constexpr float half_pi_f = 1.57079637050628662f;
 
 /// atan2(-m90, m0) in [-pi, pi]; 0 where both are zero (xsimd's atan2(0, 0) is NaN).
 template <class A>
-DTOF_KERNEL_INLINE xsimd::batch<float, A> midpoint_phase(const xsimd::batch<float, A>& m0, const xsimd::batch<float, A>& m90) {
+DTOF_KERNEL_INLINE xsimd::batch<float, A> midpoint_phase(const xsimd::batch<float, A>& m0,
+                                                         const xsimd::batch<float, A>& m90) {
     using B = xsimd::batch<float, A>;
     const B y = -m90, x = m0;
     const B ax = xsimd::abs(x), ay = xsimd::abs(y);
@@ -69,7 +70,8 @@ template <class A>
 DTOF_KERNEL_INLINE xsimd::batch<float, A> wrap_any(const xsimd::batch<float, A>& phi) {
     using B = xsimd::batch<float, A>;
     const B k = xsimd::floor(phi * B(inv_two_pi));
-    const B p = xsimd::max(xsimd::fnma(k, B(two_pi_lo), xsimd::fnma(k, B(two_pi_hi), phi)), B(0.0f));
+    const B p =
+        xsimd::max(xsimd::fnma(k, B(two_pi_lo), xsimd::fnma(k, B(two_pi_hi), phi)), B(0.0f));
     return xsimd::select(p >= B(two_pi_hi), B(0.0f), p);
 }
 
@@ -96,8 +98,8 @@ struct ratio_op {
     float min_magnitude, max_speed; // min_magnitude in input units (electrons / gain)
 
     template <class A>
-    DTOF_KERNEL_INLINE void operator()(const xsimd::batch<float, A> (&in)[2], xsimd::batch<float, A> (&out)[1],
-                    op_codes<A>& f) const {
+    DTOF_KERNEL_INLINE void operator()(const xsimd::batch<float, A> (&in)[2],
+                                       xsimd::batch<float, A> (&out)[1], op_codes<A>& f) const {
         using B = xsimd::batch<float, A>;
         const B& h = in[0];
         const B& m = in[1];
@@ -119,8 +121,8 @@ struct phase_op {
     float min_magnitude, gain;
 
     template <class A>
-    DTOF_KERNEL_INLINE void operator()(const xsimd::batch<float, A> (&in)[2], xsimd::batch<float, A> (&out)[3],
-                    op_codes<A>& f) const {
+    DTOF_KERNEL_INLINE void operator()(const xsimd::batch<float, A> (&in)[2],
+                                       xsimd::batch<float, A> (&out)[3], op_codes<A>& f) const {
         using B = xsimd::batch<float, A>;
         const B mag = xsimd::hypot(in[0], in[1]);
         f.signal = signal_code<A>(mag, min_magnitude);
@@ -139,8 +141,8 @@ struct quadrature_op {
     float min_magnitude, max_speed, gain;
 
     template <class A>
-    DTOF_KERNEL_INLINE void operator()(const xsimd::batch<float, A> (&in)[4], xsimd::batch<float, A> (&out)[4],
-                    op_codes<A>& f) const {
+    DTOF_KERNEL_INLINE void operator()(const xsimd::batch<float, A> (&in)[4],
+                                       xsimd::batch<float, A> (&out)[4], op_codes<A>& f) const {
         using B = xsimd::batch<float, A>;
         const B &h0 = in[0], &h90 = in[1], &m0 = in[2], &m90 = in[3];
         const B mm = xsimd::fma(m0, m0, m90 * m90);
@@ -149,7 +151,8 @@ struct quadrature_op {
         const B d = n - mm;
         const B v = B(c.velocity_scale) * (n / d); // q = r / (r - 1) = n / (n - |M|^2)
         f.signal = signal_code<A>(mag, min_magnitude);
-        f.range = range_code<A>((d < B(0.0f)) & (xsimd::abs(v) <= B(max_speed)), mag); // r < 1: n < |M|^2
+        f.range =
+            range_code<A>((d < B(0.0f)) & (xsimd::abs(v) <= B(max_speed)), mag); // r < 1: n < |M|^2
         const B phase = wrap_principal<A>(midpoint_phase<A>(m0, m90));
         out[0] = v;
         out[1] = phase;
@@ -168,8 +171,8 @@ struct corrected_op {
     float min_magnitude, max_speed, mid_minus_ref, gain;
 
     template <class A>
-    DTOF_KERNEL_INLINE void operator()(const xsimd::batch<float, A> (&in)[inputs], xsimd::batch<float, A> (&out)[4],
-                    op_codes<A>& f) const {
+    DTOF_KERNEL_INLINE void operator()(const xsimd::batch<float, A> (&in)[inputs],
+                                       xsimd::batch<float, A> (&out)[4], op_codes<A>& f) const {
         using B = xsimd::batch<float, A>;
         B q, m0, m90, mag, tested;
         xsimd::batch_bool<float, A> below_pole; // r < 1
@@ -198,7 +201,8 @@ struct corrected_op {
         const B y = dw * B(c.half_exposure);
         f.signal = signal_code<A>(tested, min_magnitude);
         // Beyond |dw T / 2| = pi the magnitude no longer inverts (the sinc changes sign).
-        f.range = range_code<A>(below_pole & (xsimd::abs(v) <= B(max_speed)) & (xsimd::abs(y) < B(pi_f)), tested);
+        f.range = range_code<A>(
+            below_pole & (xsimd::abs(v) <= B(max_speed)) & (xsimd::abs(y) < B(pi_f)), tested);
         const B s = sinc<A>(y);
         const B phase = wrap_any<A>(xsimd::fma(dw, B(mid_minus_ref), midpoint_phase<A>(m0, m90)));
         out[0] = v;

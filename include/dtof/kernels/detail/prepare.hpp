@@ -42,7 +42,8 @@ inline void check_aligned(const void* p, std::ptrdiff_t stride, std::size_t elem
         throw domain_error(what + ": buffer is not aligned to " + std::to_string(alignment) +
                            " bytes, which pixel_options::require_aligned demands");
     if (height > 1 && (static_cast<std::size_t>(stride) * element) % alignment != 0)
-        throw domain_error(what + ": row pitch of " + std::to_string(stride * static_cast<std::ptrdiff_t>(element)) +
+        throw domain_error(what + ": row pitch of " +
+                           std::to_string(stride * static_cast<std::ptrdiff_t>(element)) +
                            " bytes is not a multiple of the " + std::to_string(alignment) +
                            "-byte alignment that pixel_options::require_aligned demands");
 }
@@ -63,15 +64,16 @@ inline row_job prepare(const char* kernel, std::initializer_list<named_input> in
             job.width = in.width;
             job.height = in.height;
         } else if (in.width != job.width || in.height != job.height) {
-            throw domain_error(what + " is " + std::to_string(in.width) + " x " + std::to_string(in.height) +
-                               " but the first input plane is " + std::to_string(job.width) + " x " +
-                               std::to_string(job.height));
+            throw domain_error(what + " is " + std::to_string(in.width) + " x " +
+                               std::to_string(in.height) + " but the first input plane is " +
+                               std::to_string(job.width) + " x " + std::to_string(job.height));
         }
         if (in.width > 0 && in.height > 0) {
             if (in.data == nullptr) throw domain_error(what + " has a null pixel pointer");
             if (in.stride < in.width)
                 throw domain_error(what + ": row stride " + std::to_string(in.stride) +
-                                   " elements is smaller than the width " + std::to_string(in.width));
+                                   " elements is smaller than the width " +
+                                   std::to_string(in.width));
             if (opt.require_aligned && in.element_size == sizeof(float))
                 check_aligned(in.data, in.stride, in.element_size, in.height, alignment, what);
         }
@@ -85,8 +87,8 @@ inline row_job prepare(const char* kernel, std::initializer_list<named_input> in
             const std::string what = k + "output map " + out.name;
             require_size(out.view, job.width, job.height, what);
             if (opt.require_aligned && !out.view.empty())
-                check_aligned(out.view.data, out.view.row_stride, sizeof(float), out.view.height, alignment,
-                              what);
+                check_aligned(out.view.data, out.view.row_stride, sizeof(float), out.view.height,
+                              alignment, what);
         }
         job.out[o] = out.view.data;
         job.out_stride[o] = out.view.row_stride;
@@ -114,7 +116,8 @@ inline row_job prepare(const char* kernel, std::initializer_list<named_input> in
         throw domain_error(k + "max_speed_mps " + std::to_string(opt.max_speed_mps) +
                            " must be > 0 m/s (infinity for no limit)");
     if (!std::isfinite(mid_minus_ref_s))
-        throw domain_error(k + "t_mid - t_ref = " + std::to_string(mid_minus_ref_s) + " s must be finite");
+        throw domain_error(k + "t_mid - t_ref = " + std::to_string(mid_minus_ref_s) +
+                           " s must be finite");
     job.gain = opt.gain_e_per_dn;
     job.offset = opt.offset_dn;
     job.saturation = static_cast<float>(opt.saturation_dn);
@@ -127,52 +130,64 @@ inline row_job prepare(const char* kernel, std::initializer_list<named_input> in
 inline void check_plan(const char* kernel, const plan_constants& p) {
     const std::string k = std::string("dtof::kernels::") + kernel + ": ";
     if (!std::isfinite(p.beat_rad_s) || p.beat_rad_s == 0.0)
-        throw domain_error(k + "plan beat D = " + std::to_string(p.beat_rad_s) + " rad/s must be finite and non-zero");
+        throw domain_error(k + "plan beat D = " + std::to_string(p.beat_rad_s) +
+                           " rad/s must be finite and non-zero");
     if (!std::isfinite(p.metres_per_rad) || !(p.metres_per_rad > 0.0))
-        throw domain_error(k + "plan c / (2 w_g) = " + std::to_string(p.metres_per_rad) + " m/rad must be > 0");
+        throw domain_error(k + "plan c / (2 w_g) = " + std::to_string(p.metres_per_rad) +
+                           " m/rad must be > 0");
     if (!std::isfinite(p.exposure_s) || !(p.exposure_s > 0.0))
         throw domain_error(k + "plan exposure " + std::to_string(p.exposure_s) + " s must be > 0");
 }
 
 // The jobs of the kernels (shared by the vector kernels and the scalar reference).
 template <class Sample>
-row_job ratio_job(const ratio_planes<Sample>& in, const velocity_maps& out, const pixel_options& opt,
-                  std::size_t alignment) {
-    return prepare("ratio_velocity", {input(in.heterodyne, "heterodyne"), input(in.homodyne, "homodyne")},
+row_job ratio_job(const ratio_planes<Sample>& in, const velocity_maps& out,
+                  const pixel_options& opt, std::size_t alignment) {
+    return prepare("ratio_velocity",
+                   {input(in.heterodyne, "heterodyne"), input(in.homodyne, "homodyne")},
                    {{out.velocity, "velocity"}}, out.reason, opt, 0.0, alignment);
 }
 template <class Sample>
-row_job phase_job(const homodyne_planes<Sample>& in, const phase_maps& out, const pixel_options& opt,
-                  std::size_t alignment) {
+row_job phase_job(const homodyne_planes<Sample>& in, const phase_maps& out,
+                  const pixel_options& opt, std::size_t alignment) {
     return prepare("phase_depth", {input(in.m0, "m0"), input(in.m90, "m90")},
-                   {{out.phase, "phase"}, {out.depth, "depth"}, {out.magnitude, "magnitude"}}, out.reason, opt,
-                   0.0, alignment);
-}
-template <class Sample>
-row_job quadrature_job(const quadrature_planes<Sample>& in, const quadrature_maps& out, const pixel_options& opt,
-                       std::size_t alignment) {
-    return prepare("quadrature_velocity",
-                   {input(in.h0, "h0"), input(in.h90, "h90"), input(in.m0, "m0"), input(in.m90, "m90")},
-                   {{out.velocity, "velocity"}, {out.phase, "phase"}, {out.depth, "depth"},
-                    {out.magnitude, "magnitude"}},
+                   {{out.phase, "phase"}, {out.depth, "depth"}, {out.magnitude, "magnitude"}},
                    out.reason, opt, 0.0, alignment);
 }
 template <class Sample>
-row_job corrected_job(const ratio_depth_planes<Sample>& in, const corrected_maps& out, double mid_minus_ref_s,
-                      const pixel_options& opt, std::size_t alignment) {
-    return prepare("corrected_depth", {input(in.h0, "h0"), input(in.m0, "m0"), input(in.m90, "m90")},
-                   {{out.velocity, "velocity"}, {out.phase, "phase"}, {out.depth, "depth"},
+row_job quadrature_job(const quadrature_planes<Sample>& in, const quadrature_maps& out,
+                       const pixel_options& opt, std::size_t alignment) {
+    return prepare(
+        "quadrature_velocity",
+        {input(in.h0, "h0"), input(in.h90, "h90"), input(in.m0, "m0"), input(in.m90, "m90")},
+        {{out.velocity, "velocity"},
+         {out.phase, "phase"},
+         {out.depth, "depth"},
+         {out.magnitude, "magnitude"}},
+        out.reason, opt, 0.0, alignment);
+}
+template <class Sample>
+row_job corrected_job(const ratio_depth_planes<Sample>& in, const corrected_maps& out,
+                      double mid_minus_ref_s, const pixel_options& opt, std::size_t alignment) {
+    return prepare("corrected_depth",
+                   {input(in.h0, "h0"), input(in.m0, "m0"), input(in.m90, "m90")},
+                   {{out.velocity, "velocity"},
+                    {out.phase, "phase"},
+                    {out.depth, "depth"},
                     {out.amplitude, "amplitude"}},
                    out.reason, opt, mid_minus_ref_s, alignment);
 }
 template <class Sample>
-row_job corrected_job(const quadrature_planes<Sample>& in, const corrected_maps& out, double mid_minus_ref_s,
-                      const pixel_options& opt, std::size_t alignment) {
-    return prepare("corrected_depth",
-                   {input(in.h0, "h0"), input(in.h90, "h90"), input(in.m0, "m0"), input(in.m90, "m90")},
-                   {{out.velocity, "velocity"}, {out.phase, "phase"}, {out.depth, "depth"},
-                    {out.amplitude, "amplitude"}},
-                   out.reason, opt, mid_minus_ref_s, alignment);
+row_job corrected_job(const quadrature_planes<Sample>& in, const corrected_maps& out,
+                      double mid_minus_ref_s, const pixel_options& opt, std::size_t alignment) {
+    return prepare(
+        "corrected_depth",
+        {input(in.h0, "h0"), input(in.h90, "h90"), input(in.m0, "m0"), input(in.m90, "m90")},
+        {{out.velocity, "velocity"},
+         {out.phase, "phase"},
+         {out.depth, "depth"},
+         {out.amplitude, "amplitude"}},
+        out.reason, opt, mid_minus_ref_s, alignment);
 }
 
 } // namespace dtof::kernels::detail

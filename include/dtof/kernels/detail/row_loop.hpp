@@ -52,7 +52,7 @@ struct row_job {
     float gain = 1.0f;
     float offset = 0.0f;
     float saturation = 65535.0f; ///< uint16 code at and above which a sample is saturated
-    float min_magnitude = 0.0f; ///< in input units: pixel_options::min_magnitude_e / gain
+    float min_magnitude = 0.0f;  ///< in input units: pixel_options::min_magnitude_e / gain
     float max_speed = __builtin_inff();
     float mid_minus_ref = 0.0f; ///< t_mid - t_ref [s]
 };
@@ -67,9 +67,11 @@ struct op_codes {
 
 /// zero_signal where the tested magnitude is 0, low_amplitude where it is below min.
 template <class A>
-DTOF_KERNEL_INLINE xsimd::batch<float, A> signal_code(const xsimd::batch<float, A>& magnitude, float min) {
+DTOF_KERNEL_INLINE xsimd::batch<float, A> signal_code(const xsimd::batch<float, A>& magnitude,
+                                                      float min) {
     using B = xsimd::batch<float, A>;
-    return xsimd::select(magnitude == B(0.0f), B(1.0f), xsimd::select(magnitude < B(min), B(2.0f), B(0.0f)));
+    return xsimd::select(magnitude == B(0.0f), B(1.0f),
+                         xsimd::select(magnitude < B(min), B(2.0f), B(0.0f)));
 }
 
 /// out_of_range unless `in_range`; never where the magnitude is 0 (no estimate at all).
@@ -113,7 +115,8 @@ DTOF_KERNEL_INLINE xsimd::batch<float, A> widen_u16(const std::uint16_t* p) {
 #endif
     {
         alignas(64) float buf[B::size];
-        for (std::size_t i = 0; i < B::size; ++i) buf[i] = static_cast<float>(p[i]);
+        for (std::size_t i = 0; i < B::size; ++i)
+            buf[i] = static_cast<float>(p[i]);
         return B::load_aligned(buf);
     }
 }
@@ -145,7 +148,8 @@ DTOF_KERNEL_INLINE xsimd::batch<float, A> widen_u8(const std::uint8_t* p) {
 #endif
     {
         alignas(64) float buf[B::size];
-        for (std::size_t i = 0; i < B::size; ++i) buf[i] = static_cast<float>(p[i]);
+        for (std::size_t i = 0; i < B::size; ++i)
+            buf[i] = static_cast<float>(p[i]);
         return B::load_aligned(buf);
     }
 }
@@ -163,7 +167,8 @@ DTOF_KERNEL_INLINE void narrow_store_u8(xsimd::batch<float, A> b, std::uint8_t* 
 #if XSIMD_WITH_AVX2
         if constexpr (arch_is<A, xsimd::avx2>) {
         const __m256i i = _mm256_cvttps_epi32(b);
-        const __m128i w = _mm_packs_epi32(_mm256_castsi256_si128(i), _mm256_extracti128_si256(i, 1));
+        const __m128i w =
+            _mm_packs_epi32(_mm256_castsi256_si128(i), _mm256_extracti128_si256(i, 1));
         _mm_storel_epi64(reinterpret_cast<__m128i*>(p), _mm_packus_epi16(w, w));
     } else
 #endif
@@ -178,7 +183,8 @@ DTOF_KERNEL_INLINE void narrow_store_u8(xsimd::batch<float, A> b, std::uint8_t* 
     {
         alignas(64) float buf[B::size];
         b.store_aligned(buf);
-        for (std::size_t i = 0; i < B::size; ++i) p[i] = static_cast<std::uint8_t>(buf[i]);
+        for (std::size_t i = 0; i < B::size; ++i)
+            p[i] = static_cast<std::uint8_t>(buf[i]);
     }
 }
 
@@ -201,8 +207,8 @@ DTOF_KERNEL_INLINE void store_f32(xsimd::batch<float, A> b, float* p) {
 /// One batch at column x of rows src[], dst[] (null dst: not written), mask, reason.
 template <class A, class Sample, bool Aligned, class Op>
 DTOF_KERNEL_INLINE void process_batch(const Op& op, const row_job& job, const Sample* const* src,
-                                      const std::uint8_t* mask, float* const* dst, std::uint8_t* reason_dst,
-                                      int x) {
+                                      const std::uint8_t* mask, float* const* dst,
+                                      std::uint8_t* reason_dst, int x) {
     using B = xsimd::batch<float, A>;
     constexpr int NI = Op::inputs, NO = Op::outputs;
     const B offset(job.offset), zero(0.0f);
@@ -213,14 +219,17 @@ DTOF_KERNEL_INLINE void process_batch(const Op& op, const row_job& job, const Sa
         B raw;
         if constexpr (std::is_same_v<Sample, std::uint16_t>) {
             raw = widen_u16<A>(src[i] + x);
-            saturated = xsimd::max(saturated, xsimd::select(raw >= B(job.saturation), B(4.0f), zero));
+            saturated =
+                xsimd::max(saturated, xsimd::select(raw >= B(job.saturation), B(4.0f), zero));
         } else {
             raw = load_f32<A, Aligned>(src[i] + x);
             finite = finite + (raw - raw);
         }
         in[i] = raw - offset; // the ops apply the gain where it matters
     }
-    if (mask) saturated = xsimd::max(saturated, xsimd::select(widen_u8<A>(mask + x) == zero, zero, B(4.0f)));
+    if (mask)
+        saturated =
+            xsimd::max(saturated, xsimd::select(widen_u8<A>(mask + x) == zero, zero, B(4.0f)));
 
     B out[NO];
     op_codes<A> c{zero, zero};
@@ -246,7 +255,8 @@ DTOF_KERNEL_FLATTEN void run_rows(const Op& op, const row_job& job, int y0, int 
         float* dst_row[NO];
         for (int i = 0; i < NI; ++i)
             src_row[i] = static_cast<const Sample*>(job.in[i]) + y * job.in_stride[i];
-        for (int o = 0; o < NO; ++o) dst_row[o] = job.out[o] ? job.out[o] + y * job.out_stride[o] : nullptr;
+        for (int o = 0; o < NO; ++o)
+            dst_row[o] = job.out[o] ? job.out[o] + y * job.out_stride[o] : nullptr;
         std::uint8_t* reason_row = job.reason ? job.reason + y * job.reason_stride : nullptr;
         const std::uint8_t* mask_row = job.mask ? job.mask + y * job.mask_stride : nullptr;
 
@@ -263,17 +273,23 @@ DTOF_KERNEL_FLATTEN void run_rows(const Op& op, const row_job& job, int y0, int 
         const Sample* src[NI];
         float* dst[NO];
         for (int i = 0; i < NI; ++i) {
-            for (int k = 0; k < N; ++k) in_buf[i][k] = k < rest ? src_row[i][x + k] : Sample(1);
+            for (int k = 0; k < N; ++k)
+                in_buf[i][k] = k < rest ? src_row[i][x + k] : Sample(1);
             src[i] = in_buf[i];
         }
-        for (int k = 0; k < N; ++k) mask_buf[k] = (mask_row && k < rest) ? mask_row[x + k] : 0;
-        for (int o = 0; o < NO; ++o) dst[o] = out_buf[o];
-        process_batch<A, Sample, true>(op, job, src, mask_row ? mask_buf : nullptr, dst, reason_buf, 0);
+        for (int k = 0; k < N; ++k)
+            mask_buf[k] = (mask_row && k < rest) ? mask_row[x + k] : 0;
+        for (int o = 0; o < NO; ++o)
+            dst[o] = out_buf[o];
+        process_batch<A, Sample, true>(op, job, src, mask_row ? mask_buf : nullptr, dst, reason_buf,
+                                       0);
         for (int o = 0; o < NO; ++o)
             if (dst_row[o])
-                for (int k = 0; k < rest; ++k) dst_row[o][x + k] = out_buf[o][k];
+                for (int k = 0; k < rest; ++k)
+                    dst_row[o][x + k] = out_buf[o][k];
         if (reason_row)
-            for (int k = 0; k < rest; ++k) reason_row[x + k] = reason_buf[k];
+            for (int k = 0; k < rest; ++k)
+                reason_row[x + k] = reason_buf[k];
     }
 }
 

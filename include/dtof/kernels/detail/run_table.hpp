@@ -10,8 +10,8 @@
 
 namespace dtof::kernels::detail {
 
-inline void run_table(const isa_table& t, kernel_id id, bool uint16_input, const plan_constants& plan,
-                      const row_job& job, const pixel_options& opt) {
+inline void run_table(const isa_table& t, kernel_id id, bool uint16_input,
+                      const plan_constants& plan, const row_job& job, const pixel_options& opt) {
     if (job.width <= 0 || job.height <= 0) return;
     const row_fn f = t.fn[static_cast<int>(id)][uint16_input ? 1 : 0][opt.require_aligned ? 1 : 0];
     const runtime_constants c = make_runtime_constants(plan);
