@@ -4,13 +4,14 @@
 // velocity-corrected depth", "Better than the paper: quadrature velocity").
 // Constants come from a plan (folded when it is a template argument).
 //
-// Float formulations, chosen for one division where the algebra allows:
+// Float formulations, chosen for few divisions (each a reciprocal estimate and
+// a Newton step, see reciprocal()):
 //   the exact inversion dw = -r D / (1 - r) = D q with q = r / (r - 1), and
 //   q = h / (h - m) for r = h / m, q = n / (n - |M|^2) for the quadrature
 //   ratio r = n / |M|^2, n = Re(H conj M); "r >= 1" is (h - m) m >= 0, or n >= |M|^2.
 //   v = dw c / (2 w_g). The phase is atan2(-m90, m0) by an octant reduction and
-//   a degree-17 odd polynomial (max error 1.2e-7 rad in float), one division;
-//   sinc(y) is a degree-12 even polynomial on the first lobe |y| <= pi.
+//   a degree-15 odd polynomial (max error 1.5e-7 rad in float), one reciprocal;
+//   sinc(y) is a degree-10 even polynomial on the first lobe |y| <= pi.
 // The inputs arrive offset-corrected but not scaled by the gain (electrons =
 // gain (dn - offset), gain > 0): ratios and phases do not depend on it, so only
 // magnitudes are scaled, and thresholds are compared in input units.
@@ -29,30 +30,53 @@ inline constexpr float inv_two_pi = 0.159154943091895336f;
 inline constexpr float pi_f = 3.14159274101257324f;
 inline constexpr float half_pi_f = 1.57079637050628662f;
 
-/// atan2(-m90, m0) in [-pi, pi]; 0 where both are zero (xsimd's atan2(0, 0) is NaN).
+/// 1 / x within about 2 ulp: the hardware estimate (12 or 14 bits) refined by one
+/// Newton step. Three pipelined instructions, where a division holds the divider
+/// for several cycles and the kernels would otherwise queue on it. NaN for x = 0
+/// or infinite; every caller masks those pixels.
+template <class A>
+DTOF_KERNEL_INLINE xsimd::batch<float, A> reciprocal(const xsimd::batch<float, A>& x) {
+    using B = xsimd::batch<float, A>;
+    if constexpr (arch_is<A, xsimd::sse2> || arch_is<A, xsimd::avx> || arch_is<A, xsimd::avx512f>) {
+        const B r = xsimd::reciprocal(x);
+        return xsimd::fma(r, xsimd::fnma(x, r, B(1.0f)), r);
+    } else {
+        return B(1.0f) / x;
+    }
+}
+
+/// |(x, y)| for the sample magnitudes of a sensor (no overflow below 1e19 e,
+/// far beyond any full well); xsimd::hypot's rescaling costs a division.
+template <class A>
+DTOF_KERNEL_INLINE xsimd::batch<float, A> magnitude(const xsimd::batch<float, A>& x,
+                                                    const xsimd::batch<float, A>& y) {
+    return xsimd::sqrt(xsimd::fma(x, x, y * y));
+}
+
+/// atan2(-m90, m0) in [-pi, pi]. At m0 = m90 = 0 the result is NaN: every op
+/// reports such a pixel as zero_signal, and its outputs are NaN anyway (the
+/// guard of atan2(0, 0) is the reason mask, not a select here).
 template <class A>
 DTOF_KERNEL_INLINE xsimd::batch<float, A> midpoint_phase(const xsimd::batch<float, A>& m0,
                                                          const xsimd::batch<float, A>& m90) {
     using B = xsimd::batch<float, A>;
-    const B y = -m90, x = m0;
-    const B ax = xsimd::abs(x), ay = xsimd::abs(y);
+    const B ax = xsimd::abs(m0), ay = xsimd::abs(m90);
     const B big = xsimd::max(ax, ay), small = xsimd::min(ax, ay);
-    const B t = xsimd::select(big == B(0.0f), B(0.0f), small / big); // in [0, 1]
+    const B t = small * reciprocal<A>(big); // in [0, 1]
     const B u = t * t;
-    // atan(t) / t as a polynomial in t^2, fitted on [0, 1]
-    B p = B(2.456724411e-03f);
-    p = xsimd::fma(p, u, B(-1.440135855e-02f));
-    p = xsimd::fma(p, u, B(3.978122771e-02f));
-    p = xsimd::fma(p, u, B(-7.234857976e-02f));
-    p = xsimd::fma(p, u, B(1.049894691e-01f));
-    p = xsimd::fma(p, u, B(-1.416122913e-01f));
-    p = xsimd::fma(p, u, B(1.998590678e-01f));
-    p = xsimd::fma(p, u, B(-3.333259821e-01f));
-    p = xsimd::fma(p, u, B(9.999998808e-01f));
+    // atan(t) / t as a polynomial in t^2, fitted on [0, 1] (max error 1.5e-7 rad)
+    B p = B(-4.780219868e-03f);
+    p = xsimd::fma(p, u, B(2.455631830e-02f));
+    p = xsimd::fma(p, u, B(-5.990363657e-02f));
+    p = xsimd::fma(p, u, B(9.942688048e-02f));
+    p = xsimd::fma(p, u, B(-1.402939558e-01f));
+    p = xsimd::fma(p, u, B(1.997137219e-01f));
+    p = xsimd::fma(p, u, B(-3.333209455e-01f));
+    p = xsimd::fma(p, u, B(9.999999404e-01f));
     B a = p * t;
     a = xsimd::select(ay > ax, B(half_pi_f) - a, a);
-    a = xsimd::select(x < B(0.0f), B(pi_f) - a, a);
-    return xsimd::select(y < B(0.0f), -a, a);
+    a = xsimd::select(m0 < B(0.0f), B(pi_f) - a, a);
+    return xsimd::select(m90 > B(0.0f), -a, a); // y = -m90 < 0
 }
 
 /// A phase in (-pi, pi] moved into [0, 2 pi).
@@ -76,18 +100,17 @@ DTOF_KERNEL_INLINE xsimd::batch<float, A> wrap_any(const xsimd::batch<float, A>&
 }
 
 /// sin(y) / y for |y| <= pi: a polynomial in y^2 fitted on the first lobe
-/// (fit error 7.5e-10; float evaluation 1.7e-7 absolute).
+/// (fit error 6.1e-8; float evaluation 1.7e-7 absolute).
 template <class A>
 DTOF_KERNEL_INLINE xsimd::batch<float, A> sinc(const xsimd::batch<float, A>& y) {
     using B = xsimd::batch<float, A>;
     const B u = y * y;
-    B p = B(1.361468993e-10f);
-    p = xsimd::fma(p, u, B(-2.472928529e-08f));
-    p = xsimd::fma(p, u, B(2.753590252e-06f));
-    p = xsimd::fma(p, u, B(-1.984053670e-04f));
-    p = xsimd::fma(p, u, B(8.333321661e-03f));
-    p = xsimd::fma(p, u, B(-1.666666567e-01f));
-    return xsimd::fma(p, u, B(1.0f));
+    B p = B(-2.070215110e-08f);
+    p = xsimd::fma(p, u, B(2.708930197e-06f));
+    p = xsimd::fma(p, u, B(-1.981771638e-04f));
+    p = xsimd::fma(p, u, B(8.332794532e-03f));
+    p = xsimd::fma(p, u, B(-1.666662097e-01f));
+    return xsimd::fma(p, u, B(9.999999404e-01f));
 }
 
 /// (a) heterodyne h, homodyne m -> velocity.
@@ -105,7 +128,7 @@ struct ratio_op {
         const B& m = in[1];
         const B mag = xsimd::abs(m);
         const B d = h - m;
-        const B v = B(c.velocity_scale) * (h / d); // q = r / (r - 1) = h / (h - m)
+        const B v = B(c.velocity_scale) * (h * reciprocal<A>(d)); // q = r / (r - 1) = h / (h - m)
         f.signal = signal_code<A>(mag, min_magnitude);
         // r < 1 is (h - m) m < 0
         f.range = range_code<A>((d * m < B(0.0f)) & (xsimd::abs(v) <= B(max_speed)), mag);
@@ -124,7 +147,7 @@ struct phase_op {
     DTOF_KERNEL_INLINE void operator()(const xsimd::batch<float, A> (&in)[2],
                                        xsimd::batch<float, A> (&out)[3], op_codes<A>& f) const {
         using B = xsimd::batch<float, A>;
-        const B mag = xsimd::hypot(in[0], in[1]);
+        const B mag = magnitude<A>(in[0], in[1]);
         f.signal = signal_code<A>(mag, min_magnitude);
         const B phase = wrap_principal<A>(midpoint_phase<A>(in[0], in[1]));
         out[0] = phase;
@@ -149,7 +172,7 @@ struct quadrature_op {
         const B mag = xsimd::sqrt(mm);
         const B n = xsimd::fma(h0, m0, h90 * m90);
         const B d = n - mm;
-        const B v = B(c.velocity_scale) * (n / d); // q = r / (r - 1) = n / (n - |M|^2)
+        const B v = B(c.velocity_scale) * (n * reciprocal<A>(d)); // q = r / (r - 1) = n / (n - |M|^2)
         f.signal = signal_code<A>(mag, min_magnitude);
         f.range =
             range_code<A>((d < B(0.0f)) & (xsimd::abs(v) <= B(max_speed)), mag); // r < 1: n < |M|^2
@@ -184,16 +207,16 @@ struct corrected_op {
             mag = tested = xsimd::sqrt(mm);
             const B n = xsimd::fma(h0, m0, h90 * m90);
             const B d = n - mm;
-            q = (n / d);
+            q = n * reciprocal<A>(d);
             below_pole = d < B(0.0f);
         } else {
             const B& h0 = in[0];
             m0 = in[1];
             m90 = in[2];
-            mag = xsimd::hypot(m0, m90);
+            mag = magnitude<A>(m0, m90);
             tested = xsimd::abs(m0);
             const B d = h0 - m0;
-            q = h0 / d;
+            q = h0 * reciprocal<A>(d);
             below_pole = d * m0 < B(0.0f);
         }
         const B dw = B(c.beat) * q;
@@ -208,7 +231,7 @@ struct corrected_op {
         out[0] = v;
         out[1] = phase;
         out[2] = phase * B(c.metres_per_rad);
-        out[3] = mag * (B(gain) * B(c.two_over_exposure)) / s;
+        out[3] = mag * (B(gain) * B(c.two_over_exposure)) * reciprocal<A>(s);
     }
 };
 

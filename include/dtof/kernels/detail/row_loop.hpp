@@ -25,7 +25,9 @@
 // The per-batch helpers must inline into the row loop (batches live in registers).
 // The row loop inlines everything it calls (xsimd's small functions too, which
 // GCC otherwise leaves as calls once a loop body is this large).
-#if defined(__GNUC__) || defined(__clang__)
+// DTOF_KERNELS_NO_FORCED_INLINING leaves inlining to the compiler: the same
+// code, far quicker to compile under sanitizers, much slower to run.
+#if (defined(__GNUC__) || defined(__clang__)) && !defined(DTOF_KERNELS_NO_FORCED_INLINING)
 #define DTOF_KERNEL_INLINE inline __attribute__((always_inline))
 #define DTOF_KERNEL_FLATTEN __attribute__((flatten))
 #else
@@ -55,6 +57,12 @@ struct row_job {
     float min_magnitude = 0.0f;  ///< in input units: pixel_options::min_magnitude_e / gain
     float max_speed = __builtin_inff();
     float mid_minus_ref = 0.0f; ///< t_mid - t_ref [s]
+};
+
+/// The per-sample constants of the row loop, held by value (see run_rows).
+struct sample_params {
+    float offset;     ///< subtracted from every sample
+    float saturation; ///< uint16 code at and above which a sample is saturated
 };
 
 /// Reason codes an op reports for a batch, as small integers in float lanes
@@ -206,27 +214,29 @@ DTOF_KERNEL_INLINE void store_f32(xsimd::batch<float, A> b, float* p) {
 
 /// One batch at column x of rows src[], dst[] (null dst: not written), mask, reason.
 template <class A, class Sample, bool Aligned, class Op>
-DTOF_KERNEL_INLINE void process_batch(const Op& op, const row_job& job, const Sample* const* src,
+DTOF_KERNEL_INLINE void process_batch(const Op& op, const sample_params& sp, const Sample* const* src,
                                       const std::uint8_t* mask, float* const* dst,
                                       std::uint8_t* reason_dst, int x) {
     using B = xsimd::batch<float, A>;
     constexpr int NI = Op::inputs, NO = Op::outputs;
-    const B offset(job.offset), zero(0.0f);
+    const B offset(sp.offset), zero(0.0f);
     B in[NI];
     B saturated = zero; // reason code 4
-    B finite = zero;    // sum of (x - x): 0 unless an input is NaN or infinite
+    B largest = zero;   // uint16: the largest sample, compared once with the saturation code
+    B finite = zero;    // float: sum of (x - x), 0 unless an input is NaN or infinite
     for (int i = 0; i < NI; ++i) {
         B raw;
         if constexpr (std::is_same_v<Sample, std::uint16_t>) {
             raw = widen_u16<A>(src[i] + x);
-            saturated =
-                xsimd::max(saturated, xsimd::select(raw >= B(job.saturation), B(4.0f), zero));
+            largest = xsimd::max(largest, raw);
         } else {
             raw = load_f32<A, Aligned>(src[i] + x);
             finite = finite + (raw - raw);
         }
         in[i] = raw - offset; // the ops apply the gain where it matters
     }
+    if constexpr (std::is_same_v<Sample, std::uint16_t>)
+        saturated = xsimd::select(largest >= B(sp.saturation), B(4.0f), zero);
     if (mask)
         saturated =
             xsimd::max(saturated, xsimd::select(widen_u8<A>(mask + x) == zero, zero, B(4.0f)));
@@ -246,10 +256,15 @@ DTOF_KERNEL_INLINE void process_batch(const Op& op, const row_job& job, const Sa
 
 /// Rows [y0, y1) of a job.
 template <class A, class Sample, bool Aligned, class Op>
-DTOF_KERNEL_FLATTEN void run_rows(const Op& op, const row_job& job, int y0, int y1) {
+DTOF_KERNEL_FLATTEN void run_rows(const Op& op_in, const row_job& job, int y0, int y1) {
     using B = xsimd::batch<float, A>;
     constexpr int N = static_cast<int>(B::size);
     constexpr int NI = Op::inputs, NO = Op::outputs;
+    // Local copies of every constant: the outputs are float pointers, so a
+    // constant read through a reference would be reloaded after every store.
+    const Op op = op_in;
+    const sample_params sp{job.offset, job.saturation};
+    const int width = job.width;
     for (int y = y0; y < y1; ++y) {
         const Sample* src_row[NI];
         float* dst_row[NO];
@@ -261,9 +276,9 @@ DTOF_KERNEL_FLATTEN void run_rows(const Op& op, const row_job& job, int y0, int 
         const std::uint8_t* mask_row = job.mask ? job.mask + y * job.mask_stride : nullptr;
 
         int x = 0;
-        for (; x + N <= job.width; x += N)
-            process_batch<A, Sample, Aligned>(op, job, src_row, mask_row, dst_row, reason_row, x);
-        const int rest = job.width - x;
+        for (; x + N <= width; x += N)
+            process_batch<A, Sample, Aligned>(op, sp, src_row, mask_row, dst_row, reason_row, x);
+        const int rest = width - x;
         if (rest <= 0) continue;
         // Tail: pad to a whole batch (benign values), compute, copy back `rest` pixels.
         alignas(64) Sample in_buf[NI][N];
@@ -281,7 +296,7 @@ DTOF_KERNEL_FLATTEN void run_rows(const Op& op, const row_job& job, int y0, int 
             mask_buf[k] = (mask_row && k < rest) ? mask_row[x + k] : 0;
         for (int o = 0; o < NO; ++o)
             dst[o] = out_buf[o];
-        process_batch<A, Sample, true>(op, job, src, mask_row ? mask_buf : nullptr, dst, reason_buf,
+        process_batch<A, Sample, true>(op, sp, src, mask_row ? mask_buf : nullptr, dst, reason_buf,
                                        0);
         for (int o = 0; o < NO; ++o)
             if (dst_row[o])
