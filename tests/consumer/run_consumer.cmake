@@ -15,7 +15,9 @@ if(MODE MATCHES "^find_package")
 else()
   list(APPEND args -DDTOF_SOURCE_DIR=${SOURCE})
 endif()
-foreach(step "${args}" "--build;${WORK}/build" "${WORK}/build/consumer")
+# Only the consumer's own target: with add_subdirectory, "all" would also rebuild
+# every dtof library the main build has already compiled.
+foreach(step "${args}" "--build;${WORK}/build;--target;consumer" "${WORK}/build/consumer")
   if(step MATCHES "^--build")
     execute_process(COMMAND ${CMAKE_COMMAND} ${step} RESULT_VARIABLE rc)
   elseif(step MATCHES "consumer$")
