@@ -6,8 +6,9 @@
 int main() {
     using namespace dtof;
     constexpr frequency_plan plan = design<mhz(30), ms(1.5)>(); // k = 45000, l = 45001
-    std::printf("plan: k = %lld, l = %lld, f_g = %.3f Hz, f_h = %.3f Hz\n", static_cast<long long>(plan.k),
-                static_cast<long long>(plan.l), plan.illumination_hz(), plan.heterodyne_hz());
+    std::printf("plan: k = %lld, l = %lld, f_g = %.3f Hz, f_h = %.3f Hz\n",
+                static_cast<long long>(plan.k), static_cast<long long>(plan.l),
+                plan.illumination_hz(), plan.heterodyne_hz());
     std::printf("      ratio %.4g per m/s, range %.3f m, linear formula 1 %% off at %.1f m/s\n",
                 plan.ratio_per_mps(), plan.unambiguous_range_m(), plan.linear_error_speed_mps());
 
@@ -23,11 +24,14 @@ int main() {
     const double v = velocity_of_ratio(plan, heterodyne_ratio(h0, m0));
     const double vq = quadrature_velocity(plan, h0, h90, m0, m90);
     const auto ph = homodyne_phase(m0, m90);
-    const double depth = corrected_depth(plan, ph.phase_rad, plan.doppler_shift(v), 0.5 * plan.exposure_s(), 0.0);
-    std::printf("estimate: v = %.6f m/s (ratio), %.6f m/s (quadrature), linear formula %.4f m/s\n", v, vq,
-                linear_velocity_of_ratio(plan, heterodyne_ratio(h0, m0)));
+    const double depth =
+        corrected_depth(plan, ph.phase_rad, plan.doppler_shift(v), 0.5 * plan.exposure_s(), 0.0);
+    std::printf("estimate: v = %.6f m/s (ratio), %.6f m/s (quadrature), linear formula %.4f m/s\n",
+                v, vq, linear_velocity_of_ratio(plan, heterodyne_ratio(h0, m0)));
     std::printf("          depth %.6f m, amplitude %.6f\n", depth,
-                amplitude_of_magnitude(plan, ph.magnitude, plan.doppler_shift(v)) / model.electrons_per_unit);
-    std::printf("precision with 1e5 electrons per bucket: %.1f m/s per pixel\n", plan.velocity_sigma_mps(1e5));
+                amplitude_of_magnitude(plan, ph.magnitude, plan.doppler_shift(v)) /
+                    model.electrons_per_unit);
+    std::printf("precision with 1e5 electrons per bucket: %.1f m/s per pixel\n",
+                plan.velocity_sigma_mps(1e5));
     return 0;
 }

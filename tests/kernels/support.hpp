@@ -140,10 +140,10 @@ template <class S>
 void run(const runner& how, kernel k, const plan_constants& pc, const inputs<S>& in, outputs& out,
          const pixel_options& opt, double dt);
 extern template void run<float>(const runner&, kernel, const plan_constants&, const inputs<float>&,
-                                 outputs&, const pixel_options&, double);
+                                outputs&, const pixel_options&, double);
 extern template void run<std::uint16_t>(const runner&, kernel, const plan_constants&,
-                                         const inputs<std::uint16_t>&, outputs&,
-                                         const pixel_options&, double);
+                                        const inputs<std::uint16_t>&, outputs&,
+                                        const pixel_options&, double);
 
 /// The reference result of pixel (x, y).
 template <class S>

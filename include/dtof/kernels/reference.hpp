@@ -171,90 +171,92 @@ template <class T>
 void put(const image_view<T>& v, int x, int y, double value) {
     if (v.data) v(x, y) = static_cast<T>(value);
 }
+inline void put(const velocity_maps& m, int x, int y, const pixel_result& p) {
+    put(m.velocity, x, y, p.velocity);
+    put(m.reason, x, y, p.reason);
+}
+inline void put(const phase_maps& m, int x, int y, const pixel_result& p) {
+    put(m.phase, x, y, p.phase);
+    put(m.depth, x, y, p.depth);
+    put(m.magnitude, x, y, p.magnitude);
+    put(m.reason, x, y, p.reason);
+}
+inline void put(const quadrature_maps& m, int x, int y, const pixel_result& p) {
+    put(m.velocity, x, y, p.velocity);
+    put(m.phase, x, y, p.phase);
+    put(m.depth, x, y, p.depth);
+    put(m.magnitude, x, y, p.magnitude);
+    put(m.reason, x, y, p.reason);
+}
+inline void put(const corrected_maps& m, int x, int y, const pixel_result& p) {
+    put(m.velocity, x, y, p.velocity);
+    put(m.phase, x, y, p.phase);
+    put(m.depth, x, y, p.depth);
+    put(m.amplitude, x, y, p.amplitude);
+    put(m.reason, x, y, p.reason);
+}
 inline bool masked(const pixel_options& opt, int x, int y) {
     return opt.saturation_mask.data && opt.saturation_mask(x, y) != 0;
+}
+/// Every pixel of a checked job: out(x, y) = invalidate(pixel(x, y, masked)).
+template <class Maps, class Pixel>
+void each_pixel(const kernels::detail::row_job& job, const Maps& out, const pixel_options& opt,
+                Pixel&& pixel) {
+    for (int y = 0; y < job.height; ++y)
+        for (int x = 0; x < job.width; ++x)
+            put(out, x, y, invalidate(pixel(x, y, masked(opt, x, y))));
 }
 } // namespace detail
 
 template <class Sample>
 void ratio_velocity(const frequency_plan& plan, const ratio_planes<Sample>& in,
                     const velocity_maps& out, const pixel_options& opt = {}) {
-    const auto job = kernels::detail::ratio_job(in, out, opt, 1);
-    for (int y = 0; y < job.height; ++y)
-        for (int x = 0; x < job.width; ++x) {
-            const auto p = invalidate(ratio_pixel(plan, in.heterodyne(x, y), in.homodyne(x, y),
-                                                  detail::masked(opt, x, y), opt));
-            detail::put(out.velocity, x, y, p.velocity);
-            detail::put(out.reason, x, y, p.reason);
-        }
+    detail::each_pixel(
+        kernels::detail::ratio_job(in, out, opt, 1), out, opt, [&](int x, int y, bool masked) {
+            return ratio_pixel(plan, in.heterodyne(x, y), in.homodyne(x, y), masked, opt);
+        });
 }
 
 template <class Sample>
 void phase_depth(const frequency_plan& plan, const homodyne_planes<Sample>& in,
                  const phase_maps& out, const pixel_options& opt = {}) {
-    const auto job = kernels::detail::phase_job(in, out, opt, 1);
-    for (int y = 0; y < job.height; ++y)
-        for (int x = 0; x < job.width; ++x) {
-            const auto p = invalidate(
-                phase_pixel(plan, in.m0(x, y), in.m90(x, y), detail::masked(opt, x, y), opt));
-            detail::put(out.phase, x, y, p.phase);
-            detail::put(out.depth, x, y, p.depth);
-            detail::put(out.magnitude, x, y, p.magnitude);
-            detail::put(out.reason, x, y, p.reason);
-        }
+    detail::each_pixel(kernels::detail::phase_job(in, out, opt, 1), out, opt,
+                       [&](int x, int y, bool masked) {
+                           return phase_pixel(plan, in.m0(x, y), in.m90(x, y), masked, opt);
+                       });
 }
 
 template <class Sample>
 void quadrature_velocity(const frequency_plan& plan, const quadrature_planes<Sample>& in,
                          const quadrature_maps& out, const pixel_options& opt = {}) {
-    const auto job = kernels::detail::quadrature_job(in, out, opt, 1);
-    for (int y = 0; y < job.height; ++y)
-        for (int x = 0; x < job.width; ++x) {
-            const auto p =
-                invalidate(quadrature_pixel(plan, in.h0(x, y), in.h90(x, y), in.m0(x, y),
-                                            in.m90(x, y), detail::masked(opt, x, y), opt));
-            detail::put(out.velocity, x, y, p.velocity);
-            detail::put(out.phase, x, y, p.phase);
-            detail::put(out.depth, x, y, p.depth);
-            detail::put(out.magnitude, x, y, p.magnitude);
-            detail::put(out.reason, x, y, p.reason);
-        }
+    detail::each_pixel(kernels::detail::quadrature_job(in, out, opt, 1), out, opt,
+                       [&](int x, int y, bool masked) {
+                           return quadrature_pixel(plan, in.h0(x, y), in.h90(x, y), in.m0(x, y),
+                                                   in.m90(x, y), masked, opt);
+                       });
 }
 
 template <class Sample>
 void corrected_depth(const frequency_plan& plan, const ratio_depth_planes<Sample>& in,
                      const corrected_maps& out, double mid_minus_ref_s,
                      const pixel_options& opt = {}) {
-    const auto job = kernels::detail::corrected_job(in, out, mid_minus_ref_s, opt, 1);
-    for (int y = 0; y < job.height; ++y)
-        for (int x = 0; x < job.width; ++x) {
-            const auto p = invalidate(corrected_pixel(plan, false, in.h0(x, y), Sample(0),
-                                                      in.m0(x, y), in.m90(x, y), mid_minus_ref_s,
-                                                      detail::masked(opt, x, y), opt));
-            detail::put(out.velocity, x, y, p.velocity);
-            detail::put(out.phase, x, y, p.phase);
-            detail::put(out.depth, x, y, p.depth);
-            detail::put(out.amplitude, x, y, p.amplitude);
-            detail::put(out.reason, x, y, p.reason);
-        }
+    detail::each_pixel(kernels::detail::corrected_job(in, out, mid_minus_ref_s, opt, 1), out, opt,
+                       [&](int x, int y, bool masked) {
+                           return corrected_pixel(plan, false, in.h0(x, y), Sample(0), in.m0(x, y),
+                                                  in.m90(x, y), mid_minus_ref_s, masked, opt);
+                       });
 }
 
 template <class Sample>
 void corrected_depth(const frequency_plan& plan, const quadrature_planes<Sample>& in,
                      const corrected_maps& out, double mid_minus_ref_s,
                      const pixel_options& opt = {}) {
-    const auto job = kernels::detail::corrected_job(in, out, mid_minus_ref_s, opt, 1);
-    for (int y = 0; y < job.height; ++y)
-        for (int x = 0; x < job.width; ++x) {
-            const auto p = invalidate(corrected_pixel(plan, true, in.h0(x, y), in.h90(x, y),
-                                                      in.m0(x, y), in.m90(x, y), mid_minus_ref_s,
-                                                      detail::masked(opt, x, y), opt));
-            detail::put(out.velocity, x, y, p.velocity);
-            detail::put(out.phase, x, y, p.phase);
-            detail::put(out.depth, x, y, p.depth);
-            detail::put(out.amplitude, x, y, p.amplitude);
-            detail::put(out.reason, x, y, p.reason);
-        }
+    detail::each_pixel(kernels::detail::corrected_job(in, out, mid_minus_ref_s, opt, 1), out, opt,
+                       [&](int x, int y, bool masked) {
+                           return corrected_pixel(plan, true, in.h0(x, y), in.h90(x, y),
+                                                  in.m0(x, y), in.m90(x, y), mid_minus_ref_s,
+                                                  masked, opt);
+                       });
 }
 
 } // namespace dtof::kernels::reference

@@ -172,7 +172,8 @@ struct quadrature_op {
         const B mag = xsimd::sqrt(mm);
         const B n = xsimd::fma(h0, m0, h90 * m90);
         const B d = n - mm;
-        const B v = B(c.velocity_scale) * (n * reciprocal<A>(d)); // q = r / (r - 1) = n / (n - |M|^2)
+        const B v =
+            B(c.velocity_scale) * (n * reciprocal<A>(d)); // q = r / (r - 1) = n / (n - |M|^2)
         f.signal = signal_code<A>(mag, min_magnitude);
         f.range =
             range_code<A>((d < B(0.0f)) & (xsimd::abs(v) <= B(max_speed)), mag); // r < 1: n < |M|^2

@@ -93,6 +93,17 @@ DTOF_KERNEL_INLINE xsimd::batch<float, A> range_code(const xsimd::batch_bool<flo
 template <class A, class T>
 constexpr bool arch_is = std::is_base_of_v<T, A>;
 
+/// N integers widened to float one by one: the fallback for instruction sets
+/// without a widening load below.
+template <class A, class T>
+DTOF_KERNEL_INLINE xsimd::batch<float, A> widen_scalar(const T* p) {
+    using B = xsimd::batch<float, A>;
+    alignas(64) float buf[B::size];
+    for (std::size_t i = 0; i < B::size; ++i)
+        buf[i] = static_cast<float>(p[i]);
+    return B::load_aligned(buf);
+}
+
 /// N uint16 (N = batch size) widened to float, exactly.
 template <class A>
 DTOF_KERNEL_INLINE xsimd::batch<float, A> widen_u16(const std::uint16_t* p) {
@@ -122,10 +133,7 @@ DTOF_KERNEL_INLINE xsimd::batch<float, A> widen_u16(const std::uint16_t* p) {
     } else
 #endif
     {
-        alignas(64) float buf[B::size];
-        for (std::size_t i = 0; i < B::size; ++i)
-            buf[i] = static_cast<float>(p[i]);
-        return B::load_aligned(buf);
+        return widen_scalar<A>(p);
     }
 }
 
@@ -155,10 +163,7 @@ DTOF_KERNEL_INLINE xsimd::batch<float, A> widen_u8(const std::uint8_t* p) {
     } else
 #endif
     {
-        alignas(64) float buf[B::size];
-        for (std::size_t i = 0; i < B::size; ++i)
-            buf[i] = static_cast<float>(p[i]);
-        return B::load_aligned(buf);
+        return widen_scalar<A>(p);
     }
 }
 
@@ -214,9 +219,9 @@ DTOF_KERNEL_INLINE void store_f32(xsimd::batch<float, A> b, float* p) {
 
 /// One batch at column x of rows src[], dst[] (null dst: not written), mask, reason.
 template <class A, class Sample, bool Aligned, class Op>
-DTOF_KERNEL_INLINE void process_batch(const Op& op, const sample_params& sp, const Sample* const* src,
-                                      const std::uint8_t* mask, float* const* dst,
-                                      std::uint8_t* reason_dst, int x) {
+DTOF_KERNEL_INLINE void process_batch(const Op& op, const sample_params& sp,
+                                      const Sample* const* src, const std::uint8_t* mask,
+                                      float* const* dst, std::uint8_t* reason_dst, int x) {
     using B = xsimd::batch<float, A>;
     constexpr int NI = Op::inputs, NO = Op::outputs;
     const B offset(sp.offset), zero(0.0f);
