@@ -291,6 +291,18 @@ emulated_generator::channel_state* emulated_generator::channel_for(const std::st
     return &channels_[static_cast<std::size_t>(c - 1)];
 }
 
+std::optional<emulated_generator::source_prefix>
+emulated_generator::strip_source(const std::vector<std::string>& h) {
+    source_prefix p{&channels_[0], 1, h};
+    if (!h.empty() && kw(split_suffix(h[0]).first, "SOURce")) {
+        p.channel = channel_for(h[0], "SOURce");
+        if (!p.channel) return std::nullopt;
+        p.number = std::max(1, split_suffix(h[0]).second);
+        p.rest.erase(p.rest.begin());
+    }
+    return p;
+}
+
 void emulated_generator::execute(const std::string& message) {
     // Program message units are separated by ';' (outside quoted strings).
     std::string unit;
@@ -390,15 +402,11 @@ std::optional<std::string> emulated_generator::keysight(const std::vector<std::s
         return std::nullopt;
     }
     // [SOURce<n>:]...
-    channel_state* c = &channels_[0];
-    int n = 1;
-    std::vector<std::string> rest = h;
-    if (!h.empty() && kw(split_suffix(h[0]).first, "SOURce")) {
-        c = channel_for(h[0], "SOURce");
-        if (!c) return std::nullopt;
-        n = std::max(1, split_suffix(h[0]).second);
-        rest.erase(rest.begin());
-    }
+    const auto source = strip_source(h);
+    if (!source) return std::nullopt;
+    channel_state* const c = source->channel;
+    const int n = source->number;
+    const std::vector<std::string>& rest = source->rest;
     if (rest.size() == 1 && kw(rest[0], "FUNCtion")) {
         if (query) return c->function;
         if (kw(upper(args), "SINusoid"))
@@ -491,15 +499,12 @@ std::optional<std::string> emulated_generator::rigol(const std::vector<std::stri
         if (!on_off(args, c->output)) push_error(-224, "Illegal parameter value");
         return std::nullopt;
     }
-    channel_state* c = &channels_[0];
-    int n = 1;
-    std::vector<std::string> rest = h;
-    if (!h.empty() && kw(split_suffix(h[0]).first, "SOURce")) {
-        c = channel_for(h[0], "SOURce");
-        if (!c) return std::nullopt;
-        n = std::max(1, split_suffix(h[0]).second);
-        rest.erase(rest.begin());
-    }
+    // [SOURce<n>:]...
+    const auto source = strip_source(h);
+    if (!source) return std::nullopt;
+    channel_state* const c = source->channel;
+    const int n = source->number;
+    const std::vector<std::string>& rest = source->rest;
     if (rest.size() == 2 && kw(rest[0], "APPLy") && kw(rest[1], "SINusoid") && !query) {
         const auto v = split(args, ',');
         double f = 1000, a = 5, o = 0, p = 0;

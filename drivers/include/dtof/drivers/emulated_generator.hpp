@@ -89,6 +89,14 @@ class emulated_generator : public transport {
     std::optional<std::string> siglent(const std::vector<std::string>& h, const std::string& args,
                                        bool query);
     channel_state* channel_for(const std::string& token, const char* keyword);
+    /// The channel an optional leading SOURce<n> names (channel 1 without one) and
+    /// the header after it; nullopt (an error queued) for a channel out of range.
+    struct source_prefix {
+        channel_state* channel;
+        int number;
+        std::vector<std::string> rest;
+    };
+    std::optional<source_prefix> strip_source(const std::vector<std::string>& h);
     double read_frequency(int n) const;
 
     generator_family family_;
