@@ -10,15 +10,14 @@ function(dtof_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE dtof_doctest_main ${T_LIBS})
-  target_compile_definitions(${name} PRIVATE DTOF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-                                             DTOF_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  target_compile_definitions(${name} PRIVATE DTOF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   add_test(NAME ${name} COMMAND ${name})
   if(T_LABELS)
     set_tests_properties(${name} PROPERTIES LABELS "${T_LABELS}")
   endif()
 endfunction()
 
-set(DTOF_TEST_AREAS "core;estimate;calibrate;denoise;compile_fail;consumer;io;sim;layout;kernels;drivers;cli;examples"
+set(DTOF_TEST_AREAS "core;estimate;calibrate;denoise;align;compile_fail;consumer;io;sim;layout;kernels;drivers;cli;examples"
     CACHE STRING "Test folders to build (all by default)")
 foreach(area IN LISTS DTOF_TEST_AREAS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)

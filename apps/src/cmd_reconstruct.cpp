@@ -1,7 +1,9 @@
 // dtof reconstruct: a capture folder to a result folder (velocity, depth,
 // amplitude as .npy and .png, result.json), with the error against the
 // truth when the capture has one.
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <ostream>
@@ -33,6 +35,8 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
     options.min_snr = a.min_snr;
     options.max_speed_mps = a.max_speed_mps;
     options.threads = a.threads;
+    options.align = a.align;
+    options.denoise = a.denoise;
 
     // Refuse an output the result writer would refuse, before the work (the
     // writer checks again, and writes the folder whole or not at all).
@@ -64,6 +68,14 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
     std::optional<truth_comparison> comparison;
     if (truth) comparison = compare(r, *truth);
     nlohmann::json info = describe(r, options, comparison);
+    std::optional<truth_comparison> before_denoising;
+    if (truth && r.denoising.applied) {
+        before_denoising = compare_before_denoising(r, *truth);
+        info["errors_before_denoise"] = {{"velocity_mps",
+                                          {{"median_abs", before_denoising->velocity.median_abs},
+                                           {"rmse", before_denoising->velocity.rmse},
+                                           {"p95_abs", before_denoising->velocity.p95_abs}}}};
+    }
     info["capture"] = a.capture;
     info["timings_s"]["read"] = std::chrono::duration<double>(t1 - t0).count();
 
@@ -86,6 +98,29 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
         out << "estimator: " << to_string(r.used) << " (" << r.choice << ")\n";
         for (const auto& w : r.warnings)
             out << "warning: " << w << '\n';
+        if (r.alignment.applied) {
+            const bool any = std::any_of(r.alignment.subframes.begin(), r.alignment.subframes.end(),
+                                         [](const auto& e) { return e.warped; });
+            out << "aligned onto subframe " << r.alignment.reference
+                << (any ? ":\n" : ": every subframe used was exposed with it, nothing to warp\n");
+            for (const auto& e : r.alignment.subframes)
+                if (e.warped) {
+                    char buf[160];
+                    std::snprintf(buf, sizeof buf,
+                                  "  subframe %d: mean %.2f px, max %.1f px, %zu pixels without "
+                                  "a source\n",
+                                  e.subframe, e.mean_displacement_px, e.max_displacement_px,
+                                  e.dropped);
+                    out << buf;
+                }
+        }
+        if (r.denoising.applied) {
+            char buf[160];
+            std::snprintf(buf, sizeof buf,
+                          "denoised the velocity: noise %.3g m/s at the median amplitude\n",
+                          r.denoising.noise_sigma_mps);
+            out << buf;
+        }
         out << "valid pixels: " << r.valid() << " of " << r.velocity_mps.size();
         std::string sep = "; invalid: ";
         for (int k = 1; k < pixel_reason_count; ++k)
@@ -95,6 +130,15 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
                 sep = ", ";
             }
         out << '\n';
+        if (before_denoising) {
+            char buf[160];
+            std::snprintf(buf, sizeof buf,
+                          "velocity before denoising: median |e| %.4g, RMSE %.4g, p95 |e| %.4g "
+                          "m/s\n",
+                          before_denoising->velocity.median_abs, before_denoising->velocity.rmse,
+                          before_denoising->velocity.p95_abs);
+            out << buf;
+        }
         if (comparison) out << format_comparison(*comparison);
         char buf[128];
         std::snprintf(buf, sizeof buf, " (estimate %.2f s, write %.2f s)\n", r.seconds, write_s);

@@ -55,6 +55,8 @@ struct reconstruct_args {
     double max_speed_mps = 150.0;
     int threads = 0;
     bool quiet = false;
+    bool align = false;   ///< warp the subframes onto the reference subframe first
+    bool denoise = false; ///< denoise the velocity map afterwards
 };
 int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& err);
 

@@ -128,6 +128,11 @@ int main(int argc, char** argv) {
     cmd_rec->add_option("--max-speed", rec.max_speed_mps,
                         "largest |v| [m/s] searched and accepted (default 150)");
     cmd_rec->add_option("--threads", rec.threads, "worker threads (default: all cores)");
+    cmd_rec->add_flag("--align", rec.align,
+                      "warp every subframe onto the reference subframe by a dense flow on the "
+                      "intensity planes before estimating (lateral motion between subframes)");
+    cmd_rec->add_flag("--denoise", rec.denoise,
+                      "denoise the velocity map after estimating (binning non-local means)");
     cmd_rec->add_flag("--quiet", rec.quiet, "print nothing on success");
 
     // ---- info ----------------------------------------------------------------------------------

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <thread>
 
+#include "dtof/align/error.hpp"
 #include "dtof/core/correlation.hpp"
 #include "dtof/core/error.hpp"
 #include "dtof/estimate/fit.hpp"
@@ -127,6 +128,74 @@ plane_image demultiplexed(const any_layout& layout, const capture_meta& meta, co
                        image_view<float>(img.value.data(), meta.width, meta.height),
                        image_view<std::uint8_t>(img.valid.data(), meta.width, meta.height));
     return img;
+}
+
+/// A plane with its invalid pixels as NaN, for the flow and the warp.
+image_buffer<float> with_nan_holes(const plane_image& img, int w, int h) {
+    image_buffer<float> out(w, h);
+    for (std::size_t i = 0; i < out.pixels.size(); ++i)
+        out.pixels[i] = img.valid[i] ? img.value[i] : std::numeric_limits<float>::quiet_NaN();
+    return out;
+}
+
+/// Warps the used subframes' planes (A - B, A + B, saturation flags) onto the
+/// reference subframe; a pixel without a source becomes invalid.
+void align_used_subframes(const any_layout& layout, const capture& cap,
+                          const std::vector<int>& used, const alignment_options& options,
+                          std::vector<plane_image>& values, std::vector<plane_image>& sums,
+                          std::vector<plane_image>& saturation, alignment_report& report) {
+    const capture_meta& meta = cap.meta;
+    if (cap.intensity.electrons.empty())
+        throw align_error(
+            "alignment needs the capture's intensity planes (A + B, \"intensity\" in meta.json), "
+            "which this capture does not have: A - B differs between heterodyne and homodyne "
+            "subframes and cannot be matched by a flow");
+    const int w = meta.width, h = meta.height;
+    const int ref = reference_subframe(meta);
+    const double t_ref = meta.subframes[static_cast<std::size_t>(ref)].start_s;
+    const plane_image ref_sum = sums[static_cast<std::size_t>(ref)].value.empty()
+                                    ? demultiplexed(layout, meta, cap.intensity, ref)
+                                    : sums[static_cast<std::size_t>(ref)];
+    const image_buffer<float> ref_intensity = with_nan_holes(ref_sum, w, h);
+    report.applied = true;
+    report.reference = ref;
+    report.subframes.resize(meta.subframes.size());
+    for (std::size_t j = 0; j < meta.subframes.size(); ++j)
+        report.subframes[j].subframe = static_cast<int>(j);
+    // subframes exposed together share one scene, hence one flow
+    std::vector<std::pair<double, subframe_alignment>> by_start;
+    for (int j : used) {
+        const auto u = static_cast<std::size_t>(j);
+        const double start = meta.subframes[u].start_s;
+        if (start == t_ref) continue;
+        const subframe_alignment* a = nullptr;
+        for (const auto& [t, found] : by_start)
+            if (t == start) a = &found;
+        if (!a) {
+            const image_buffer<float> moving = with_nan_holes(sums[u], w, h);
+            by_start.emplace_back(start,
+                                  align_subframe(ref_intensity.view(), moving.view(), options));
+            a = &by_start.back().second;
+        }
+        auto& entry = report.subframes[u];
+        entry.warped = true;
+        entry.mean_displacement_px = a->mean_displacement_px;
+        entry.max_displacement_px = a->max_displacement_px;
+        entry.dropped = a->dropped;
+        auto warp_in_place = [&](plane_image& img) {
+            if (img.value.empty()) return;
+            const image_buffer<float> warped = a->apply(with_nan_holes(img, w, h).view());
+            for (std::size_t i = 0; i < warped.pixels.size(); ++i) {
+                const float v = warped.pixels[i];
+                // NaN where the source was invalid, hidden, or outside the frame
+                img.valid[i] = std::isfinite(v) ? 1 : 0;
+                img.value[i] = std::isfinite(v) ? v : 0.0f;
+            }
+        };
+        warp_in_place(values[u]);
+        warp_in_place(sums[u]);
+        warp_in_place(saturation[u]);
+    }
 }
 
 double json_number(const nlohmann::json& j, const char* section, const char* key, double fallback) {
@@ -318,6 +387,13 @@ reconstruction reconstruct(const capture& cap, const nlohmann::json& extra,
         if (have_intensity) sums[u] = demultiplexed(layout, meta, cap.intensity, j);
         if (!saturation_raw.electrons.empty())
             saturation[u] = demultiplexed(layout, meta, saturation_raw, j);
+    }
+    if (options.align) {
+        const auto align_started = std::chrono::steady_clock::now();
+        align_used_subframes(layout, cap, used, options.alignment, values, sums, saturation,
+                             out.alignment);
+        out.alignment.seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - align_started).count();
     }
 
     // ---- noise model: var(A - B) = A + B + 2 read^2 + 2 q^2 / 12 --------------------------
@@ -548,6 +624,22 @@ reconstruction reconstruct(const capture& cap, const nlohmann::json& extra,
         ++out.counts[static_cast<std::size_t>(r)];
         if (r != pixel_reason::ok) out.velocity_mps[i] = out.depth_m[i] = out.amplitude[i] = nan;
     }
+    if (options.denoise) {
+        const auto denoise_started = std::chrono::steady_clock::now();
+        const int W = meta.width, H = meta.height;
+        const velocity_guides guides{image_view<const float>(out.amplitude.data(), W, H),
+                                     image_view<const float>(out.depth_m.data(), W, H)};
+        const denoised_velocity d = denoise_velocity(
+            image_view<const float>(out.velocity_mps.data(), W, H), guides, options.denoising);
+        out.raw_velocity_mps = out.velocity_mps;
+        out.velocity_mps = d.velocity.pixels;
+        out.denoising.applied = true;
+        out.denoising.noise_sigma_mps = d.noise_sigma;
+        out.denoising.reference_amplitude = d.reference_amplitude;
+        out.denoising.seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - denoise_started)
+                .count();
+    }
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (options.progress) options.progress(1.0);
     return out;
@@ -580,7 +672,9 @@ error_stats stats_of(std::vector<double> e) {
     return s;
 }
 
-truth_comparison compare(const reconstruction& r, const io::capture_truth& truth) {
+namespace {
+truth_comparison compare_velocity(const reconstruction& r, const std::vector<float>& velocity,
+                                  const io::capture_truth& truth) {
     truth_comparison c;
     const std::size_t n = static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height);
     if (truth.width != r.width || truth.height != r.height)
@@ -595,12 +689,22 @@ truth_comparison compare(const reconstruction& r, const io::capture_truth& truth
         ++c.truth_pixels;
         if (r.reason[i] != pixel_reason::ok) continue;
         ++c.valid_pixels;
-        if (has_v) ev.push_back(static_cast<double>(r.velocity_mps[i]) - truth.velocity_mps[i]);
+        if (has_v) ev.push_back(static_cast<double>(velocity[i]) - truth.velocity_mps[i]);
         if (has_d) ed.push_back(static_cast<double>(r.depth_m[i]) - truth.depth_m[i]);
     }
     c.velocity = stats_of(std::move(ev));
     c.depth = stats_of(std::move(ed));
     return c;
+}
+} // namespace
+
+truth_comparison compare(const reconstruction& r, const io::capture_truth& truth) {
+    return compare_velocity(r, r.velocity_mps, truth);
+}
+
+truth_comparison compare_before_denoising(const reconstruction& r, const io::capture_truth& truth) {
+    return compare_velocity(r, r.raw_velocity_mps.empty() ? r.velocity_mps : r.raw_velocity_mps,
+                            truth);
 }
 
 std::string format_comparison(const truth_comparison& c) {
@@ -652,7 +756,45 @@ nlohmann::json describe(const reconstruction& r, const reconstruct_options& o,
         {"total", static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height)},
         {"valid", r.valid()},
         {"invalid", invalid}};
+    j["options"]["align"] = o.align;
+    j["options"]["denoise"] = o.denoise;
+    if (r.alignment.applied) {
+        nlohmann::json subs = nlohmann::json::array();
+        for (const auto& e : r.alignment.subframes)
+            subs.push_back({{"subframe", e.subframe},
+                            {"warped", e.warped},
+                            {"mean_displacement_px", e.mean_displacement_px},
+                            {"max_displacement_px", e.max_displacement_px},
+                            {"dropped_pixels", e.dropped}});
+        const auto& a = o.alignment;
+        j["alignment"] = {{"method", "pyramidal Lucas-Kanade flow on sqrt(A + B), bilinear warp"},
+                          {"reference_subframe", r.alignment.reference},
+                          {"subframes", subs},
+                          {"flow",
+                           {{"levels", a.flow.levels},
+                            {"window_sigma_px", a.flow.window_sigma_px},
+                            {"iterations", a.flow.iterations},
+                            {"regularization", a.flow.regularization},
+                            {"median_radius", a.flow.median_radius},
+                            {"rest_margin", a.flow.rest_margin}}},
+                          {"occlusion_check", a.occlusion_check},
+                          {"consistency_tolerance_px", a.consistency_tolerance_px}};
+    }
+    if (r.denoising.applied) {
+        const auto& d = o.denoising;
+        j["denoise"] = {{"method", "binning non-local means, amplitude and depth guides"},
+                        {"noise_sigma_mps", r.denoising.noise_sigma_mps},
+                        {"reference_amplitude", r.denoising.reference_amplitude},
+                        {"bin", d.bin},
+                        {"patch_radius", d.patch_radius},
+                        {"search_radius", d.search_radius},
+                        {"strength", d.strength},
+                        {"guided_strength", d.guided_strength},
+                        {"depth_scale_m", d.depth_scale_m}};
+    }
     j["timings_s"] = {{"estimate", r.seconds}};
+    if (r.alignment.applied) j["timings_s"]["align"] = r.alignment.seconds;
+    if (r.denoising.applied) j["timings_s"]["denoise"] = r.denoising.seconds;
     j["units"] = {{"velocity", "m/s, towards the camera positive"},
                   {"depth", "m, along the pixel's ray, at reference_time_s"},
                   {"amplitude", "electrons per second (the model's a)"}};

@@ -12,6 +12,11 @@
 //  - otherwise the per-pixel model fit of the exact forward model (any
 //    timing, any harmonics), which reports ambiguous pixels instead of
 //    choosing one of several exact solutions.
+//
+// Optionally, before estimating, every subframe exposed at another time than
+// the reference subframe is warped onto it by a dense flow on the intensity
+// planes (dtof/align, docs/alignment.md), and after estimating the velocity
+// map is denoised (dtof/denoise, docs/calibration.md).
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -22,8 +27,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dtof/align/subframe.hpp"
 #include "dtof/core/capture.hpp"
 #include "dtof/core/plan.hpp"
+#include "dtof/denoise/velocity.hpp"
 #include "dtof/io/capture.hpp"
 
 namespace dtof::tool {
@@ -58,6 +65,14 @@ struct reconstruct_options {
     double max_speed_mps = 150.0;         ///< the fit's search range, and the out_of_range limit
     int threads = 0;                      ///< 0: std::thread::hardware_concurrency()
     std::function<void(double)> progress; ///< fraction done, may be empty
+    /// Warp the subframes onto the reference subframe (reference_subframe())
+    /// before estimating; needs the capture's intensity planes (align_error
+    /// without them). Pixels without a source in some subframe are no_data.
+    bool align = false;
+    alignment_options alignment{};
+    /// Denoise the velocity map after estimating (amplitude and depth as guides).
+    bool denoise = false;
+    velocity_denoise_options denoising{};
 };
 
 /// The subframes the closed forms need, found by frequency and phase.
@@ -76,6 +91,29 @@ struct closed_form_check {
 closed_form_check check_closed_form(const capture_meta& meta, const plan_roles& roles,
                                     bool quadrature);
 
+/// What the alignment did, per subframe (meta.subframes order).
+struct alignment_report {
+    bool applied = false;
+    int reference = -1; ///< the subframe the others were warped onto
+    struct entry {
+        int subframe = 0;
+        bool warped = false;             ///< false: exposed with the reference, or not used
+        double mean_displacement_px = 0; ///< [pixels], over pixels with a source
+        double max_displacement_px = 0;  ///< [pixels]
+        std::size_t dropped = 0;         ///< reference pixels without a source
+    };
+    std::vector<entry> subframes;
+    double seconds = 0.0;
+};
+
+/// What the denoiser did.
+struct denoise_report {
+    bool applied = false;
+    double noise_sigma_mps = 0.0;     ///< at the reference amplitude, estimated from the map
+    double reference_amplitude = 0.0; ///< [electrons per second]
+    double seconds = 0.0;
+};
+
 struct reconstruction {
     int width = 0, height = 0;
     std::vector<float> velocity_mps, depth_m, amplitude;
@@ -87,7 +125,11 @@ struct reconstruction {
     std::vector<std::string> warnings; ///< assumptions the chosen estimator violates
     frequency_plan plan{};
     double noise_read_e = 0.0; ///< read noise used in the noise model [electrons]
-    double seconds = 0.0;      ///< estimation time
+    double seconds = 0.0;      ///< estimation time (alignment and denoising included)
+    alignment_report alignment;
+    denoise_report denoising;
+    /// The velocity before denoising (empty unless denoised); NaN where invalid.
+    std::vector<float> raw_velocity_mps;
     std::size_t valid() const { return counts[0]; }
 };
 
@@ -112,6 +154,8 @@ struct truth_comparison {
     }
 };
 truth_comparison compare(const reconstruction& r, const io::capture_truth& truth);
+/// The same for the velocity before denoising (r.raw_velocity_mps; the final one without it).
+truth_comparison compare_before_denoising(const reconstruction& r, const io::capture_truth& truth);
 error_stats stats_of(std::vector<double> errors);
 
 /// The table `dtof reconstruct` prints.

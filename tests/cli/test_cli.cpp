@@ -16,50 +16,12 @@
 #include "dtof/io/capture.hpp"
 #include "dtof/io/result.hpp"
 
+#include "tool_runner.hpp"
+
 namespace fs = std::filesystem;
+using namespace cli_test;
 
 namespace {
-
-struct run_result {
-    int status = -1;
-    std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
-fs::path work_dir() {
-    static const fs::path dir = [] {
-        fs::path d = DTOF_TEST_WORK;
-        fs::remove_all(d);
-        fs::create_directories(d);
-        return d;
-    }();
-    return dir;
-}
-
-std::string quoted(const std::string& s) {
-    std::string q = "'";
-    for (char c : s)
-        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-run_result run_tool(const std::string& args) {
-    const fs::path out = work_dir() / "stdout.txt", err = work_dir() / "stderr.txt";
-    const std::string cmd =
-        quoted(DTOF_TOOL) + " " + args + " >" + quoted(out.string()) + " 2>" + quoted(err.string());
-    const int raw = std::system(cmd.c_str());
-    run_result r;
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-}
 
 int lines(const std::string& s) {
     int n = 0;

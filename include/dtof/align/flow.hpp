@@ -1,0 +1,266 @@
+#pragma once
+// Dense optical flow between two images of one scene: coarse-to-fine,
+// iteratively warped Lucas-Kanade with a Gaussian window, a weak zero-motion
+// prior, and a median filter of the field after every level.
+//
+// Why this method for time-of-flight intensity images (A + B, 160 x 120 at
+// a few ms between subframes): the textures are sparse (piecewise-constant
+// albedo, smooth shading), the displacements a few pixels, most of a scene
+// (the background) is still, and the errors that matter are at the edges of
+// moving objects. A local window keeps a motion boundary within its radius
+// (a global smoothness term such as Horn-Schunck's spreads it over the
+// object and its surroundings); the pyramid reaches displacements of many
+// pixels; the prior keeps what the data cannot determine (a flat area, the
+// component along a straight edge) at rest instead of letting it inherit a
+// neighbour's motion at a coarse level; the median removes outliers at
+// occlusions. After each level a zero-motion test keeps a still background
+// at rest where the flow found an alias of a periodic texture. Every step is
+// a closed-form 2 x 2 solve per pixel: deterministic, no convergence test.
+//
+// Per level (coarsest first), `iterations` times: warp the moving image by
+// the current field u (bicubic, sample.hpp), form the mean gradient g of the reference
+// and the warped image and the difference e = warped - reference, and solve
+//     (<g g^T> + lambda I) du = -(<g e> + lambda u)
+// with <.> the Gaussian-weighted mean over the window (the minimiser of the
+// linearised <(e + g.du)^2> + lambda |u + du|^2); then u += du, each
+// component of du limited to one pixel of that level. Pixels without data
+// (NaN, or warped outside the frame) take no part in the means.
+//
+// The result is the displacement of each reference pixel into the moving
+// image (flow_field.hpp), in pixels.
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "../core/error.hpp"
+#include "../core/view.hpp"
+#include "flow_field.hpp"
+#include "median.hpp"
+#include "pyramid.hpp"
+#include "sample.hpp"
+
+namespace dtof {
+
+struct flow_options {
+    /// Pyramid levels; 0: as many as keep the coarsest level's shorter side
+    /// at least `min_level_px` pixels.
+    int levels = 0;
+    int min_level_px = 12;
+    /// Gaussian window of the local fit, the same at every level [pixels of that level].
+    double window_sigma_px = 2.0;
+    int iterations = 5; ///< warps per level
+    /// lambda [(image units / pixel)^2], the weight of the zero-motion prior
+    /// against the window's mean squared gradient. Small against any real
+    /// structure: for sqrt(A + B) images (flow_image_of_intensity) the shot
+    /// noise alone gives about 0.06, the shading of a plain wall 0.01 to 0.1,
+    /// a texture edge tens to hundreds. The bias it leaves is a fraction
+    /// lambda / <g^2> of the displacement.
+    double regularization = 1e-3;
+    int median_radius = 2; ///< (2 r + 1)^2 median after each level; 0: none
+    /// After each level, a pixel whose window matches the reference without
+    /// moving at least as well as with its flow, within this relative margin
+    /// of the squared difference, is set at rest (detail::prefer_rest).
+    /// Negative: no such test.
+    double rest_margin = 0.1;
+};
+
+namespace detail {
+
+inline void check_flow_options(const flow_options& o) {
+    auto bad = [](const std::string& what) { throw domain_error("estimate_flow: " + what); };
+    if (o.levels < 0) bad("levels = " + std::to_string(o.levels) + "; expected >= 0 (0: auto)");
+    if (o.min_level_px < 4)
+        bad("min_level_px = " + std::to_string(o.min_level_px) + "; expected >= 4");
+    if (!(o.window_sigma_px >= 0.5) || !(o.window_sigma_px <= 16.0))
+        bad("window_sigma_px = " + std::to_string(o.window_sigma_px) +
+            "; expected 0.5 to 16 pixels");
+    if (o.iterations < 1 || o.iterations > 100)
+        bad("iterations = " + std::to_string(o.iterations) + "; expected 1 to 100");
+    if (!(o.regularization > 0) || !std::isfinite(o.regularization))
+        bad("regularization = " + std::to_string(o.regularization) + "; expected > 0");
+    if (!std::isfinite(o.rest_margin))
+        bad("rest_margin = " + std::to_string(o.rest_margin) + "; expected a number");
+    if (o.median_radius < 0 || o.median_radius > 8)
+        bad("median_radius = " + std::to_string(o.median_radius) + "; expected 0 to 8");
+}
+
+/// Separable Gaussian smoothing with zero padding (terms outside the frame
+/// count as absent, like pixels without data).
+class gaussian_window {
+  public:
+    explicit gaussian_window(double sigma) {
+        const int r = static_cast<int>(std::ceil(3.0 * sigma));
+        for (int t = -r; t <= r; ++t)
+            taps_.push_back(static_cast<float>(std::exp(-0.5 * t * t / (sigma * sigma))));
+    }
+    void apply(std::vector<float>& v, int w, int h, std::vector<float>& scratch) const {
+        const int r = static_cast<int>(taps_.size() / 2);
+        scratch.assign(v.size(), 0.0f);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                float s = 0.0f;
+                for (int t = std::max(-r, -x); t <= std::min(r, w - 1 - x); ++t)
+                    s += taps_[static_cast<std::size_t>(t + r)] *
+                         v[static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x + t)];
+                scratch[static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x)] = s;
+            }
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                float s = 0.0f;
+                for (int t = std::max(-r, -y); t <= std::min(r, h - 1 - y); ++t)
+                    s += taps_[static_cast<std::size_t>(t + r)] *
+                         scratch[static_cast<std::size_t>(y + t) * w + static_cast<std::size_t>(x)];
+                v[static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x)] = s;
+            }
+    }
+
+  private:
+    std::vector<float> taps_;
+};
+
+/// Central difference along x or y; NaN at the frame's border or next to no data.
+inline float central_difference(const image_buffer<float>& img, int x, int y, bool along_x) {
+    const int w = img.width, h = img.height;
+    if (along_x) {
+        if (x == 0 || x == w - 1) return std::numeric_limits<float>::quiet_NaN();
+        return 0.5f * (img(x + 1, y) - img(x - 1, y));
+    }
+    if (y == 0 || y == h - 1) return std::numeric_limits<float>::quiet_NaN();
+    return 0.5f * (img(x, y + 1) - img(x, y - 1));
+}
+
+/// The iterated Lucas-Kanade refinement of `u` at one level.
+inline void refine_level(const image_buffer<float>& ref, const image_buffer<float>& moving,
+                         flow_field& u, const flow_options& o) {
+    const int w = ref.width, h = ref.height;
+    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    const gaussian_window window(o.window_sigma_px);
+    std::vector<float> gxx(n), gxy(n), gyy(n), gxe(n), gye(n), count(n), scratch;
+    image_buffer<float> warped(w, h);
+    for (int it = 0; it < o.iterations; ++it) {
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                warped(x, y) = sample_cubic(moving.view(), x + u.dx(x, y), y + u.dy(x, y));
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
+                const float gx = 0.5f * (central_difference(ref, x, y, true) +
+                                         central_difference(warped, x, y, true));
+                const float gy = 0.5f * (central_difference(ref, x, y, false) +
+                                         central_difference(warped, x, y, false));
+                const float e = warped(x, y) - ref(x, y);
+                if (!std::isfinite(gx) || !std::isfinite(gy) || !std::isfinite(e)) {
+                    gxx[i] = gxy[i] = gyy[i] = gxe[i] = gye[i] = count[i] = 0.0f;
+                    continue;
+                }
+                gxx[i] = gx * gx;
+                gxy[i] = gx * gy;
+                gyy[i] = gy * gy;
+                gxe[i] = gx * e;
+                gye[i] = gy * e;
+                count[i] = 1.0f;
+            }
+        for (auto* v : {&gxx, &gxy, &gyy, &gxe, &gye, &count})
+            window.apply(*v, w, h, scratch);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
+                // a window with (almost) no data keeps the current estimate
+                if (!(count[i] > 0.05f)) continue;
+                const double c = count[i];
+                const double a = gxx[i] / c + o.regularization, b = gxy[i] / c,
+                             d = gyy[i] / c + o.regularization;
+                // the prior pulls the total displacement, not the step, to zero
+                const double bx = gxe[i] / c + o.regularization * u.dx(x, y),
+                             by = gye[i] / c + o.regularization * u.dy(x, y);
+                const double det = a * d - b * b;
+                double ux = -(d * bx - b * by) / det, uy = -(a * by - b * bx) / det;
+                ux = std::clamp(ux, -1.0, 1.0);
+                uy = std::clamp(uy, -1.0, 1.0);
+                u.dx(x, y) += static_cast<float>(ux);
+                u.dy(x, y) += static_cast<float>(uy);
+            }
+    }
+}
+
+/// The zero-motion test: where the still image matches the reference
+/// (window mean of the squared difference) at least as well as the image
+/// warped by u, within `rest_margin`, u is set to zero. A periodic texture at
+/// rest (a checkerboard wall) matches itself at every multiple of its
+/// period; a coarse level, where that texture is blurred away, can hand it
+/// a neighbour's motion, and the local refinement then settles on the alias.
+inline void prefer_rest(const image_buffer<float>& ref, const image_buffer<float>& moving,
+                        flow_field& u, const flow_options& o) {
+    const int w = ref.width, h = ref.height;
+    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    const gaussian_window window(o.window_sigma_px);
+    std::vector<float> moved(n, 0.0f), still(n, 0.0f), count(n, 0.0f), scratch;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
+            const float e_moved =
+                sample_cubic(moving.view(), x + u.dx(x, y), y + u.dy(x, y)) - ref(x, y);
+            const float e_still = moving(x, y) - ref(x, y);
+            if (!std::isfinite(e_moved) || !std::isfinite(e_still)) continue;
+            moved[i] = e_moved * e_moved;
+            still[i] = e_still * e_still;
+            count[i] = 1.0f;
+        }
+    for (auto* v : {&moved, &still, &count})
+        window.apply(*v, w, h, scratch);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
+            if (count[i] > 0.05f && still[i] <= (1.0 + o.rest_margin) * moved[i])
+                u.dx(x, y) = u.dy(x, y) = 0.0f;
+        }
+}
+
+} // namespace detail
+
+/// Pyramid levels `estimate_flow` uses for a w x h image.
+inline int flow_levels(int w, int h, const flow_options& o = {}) {
+    if (o.levels > 0) return o.levels;
+    int levels = 1;
+    for (int s = std::min(w, h); s / 2 >= o.min_level_px; s /= 2)
+        ++levels;
+    return levels;
+}
+
+/// The displacement of every reference pixel into `moving` [pixels] (see the
+/// file comment). Both images the same size; NaN marks pixels without data.
+inline flow_field estimate_flow(image_view<const float> reference, image_view<const float> moving,
+                                const flow_options& options = {}) {
+    require_same_size(reference, "estimate_flow: reference", moving, "moving image");
+    detail::check_flow_options(options);
+    const int w = reference.width, h = reference.height;
+    if (w < 3 || h < 3)
+        throw domain_error("estimate_flow: the images are " + std::to_string(w) + " x " +
+                           std::to_string(h) + " pixels; the gradients need at least 3 x 3");
+    const int levels = flow_levels(w, h, options);
+    const auto ref = build_pyramid(reference, levels);
+    const auto mov = build_pyramid(moving, levels);
+    flow_field u;
+    for (int l = levels - 1; l >= 0; --l) {
+        const auto& r = ref[static_cast<std::size_t>(l)];
+        if (l == levels - 1) {
+            u = flow_field(r.width, r.height);
+        } else {
+            flow_field finer;
+            finer.dx = upsample_double(u.dx.view(), r.width, r.height, 2.0f);
+            finer.dy = upsample_double(u.dy.view(), r.width, r.height, 2.0f);
+            u = std::move(finer);
+        }
+        detail::refine_level(r, mov[static_cast<std::size_t>(l)], u, options);
+        if (options.rest_margin >= 0)
+            detail::prefer_rest(r, mov[static_cast<std::size_t>(l)], u, options);
+        if (options.median_radius > 0) {
+            u.dx = median_filtered(u.dx.view(), options.median_radius);
+            u.dy = median_filtered(u.dy.view(), options.median_radius);
+        }
+    }
+    return u;
+}
+
+} // namespace dtof
