@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "dtof/align/align.hpp"
@@ -275,6 +276,34 @@ TEST_CASE("occlusion: a square moving over a still background") {
     CHECK(dropped_covered >= covered * 3 / 5);
     CHECK(inner_good >= inner * 9 / 10);
     CHECK(a.dropped < static_cast<std::size_t>(W * H / 20));
+}
+
+TEST_CASE("pyramid: a fully valid image stays valid at every level, corners included") {
+    // 9 x 7 -> 5 x 4 -> 3 x 2 -> 2 x 1 -> 1 x 1, a ramp: each coarse pixel is a
+    // normalised binomial average, so it lies within the ramp's range.
+    dtof::image_buffer<float> img(9, 7);
+    for (int y = 0; y < 7; ++y)
+        for (int x = 0; x < 9; ++x)
+            img(x, y) = static_cast<float>(x + 10 * y);
+    auto level = dtof::downsample_half(std::as_const(img).view());
+    for (int expected_w : {5, 3, 2, 1}) {
+        INFO("level of width " << level.width);
+        CHECK(level.width == expected_w);
+        for (int y = 0; y < level.height; ++y)
+            for (int x = 0; x < level.width; ++x) {
+                CHECK(std::isfinite(level(x, y)));
+                CHECK(level(x, y) >= 0.0f);
+                CHECK(level(x, y) <= 68.0f);
+            }
+        if (level.width > 1) level = dtof::downsample_half(std::as_const(level).view());
+    }
+    // one column of data next to a missing one: still data there, none where all is missing
+    dtof::image_buffer<float> half(4, 4, std::numeric_limits<float>::quiet_NaN());
+    for (int y = 0; y < 4; ++y)
+        half(0, y) = half(1, y) = 1.0f;
+    const auto coarse = dtof::downsample_half(std::as_const(half).view());
+    CHECK(coarse(0, 0) == doctest::Approx(1.0));
+    CHECK(std::isnan(coarse(1, 0)));
 }
 
 TEST_CASE("bad input is refused with a message") {

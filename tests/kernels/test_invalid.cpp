@@ -129,6 +129,57 @@ TEST_CASE("invalid pixels: each reason, NaN outputs, and valid neighbours untouc
     }
 }
 
+TEST_CASE("float samples at the edges of the kernels' float domain") {
+    // Below 1e-15 a tested magnitude is no signal (denormal squares, undefined
+    // reciprocal estimates); a sample beyond 1e18 is not finite for the kernels
+    // (products of two samples overflow float). Both are flagged, never computed.
+    const std::vector<pix> px = {
+        {20, 10, 1000, 500},              // 0 valid, r = 0.02
+        {-1, 0, 1e-40f, 0},               // 1 a denormal homodyne sample
+        {1e-20f, 0, 1e-16f, 1e-16f},      // 2 magnitudes below 1e-15
+        {1e38f, 0, -1e38f, 0},            // 3 far beyond 1e18
+        {20, 10, 1000, 2e18f},            // 4 m90 beyond 1e18
+        {1.8e16f, 9e15f, 9e17f, 4.5e17f}, // 5 large but inside: r = 0.02
+    };
+    using namespace dtof::kernels::reason;
+    struct expectation {
+        kernel k;
+        std::uint8_t r[6];
+    };
+    const expectation table[] = {
+        {kernel::ratio, {none, zero_signal, zero_signal, not_finite, none, none}},
+        {kernel::phase, {none, zero_signal, zero_signal, not_finite, not_finite, none}},
+        {kernel::quadrature, {none, zero_signal, zero_signal, not_finite, not_finite, none}},
+        {kernel::corrected3, {none, zero_signal, zero_signal, not_finite, not_finite, none}},
+        {kernel::corrected4, {none, zero_signal, zero_signal, not_finite, not_finite, none}},
+    };
+    const pixel_options opt;
+    const auto pc = plan_constants::of(test_plan);
+    const double expected_v = pc.beat_rad_s * pc.metres_per_rad * 0.02 / (0.02 - 1.0);
+    for (const auto& e : table) {
+        const auto in = row_of(e.k, px);
+        for (int x = 0; x < 6; ++x) {
+            INFO(kernel_name(e.k) << " reference, pixel " << x);
+            CHECK(expected(test_plan, e.k, in, x, 0, opt, 0.0).reason == e.r[x]);
+        }
+        for (const auto& how : all_runners()) {
+            INFO(std::string(kernel_name(e.k)) << ", " << how.name());
+            outputs out(e.k, 6, 1, 0);
+            run(how, e.k, pc, in, out, opt, 0.0);
+            for (int x = 0; x < 6; ++x) {
+                INFO("pixel " << x << ": " << describe_reason(out.reason.at(x, 0)));
+                CHECK(out.reason.at(x, 0) == e.r[x]);
+                for (const auto& o : out.o)
+                    CHECK(std::isnan(o.at(x, 0)) == (e.r[x] != none));
+            }
+            if (e.k != kernel::phase) {
+                CHECK(out.o[0].at(0, 0) == doctest::Approx(expected_v).epsilon(1e-6));
+                CHECK(out.o[0].at(5, 0) == doctest::Approx(expected_v).epsilon(1e-6));
+            }
+        }
+    }
+}
+
 TEST_CASE("uint16 input: the saturation code and everything above it are saturated") {
     pixel_options opt;
     opt.gain_e_per_dn = 2.0f;

@@ -69,7 +69,9 @@ namespace detail {
 
 inline void check_flow_options(const flow_options& o) {
     auto bad = [](const std::string& what) { throw domain_error("estimate_flow: " + what); };
-    if (o.levels < 0) bad("levels = " + std::to_string(o.levels) + "; expected >= 0 (0: auto)");
+    if (o.levels < 0 || o.levels > 24)
+        bad("levels = " + std::to_string(o.levels) +
+            "; expected 0 (auto) to 24 (a 2^23-pixel image halved down to one pixel)");
     if (o.min_level_px < 4)
         bad("min_level_px = " + std::to_string(o.min_level_px) + "; expected >= 4");
     if (!(o.window_sigma_px >= 0.5) || !(o.window_sigma_px <= 16.0))

@@ -29,20 +29,23 @@ inline void binomial_pass(const image_buffer<float>& in, const image_buffer<floa
     out_weight = image_buffer<float>(w, h, 0.0f);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
-            double sum = 0.0, mass = 0.0, mass_in = 0.0;
+            // mass_in is relative to the kernel's part inside the frame, so the
+            // border alone never makes a coarse pixel look as if data were missing.
+            double sum = 0.0, mass = 0.0, mass_in = 0.0, mass_frame = 0.0;
             for (int t = -2; t <= 2; ++t) {
                 const int xx = horizontal ? x + t : x, yy = horizontal ? y : y + t;
                 if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
+                const double kw = k[static_cast<std::size_t>(t + 2)];
+                mass_frame += kw;
                 const float v = in(xx, yy);
                 if (!std::isfinite(v)) continue;
-                const double kw = k[static_cast<std::size_t>(t + 2)];
                 sum += kw * v;
                 mass += kw;
                 mass_in += kw * in_weight(xx, yy);
             }
             if (mass > 0.0) {
                 out(x, y) = static_cast<float>(sum / mass);
-                out_weight(x, y) = static_cast<float>(mass_in);
+                out_weight(x, y) = static_cast<float>(mass_in / mass_frame);
             }
         }
 }

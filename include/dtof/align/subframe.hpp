@@ -104,7 +104,7 @@ inline subframe_alignment align_subframe(image_view<const float> reference_inten
     return a;
 }
 
-/// The subframe the others are warped onto: the one exposed closest to the
+/// The subframe the others are warped onto: the one whose start_s is closest to the
 /// capture's reference time (the instant the depth, and the simulator's
 /// truth, refer to); the first of equals. Throws dtof::domain_error without subframes.
 inline int reference_subframe(const capture_meta& meta) {

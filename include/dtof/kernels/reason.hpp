@@ -8,14 +8,16 @@ namespace dtof::kernels {
 
 namespace reason {
 inline constexpr std::uint8_t none = 0;
-inline constexpr std::uint8_t zero_signal =
-    1; ///< the estimator's denominator magnitude is exactly 0
+/// the estimator's denominator magnitude is 0 (below 1e-15 input units, far below one electron)
+inline constexpr std::uint8_t zero_signal = 1;
 inline constexpr std::uint8_t low_amplitude = 2; ///< magnitude below pixel_options::min_magnitude_e
 inline constexpr std::uint8_t saturated =
     4; ///< an input at the saturation code, or flagged by the mask
 inline constexpr std::uint8_t out_of_range =
     8; ///< r >= 1, |v| above max_speed_mps, or beyond the sinc lobe
-inline constexpr std::uint8_t not_finite = 16; ///< an input sample is NaN or infinite
+/// an input sample is NaN, infinite, or beyond 1e18 (float input only: where products of two
+/// samples would overflow float)
+inline constexpr std::uint8_t not_finite = 16;
 } // namespace reason
 
 /// "zero_signal|saturated" style text for a reason mask ("ok" for none).

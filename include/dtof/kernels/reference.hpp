@@ -38,13 +38,16 @@ struct samples {
     double e[N];
     bool saturated = false;
     bool not_finite = false;
+    double no_signal_e; ///< the kernels' no_signal_below, in electrons
     samples(const Sample (&s)[N], bool masked, const pixel_options& opt) {
         saturated = masked;
+        no_signal_e = static_cast<double>(kernels::detail::no_signal_below) * opt.gain_e_per_dn;
         for (std::size_t i = 0; i < N; ++i) {
             if constexpr (std::is_same_v<Sample, std::uint16_t>)
                 saturated = saturated || s[i] >= opt.saturation_dn;
             else
-                not_finite = not_finite || !std::isfinite(s[i]);
+                not_finite = not_finite || !std::isfinite(s[i]) ||
+                             std::fabs(s[i]) > kernels::detail::largest_sample;
             e[i] = static_cast<double>(opt.gain_e_per_dn) *
                    (static_cast<double>(s[i]) - static_cast<double>(opt.offset_dn));
         }
@@ -86,7 +89,7 @@ pixel_result ratio_pixel(const frequency_plan& plan, Sample h, Sample m, bool ma
     const samples<Sample, 2> s({h, m}, masked, opt);
     pixel_result p;
     const double mag = std::fabs(s.e[1]);
-    const bool zero = s.e[1] == 0.0;
+    const bool zero = mag < s.no_signal_e;
     const bool low = !zero && mag < opt.min_magnitude_e;
     const double r = zero ? 0.0 : heterodyne_ratio(s.e[0], s.e[1]);
     p.velocity = velocity_of_difference_ratio(plan, r);
@@ -103,7 +106,7 @@ pixel_result phase_pixel(const frequency_plan& plan, Sample m0, Sample m90, bool
     const samples<Sample, 2> s({m0, m90}, masked, opt);
     pixel_result p;
     const auto q = homodyne_phase(s.e[0], s.e[1]);
-    const bool zero = q.magnitude == 0.0;
+    const bool zero = q.magnitude < s.no_signal_e;
     const bool low = !zero && q.magnitude < opt.min_magnitude_e;
     p.phase = q.phase_rad;
     p.depth = depth_of_phase(plan, q.phase_rad);
@@ -119,8 +122,8 @@ pixel_result quadrature_pixel(const frequency_plan& plan, Sample h0, Sample h90,
     const samples<Sample, 4> s({h0, h90, m0, m90}, masked, opt);
     pixel_result p;
     const double mm = s.e[2] * s.e[2] + s.e[3] * s.e[3];
-    const bool zero = mm == 0.0;
     const double mag = std::sqrt(mm);
+    const bool zero = mag < s.no_signal_e;
     const bool low = !zero && mag < opt.min_magnitude_e;
     const double r = zero ? 0.0 : quadrature_ratio(s.e[0], s.e[1], s.e[2], s.e[3]);
     p.velocity = velocity_of_difference_ratio(plan, r);
@@ -144,7 +147,7 @@ pixel_result corrected_pixel(const frequency_plan& plan, bool quadrature, Sample
     pixel_result p;
     const double magnitude = std::hypot(s.e[2], s.e[3]);
     const double denominator = quadrature ? magnitude : std::fabs(s.e[2]);
-    const bool zero = quadrature ? (s.e[2] * s.e[2] + s.e[3] * s.e[3] == 0.0) : s.e[2] == 0.0;
+    const bool zero = denominator < s.no_signal_e;
     const bool low = !zero && denominator < opt.min_magnitude_e;
     const double r =
         zero ? 0.0

@@ -10,7 +10,7 @@
 //   q = h / (h - m) for r = h / m, q = n / (n - |M|^2) for the quadrature
 //   ratio r = n / |M|^2, n = Re(H conj M); "r >= 1" is (h - m) m >= 0, or n >= |M|^2.
 //   v = dw c / (2 w_g). The phase is atan2(-m90, m0) by an octant reduction and
-//   a degree-15 odd polynomial (max error 1.5e-7 rad in float), one reciprocal;
+//   a degree-15 odd polynomial (max error about 1.8e-7 rad in float), one reciprocal;
 //   sinc(y) is a degree-10 even polynomial on the first lobe |y| <= pi.
 // The inputs arrive offset-corrected but not scaled by the gain (electrons =
 // gain (dn - offset), gain > 0): ratios and phases do not depend on it, so only
@@ -64,7 +64,7 @@ DTOF_KERNEL_INLINE xsimd::batch<float, A> midpoint_phase(const xsimd::batch<floa
     const B big = xsimd::max(ax, ay), small = xsimd::min(ax, ay);
     const B t = small * reciprocal<A>(big); // in [0, 1]
     const B u = t * t;
-    // atan(t) / t as a polynomial in t^2, fitted on [0, 1] (max error 1.5e-7 rad)
+    // atan(t) / t as a polynomial in t^2, fitted on [0, 1] (max error 1.8e-7 rad in float)
     B p = B(-4.780219868e-03f);
     p = xsimd::fma(p, u, B(2.455631830e-02f));
     p = xsimd::fma(p, u, B(-5.990363657e-02f));
@@ -100,7 +100,7 @@ DTOF_KERNEL_INLINE xsimd::batch<float, A> wrap_any(const xsimd::batch<float, A>&
 }
 
 /// sin(y) / y for |y| <= pi: a polynomial in y^2 fitted on the first lobe
-/// (fit error 6.1e-8; float evaluation 1.7e-7 absolute).
+/// (fit error 1.1e-7 with these float coefficients; float evaluation 1.9e-7 absolute).
 template <class A>
 DTOF_KERNEL_INLINE xsimd::batch<float, A> sinc(const xsimd::batch<float, A>& y) {
     using B = xsimd::batch<float, A>;

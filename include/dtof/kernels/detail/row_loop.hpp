@@ -73,21 +73,33 @@ struct op_codes {
     xsimd::batch<float, A> range;  ///< 0 or reason::out_of_range
 };
 
-/// zero_signal where the tested magnitude is 0, low_amplitude where it is below min.
+/// The float domain of the kernels, in input units (electrons, or digital numbers
+/// after the offset). A tested magnitude below no_signal_below is no signal (its
+/// square would leave float's normal range, where the reciprocal estimates are
+/// not defined); a float sample beyond largest_sample is treated like a
+/// non-finite one (products of two samples would overflow). Both are many
+/// orders of magnitude outside any sensor's range; the scalar reference uses
+/// the same limits.
+inline constexpr float no_signal_below = 1e-15f;
+inline constexpr float largest_sample = 1e18f;
+/// x * sample_overflow_scale is infinite exactly when |x| exceeds about largest_sample.
+inline constexpr float sample_overflow_scale = 3.40282347e38f / largest_sample;
+
+/// zero_signal where the tested magnitude is (below) 0, low_amplitude where it is below min.
 template <class A>
 DTOF_KERNEL_INLINE xsimd::batch<float, A> signal_code(const xsimd::batch<float, A>& magnitude,
                                                       float min) {
     using B = xsimd::batch<float, A>;
-    return xsimd::select(magnitude == B(0.0f), B(1.0f),
+    return xsimd::select(magnitude < B(no_signal_below), B(1.0f),
                          xsimd::select(magnitude < B(min), B(2.0f), B(0.0f)));
 }
 
-/// out_of_range unless `in_range`; never where the magnitude is 0 (no estimate at all).
+/// out_of_range unless `in_range`; never where there is no signal (no estimate at all).
 template <class A>
 DTOF_KERNEL_INLINE xsimd::batch<float, A> range_code(const xsimd::batch_bool<float, A>& in_range,
                                                      const xsimd::batch<float, A>& magnitude) {
     using B = xsimd::batch<float, A>;
-    return xsimd::select(in_range | (magnitude == B(0.0f)), B(0.0f), B(8.0f));
+    return xsimd::select(in_range | (magnitude < B(no_signal_below)), B(0.0f), B(8.0f));
 }
 
 template <class A, class T>
@@ -228,7 +240,7 @@ DTOF_KERNEL_INLINE void process_batch(const Op& op, const sample_params& sp,
     B in[NI];
     B saturated = zero; // reason code 4
     B largest = zero;   // uint16: the largest sample, compared once with the saturation code
-    B finite = zero;    // float: sum of (x - x), 0 unless an input is NaN or infinite
+    B finite = zero;    // float: sum of (s - s), 0 unless an input is NaN, infinite or too large
     for (int i = 0; i < NI; ++i) {
         B raw;
         if constexpr (std::is_same_v<Sample, std::uint16_t>) {
@@ -236,7 +248,8 @@ DTOF_KERNEL_INLINE void process_batch(const Op& op, const sample_params& sp,
             largest = xsimd::max(largest, raw);
         } else {
             raw = load_f32<A, Aligned>(src[i] + x);
-            finite = finite + (raw - raw);
+            const B scaled = raw * B(sample_overflow_scale); // infinite beyond largest_sample
+            finite = finite + (scaled - scaled);
         }
         in[i] = raw - offset; // the ops apply the gain where it matters
     }
