@@ -84,11 +84,7 @@ struct checkerboard {
 
     void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
                      image_view<float> out, image_view<std::uint8_t> valid) const {
-        layout_checks::raw_shape(name, m, raw);
-        validate(m, raw.planes);
-        layout_checks::subframe_index(name, m, subframe);
-        layout_checks::outputs(name, m, out, valid);
-        const auto& s = m.subframes[static_cast<std::size_t>(subframe)];
+        const auto& s = layout_checks::demultiplex_checks(*this, m, raw, subframe, out, valid);
         const auto in = layout_checks::plane_view(raw, s.plane);
         const int parity = parity_of(s.pixels);
         if (mode == checkerboard_mode::half_resolution)

@@ -111,4 +111,25 @@ inline image_view<const float> plane_view(const raw_planes& raw, int plane) {
     return {raw.plane(plane), raw.width, raw.height, raw.width};
 }
 
+/// The subframe whose samples fill all of `plane`, or -1 (layouts with one
+/// subframe per plane).
+inline int subframe_of_plane(const capture_meta& m, int plane) {
+    for (std::size_t j = 0; j < m.subframes.size(); ++j)
+        if (m.subframes[j].plane == plane) return static_cast<int>(j);
+    return -1;
+}
+
+/// What every demultiplex checks first (the raw planes, the layout's own
+/// validation, the subframe index, the output sizes); returns the subframe.
+template <class Layout>
+const dtof::subframe&
+demultiplex_checks(const Layout& layout, const capture_meta& m, const raw_planes& raw, int subframe,
+                   const image_view<float>& out, const image_view<std::uint8_t>& valid) {
+    raw_shape(Layout::name, m, raw);
+    layout.validate(m, raw.planes);
+    subframe_index(Layout::name, m, subframe);
+    outputs(Layout::name, m, out, valid);
+    return m.subframes[static_cast<std::size_t>(subframe)];
+}
+
 } // namespace dtof::layout_checks

@@ -37,9 +37,7 @@ struct dual_sensor {
     static constexpr std::string_view name = "dual_sensor";
 
     int subframe_at(const capture_meta& m, int plane, int /*x*/, int /*y*/) const {
-        for (std::size_t j = 0; j < m.subframes.size(); ++j)
-            if (m.subframes[j].plane == plane) return static_cast<int>(j);
-        return -1;
+        return layout_checks::subframe_of_plane(m, plane);
     }
 
     /// Sensor-1 samples look at registration(x, y) on the sensor-0 grid.
@@ -70,11 +68,7 @@ struct dual_sensor {
 
     void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
                      image_view<float> out, image_view<std::uint8_t> valid) const {
-        layout_checks::raw_shape(name, m, raw);
-        validate(m, raw.planes);
-        layout_checks::subframe_index(name, m, subframe);
-        layout_checks::outputs(name, m, out, valid);
-        const auto& s = m.subframes[static_cast<std::size_t>(subframe)];
+        const auto& s = layout_checks::demultiplex_checks(*this, m, raw, subframe, out, valid);
         const auto in = layout_checks::plane_view(raw, s.plane);
         constexpr float nan = std::numeric_limits<float>::quiet_NaN();
         if (s.sensor == 0) {

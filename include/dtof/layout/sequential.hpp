@@ -16,9 +16,7 @@ struct sequential {
     static constexpr std::string_view name = "sequential";
 
     int subframe_at(const capture_meta& m, int plane, int /*x*/, int /*y*/) const {
-        for (std::size_t j = 0; j < m.subframes.size(); ++j)
-            if (m.subframes[j].plane == plane) return static_cast<int>(j);
-        return -1;
+        return layout_checks::subframe_of_plane(m, plane);
     }
 
     std::array<double, 2> scene_position(const capture_meta&, int, int x, int y) const {
@@ -33,12 +31,8 @@ struct sequential {
     /// Copies the plane; non-finite samples are marked invalid (NaN).
     void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
                      image_view<float> out, image_view<std::uint8_t> valid) const {
-        layout_checks::raw_shape(name, m, raw);
-        validate(m, raw.planes);
-        layout_checks::subframe_index(name, m, subframe);
-        layout_checks::outputs(name, m, out, valid);
-        const auto in =
-            layout_checks::plane_view(raw, m.subframes[static_cast<std::size_t>(subframe)].plane);
+        const auto& s = layout_checks::demultiplex_checks(*this, m, raw, subframe, out, valid);
+        const auto in = layout_checks::plane_view(raw, s.plane);
         for (int y = 0; y < m.height; ++y)
             for (int x = 0; x < m.width; ++x) {
                 const float v = in(x, y);
