@@ -85,7 +85,8 @@ inline constexpr float largest_sample = 1e18f;
 /// x * sample_overflow_scale is infinite exactly when |x| exceeds about largest_sample.
 inline constexpr float sample_overflow_scale = 3.40282347e38f / largest_sample;
 
-/// zero_signal where the tested magnitude is (below) 0, low_amplitude where it is below min.
+/// zero_signal where the tested magnitude is zero (below no_signal_below), low_amplitude where
+/// it is below min.
 template <class A>
 DTOF_KERNEL_INLINE xsimd::batch<float, A> signal_code(const xsimd::batch<float, A>& magnitude,
                                                       float min) {
