@@ -47,6 +47,9 @@ struct plane {
 };
 
 enum class kernel { ratio, phase, quadrature, corrected3, corrected4 };
+inline constexpr kernel all_kernels[] = {kernel::ratio, kernel::phase, kernel::quadrature,
+                                         kernel::corrected3, kernel::corrected4};
+
 inline const char* kernel_name(kernel k) {
     switch (k) {
     case kernel::ratio:

@@ -15,9 +15,6 @@ using namespace kt;
 
 namespace {
 
-constexpr kernel all_kernels[] = {kernel::ratio, kernel::phase, kernel::quadrature,
-                                  kernel::corrected3, kernel::corrected4};
-
 /// Electrons of each input of kernel k for one pixel: a phasor M, a ratio r, H = r M (+ a little
 /// disagreement so the quadrature fit has a residual).
 struct pixel_source {

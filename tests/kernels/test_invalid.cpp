@@ -12,9 +12,6 @@ using namespace kt;
 
 namespace {
 
-constexpr kernel all_kernels[] = {kernel::ratio, kernel::phase, kernel::quadrature,
-                                  kernel::corrected3, kernel::corrected4};
-
 /// A one-row frame of the given pixels, each given as (h0, h90, m0, m90) electrons.
 struct pix {
     float h0, h90, m0, m90;
