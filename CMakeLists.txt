@@ -29,7 +29,9 @@ target_compile_features(dtof INTERFACE cxx_std_20)
 target_include_directories(dtof INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(dtof INTERFACE Eigen3::Eigen xsimd)
+# The pipeline (dtof/pipeline) shares rows out to threads.
+find_package(Threads REQUIRED)
+target_link_libraries(dtof INTERFACE Eigen3::Eigen xsimd Threads::Threads)
 
 # I/O (npy, capture folders, PNG): header-only, adds nlohmann-json and stb.
 find_package(nlohmann_json 3.10 QUIET)

@@ -1,18 +1,5 @@
-# The dtof command-line tool. The reconstruction pipeline is a small static
-# library of its own so that the tests can drive it without the executable.
-find_package(Threads REQUIRED)
-
-add_library(dtof_tool_core STATIC src/reconstruction.cpp)
-target_include_directories(dtof_tool_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(dtof_tool_core PUBLIC dtof::io Threads::Threads)
-target_compile_definitions(dtof_tool_core PRIVATE DTOF_VERSION="${PROJECT_VERSION}")
-# The closed-form estimators run in the SIMD kernels (run-time dispatch) when
-# the library is built; otherwise in a scalar loop with the same results.
-if(TARGET dtof::kernels_dispatch)
-  target_link_libraries(dtof_tool_core PRIVATE dtof::kernels_dispatch)
-  target_compile_definitions(dtof_tool_core PRIVATE DTOF_TOOL_HAVE_KERNELS=1)
-endif()
-
+# The dtof command-line tool: argument parsing, reading, one call of the
+# library's pipeline (dtof/pipeline), writing and printing.
 find_package(CLI11 2.1 CONFIG QUIET)
 if(NOT CLI11_FOUND)
   message(STATUS "dtof: CLI11 not found (libcli11-dev); the dtof tool is not built")
@@ -28,7 +15,10 @@ add_executable(dtof_tool
   src/cmd_reconstruct.cpp
   src/cmd_info.cpp)
 set_target_properties(dtof_tool PROPERTIES OUTPUT_NAME dtof)
-target_link_libraries(dtof_tool PRIVATE dtof_tool_core CLI11::CLI11)
+target_link_libraries(dtof_tool PRIVATE dtof::io CLI11::CLI11)
+if(TARGET dtof::kernels_dispatch)
+  target_link_libraries(dtof_tool PRIVATE dtof::kernels_dispatch)
+endif()
 target_compile_definitions(dtof_tool PRIVATE DTOF_VERSION="${PROJECT_VERSION}")
 
 # Hardware subcommands (dtof devices, dtof capture) when the driver library is built.

@@ -8,7 +8,7 @@
 #include "commands.hpp"
 #include "dtof/io/capture.hpp"
 #include "dtof/layout/registry.hpp"
-#include "reconstruction.hpp"
+#include "dtof/pipeline/roles.hpp"
 
 namespace dtof::tool {
 

@@ -1,8 +1,5 @@
-// dtof reconstruct: a capture folder to a result folder (velocity, depth,
-// amplitude as .npy and .png, result.json), with the error against the
-// truth when the capture has one.
-#include <algorithm>
-#include <chrono>
+// dtof reconstruct: a capture folder to a result folder, through the
+// library's pipeline (dtof/pipeline): parse, read, call, write, print.
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -13,11 +10,107 @@
 
 #include "commands.hpp"
 #include "dtof/io/capture.hpp"
-#include "dtof/io/result.hpp"
+#include "dtof/io/reconstruction.hpp"
+#include "dtof/pipeline/pipeline.hpp"
 #include "progress.hpp"
-#include "reconstruction.hpp"
 
 namespace dtof::tool {
+
+namespace {
+
+void refuse_non_result_folder(const std::string& out) {
+    // Refuse an output the result writer would refuse, before the work (the
+    // writer checks again, and writes the folder whole or not at all).
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path target(out);
+    if (!fs::exists(target, ec)) return;
+    if (!fs::is_directory(target, ec))
+        throw io_error(out + ": exists and is not a folder; not replacing it");
+    if (!fs::is_empty(target, ec) && !fs::exists(target / io::result_file, ec))
+        throw io_error(out + ": refusing to replace it: not a result folder (it has no " +
+                       std::string(io::result_file) + ")");
+}
+
+std::string format_stats_row(const char* name, const error_stats& s) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "  %-16s %12.4g %12.4g %12.4g %12.4g %8.3g\n", name,
+                  s.median_abs, s.rmse, s.p95_abs, s.median_sigma, s.z_std);
+    return buf;
+}
+
+void print_report(std::ostream& out, const capture& cap, const reconstruction& r,
+                  const std::optional<truth_comparison>& c,
+                  const std::optional<truth_comparison>& before) {
+    out << "capture: " << cap.meta.width << " x " << cap.meta.height << ", layout "
+        << cap.meta.layout << ", " << cap.meta.subframes.size() << " subframes\n";
+    out << "estimator: " << to_string(r.used) << " (" << r.choice << ")\n";
+    for (const auto& w : r.warnings)
+        out << "warning: " << w << '\n';
+    out << "noise: " << to_string(r.noise.source);
+    char buf[256];
+    if (r.noise.source == noise_source::estimated) {
+        std::snprintf(buf, sizeof buf,
+                      " from the data (no intensity planes): var = %.3g x magnitude + %.3g e^2, "
+                      "%zu samples, worst bin off by %.0f %%",
+                      r.noise.shot_gain, r.noise.floor_e2, r.noise.samples,
+                      100 * r.noise.worst_bin_misfit);
+        out << buf;
+    } else if (r.noise.source == noise_source::intensity) {
+        std::snprintf(buf, sizeof buf, " (A + B planes, floor %.3g e^2)", r.noise.floor_e2);
+        out << buf;
+    }
+    out << '\n';
+    for (const auto& n : r.not_applied)
+        out << "not applied: " << n << '\n';
+    if (r.alignment.applied) {
+        bool any = false;
+        for (const auto& e : r.alignment.subframes)
+            any = any || e.warped;
+        out << "aligned onto subframe " << r.alignment.reference
+            << (any ? ":\n" : ": every subframe used was exposed with it, nothing to warp\n");
+        for (const auto& e : r.alignment.subframes)
+            if (e.warped) {
+                std::snprintf(buf, sizeof buf,
+                              "  subframe %d: mean %.2f px, max %.1f px, %zu pixels without a "
+                              "source\n",
+                              e.subframe, e.mean_displacement_px, e.max_displacement_px, e.dropped);
+                out << buf;
+            }
+    }
+    if (r.denoising.applied) {
+        std::snprintf(buf, sizeof buf,
+                      "denoised the velocity: noise %.3g m/s at the median amplitude (the sigma "
+                      "maps describe the raw estimate)\n",
+                      r.denoising.noise_sigma_mps);
+        out << buf;
+    }
+    out << "valid pixels: " << r.valid() << " of " << r.pixels() << " (all pixels)";
+    std::string sep = "; invalid: ";
+    for (int k = 1; k < pixel_reason_count; ++k)
+        if (r.counts[static_cast<std::size_t>(k)] > 0) {
+            out << sep << to_string(static_cast<pixel_reason>(k)) << ' '
+                << r.counts[static_cast<std::size_t>(k)];
+            sep = ", ";
+        }
+    out << '\n';
+    if (!c) return;
+    std::snprintf(buf, sizeof buf,
+                  "error against the truth, over the %zu valid pixels of the %zu with a surface "
+                  "(%.1f %%):\n",
+                  c->valid_pixels, c->truth_pixels, 100.0 * c->valid_fraction());
+    out << buf;
+    std::snprintf(buf, sizeof buf, "  %-16s %12s %12s %12s %12s %8s\n", "", "median |e|", "RMSE",
+                  "p95 |e|", "median sigma", "std(z)");
+    out << buf;
+    if (before) out << format_stats_row("velocity, raw", before->velocity);
+    out << format_stats_row(before ? "velocity, denoised" : "velocity [m/s]", c->velocity);
+    out << format_stats_row("depth [m]", c->depth);
+    out << "  (sigma: the estimator's predicted 1-sigma; std(z): spread of error / sigma, 1 when "
+           "sigma is right)\n";
+}
+
+} // namespace
 
 int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& err) {
     reconstruct_options options;
@@ -37,112 +130,35 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
     options.threads = a.threads;
     options.align = a.align;
     options.denoise = a.denoise;
+    refuse_non_result_folder(a.out);
 
-    // Refuse an output the result writer would refuse, before the work (the
-    // writer checks again, and writes the folder whole or not at all).
-    {
-        namespace fs = std::filesystem;
-        std::error_code ec;
-        const fs::path target(a.out);
-        if (fs::exists(target, ec)) {
-            if (!fs::is_directory(target, ec))
-                throw io_error(a.out + ": exists and is not a folder; not replacing it");
-            if (!fs::is_empty(target, ec) && !fs::exists(target / io::result_file, ec))
-                throw io_error(a.out + ": refusing to replace it: not a result folder (it has no " +
-                               std::string(io::result_file) + ")");
-        }
-    }
-
-    using clock = std::chrono::steady_clock;
-    const auto t0 = clock::now();
-    nlohmann::json extra = nlohmann::json::object();
-    const capture cap = io::read_capture(a.capture, &extra);
+    const capture cap = io::read_capture(a.capture);
     const auto truth = io::read_capture_truth(a.capture);
-    const auto t1 = clock::now();
 
-    progress_meter meter(err, "reconstruct: estimating");
-    options.progress = [&](double f) { meter(f); };
-    const reconstruction r = reconstruct(cap, extra, options);
-    meter.finish();
-
-    std::optional<truth_comparison> comparison;
-    if (truth) comparison = compare(r, *truth);
-    nlohmann::json info = describe(r, options, comparison);
-    std::optional<truth_comparison> before_denoising;
-    if (truth && r.denoising.applied) {
-        before_denoising = compare_before_denoising(r, *truth);
-        info["errors_before_denoise"] = {{"velocity_mps",
-                                          {{"median_abs", before_denoising->velocity.median_abs},
-                                           {"rmse", before_denoising->velocity.rmse},
-                                           {"p95_abs", before_denoising->velocity.p95_abs}}}};
+    std::optional<progress_meter> meter;
+    if (!a.quiet) {
+        meter.emplace(err, "reconstruct: estimating");
+        options.progress = [&](double f) { (*meter)(f); };
     }
-    info["capture"] = a.capture;
-    info["timings_s"]["read"] = std::chrono::duration<double>(t1 - t0).count();
+    const reconstruction r = reconstruct(cap, options);
+    if (meter) meter->finish();
 
-    io::result_maps maps;
-    maps.width = r.width;
-    maps.height = r.height;
-    maps.velocity_mps = r.velocity_mps;
-    maps.depth_m = r.depth_m;
-    maps.amplitude = r.amplitude;
-    io::result_images images;
-    images.amplitude_unit = "e-/s";
-    const auto t2 = clock::now();
-    io::write_result(a.out, maps, info, images);
-    const double write_s = std::chrono::duration<double>(clock::now() - t2).count();
+    std::optional<truth_comparison> comparison, before;
+    if (truth) {
+        comparison = compare(r, io::truth_of(*truth));
+        if (r.denoising.applied) before = compare(r, io::truth_of(*truth), &r.raw_velocity_mps);
+    }
+    nlohmann::json info = io::describe(r, options, comparison);
+    if (before) info["errors_before_denoise"] = io::describe(*before);
+    info["capture"] = a.capture;
+    io::write_reconstruction(a.out, r, info);
 
     if (!a.quiet) {
-        out << "capture " << a.capture << ": " << cap.meta.width << " x " << cap.meta.height
-            << ", layout " << cap.meta.layout << ", " << cap.meta.subframes.size()
-            << " subframes\n";
-        out << "estimator: " << to_string(r.used) << " (" << r.choice << ")\n";
-        for (const auto& w : r.warnings)
-            out << "warning: " << w << '\n';
-        if (r.alignment.applied) {
-            const bool any = std::any_of(r.alignment.subframes.begin(), r.alignment.subframes.end(),
-                                         [](const auto& e) { return e.warped; });
-            out << "aligned onto subframe " << r.alignment.reference
-                << (any ? ":\n" : ": every subframe used was exposed with it, nothing to warp\n");
-            for (const auto& e : r.alignment.subframes)
-                if (e.warped) {
-                    char buf[160];
-                    std::snprintf(buf, sizeof buf,
-                                  "  subframe %d: mean %.2f px, max %.1f px, %zu pixels without "
-                                  "a source\n",
-                                  e.subframe, e.mean_displacement_px, e.max_displacement_px,
-                                  e.dropped);
-                    out << buf;
-                }
-        }
-        if (r.denoising.applied) {
-            char buf[160];
-            std::snprintf(buf, sizeof buf,
-                          "denoised the velocity: noise %.3g m/s at the median amplitude\n",
-                          r.denoising.noise_sigma_mps);
-            out << buf;
-        }
-        out << "valid pixels: " << r.valid() << " of " << r.velocity_mps.size();
-        std::string sep = "; invalid: ";
-        for (int k = 1; k < pixel_reason_count; ++k)
-            if (r.counts[static_cast<std::size_t>(k)] > 0) {
-                out << sep << to_string(static_cast<pixel_reason>(k)) << ' '
-                    << r.counts[static_cast<std::size_t>(k)];
-                sep = ", ";
-            }
-        out << '\n';
-        if (before_denoising) {
-            char buf[160];
-            std::snprintf(buf, sizeof buf,
-                          "velocity before denoising: median |e| %.4g, RMSE %.4g, p95 |e| %.4g "
-                          "m/s\n",
-                          before_denoising->velocity.median_abs, before_denoising->velocity.rmse,
-                          before_denoising->velocity.p95_abs);
-            out << buf;
-        }
-        if (comparison) out << format_comparison(*comparison);
+        print_report(out, cap, r, comparison, before);
         char buf[128];
-        std::snprintf(buf, sizeof buf, " (estimate %.2f s, write %.2f s)\n", r.seconds, write_s);
-        out << "wrote " << a.out << buf;
+        std::snprintf(buf, sizeof buf, "wrote %s (reconstruction %.2f s)\n", a.out.c_str(),
+                      r.seconds.total);
+        out << buf;
     }
     return 0;
 }

@@ -45,6 +45,21 @@ int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err) {
     }
     sim::device dev{preset.camera, preset.sensor, preset.light};
     dev.sensor.exposure_error = a.exposure_error;
+    try {
+        if (a.adc_bits) {
+            if (*a.adc_bits < 8 || *a.adc_bits > 16)
+                throw usage_error("--adc-bits must be 8 to 16, got " + std::to_string(*a.adc_bits));
+            // keep the ADC's range: the same top code in electrons
+            const double top = dev.sensor.capacity_e();
+            dev.sensor.adc_bits = *a.adc_bits;
+            dev.sensor.gain_e_per_dn = top / (std::ldexp(1.0, *a.adc_bits) - 1.0);
+        }
+        if (a.full_well_e) sim::set_full_well(dev.sensor, *a.full_well_e);
+        if (a.light_electrons)
+            sim::set_light_electrons(dev.light, dev.sensor, *a.light_electrons, plan.exposure_s());
+    } catch (const domain_error& e) {
+        throw usage_error(e.what());
+    }
 
     sim::meta_request request;
     request.plan = plan;

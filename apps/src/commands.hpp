@@ -44,6 +44,9 @@ struct simulate_args {
     std::optional<double> exposure_s;
     bool overwrite = false;
     bool intensity = true;
+    std::optional<double> light_electrons; ///< A + B per exposure from white at 1 m
+    std::optional<double> full_well_e;
+    std::optional<int> adc_bits;
 };
 int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err);
 

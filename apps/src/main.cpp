@@ -107,6 +107,15 @@ int main(int argc, char** argv) {
         cmd_sim->add_option("--exposure", exposure, "exposure time [s; default the preset's]")
             ->transform(
                 CLI::AsNumberWithUnit(time_units, CLI::AsNumberWithUnit::CASE_INSENSITIVE, "UNIT"));
+    cmd_sim->add_option("--light-electrons", sim.light_electrons,
+                        "light level: A + B electrons per exposure from a white surface at 1 m "
+                        "(default the preset's light)");
+    cmd_sim->add_option("--full-well", sim.full_well_e,
+                        "bucket capacity [electrons]; the ADC gain follows so its top code is "
+                        "the full well (default the preset's)");
+    cmd_sim->add_option("--adc-bits", sim.adc_bits,
+                        "ADC resolution, 8 to 16 bits, over the same range (default the "
+                        "preset's)");
     cmd_sim->add_flag("--overwrite", sim.overwrite, "replace an existing capture folder");
     cmd_sim->add_flag("--no-intensity", no_intensity,
                       "do not record A + B (saturation then goes undetected)");

@@ -8,6 +8,8 @@ add_library(dtof_kernels_dispatch STATIC dispatch.cpp)
 add_library(dtof::kernels_dispatch ALIAS dtof_kernels_dispatch)
 set_target_properties(dtof_kernels_dispatch PROPERTIES EXPORT_NAME kernels_dispatch POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(dtof_kernels_dispatch PUBLIC dtof)
+# Code that includes dtof/pipeline runs the dispatched kernels when it links this library.
+target_compile_definitions(dtof_kernels_dispatch INTERFACE DTOF_HAVE_KERNELS_DISPATCH=1)
 
 set(_dtof_x86 OFF)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|i[3-6]86|x86)$")

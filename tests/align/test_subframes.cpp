@@ -13,9 +13,9 @@
 
 #include "dtof/align/align.hpp"
 #include "dtof/layout/sequential.hpp"
+#include "dtof/pipeline/pipeline.hpp"
 #include "dtof/sim/sim.hpp"
 #include "dtof/sim/write.hpp"
-#include "reconstruction.hpp"
 
 using namespace dtof;
 using namespace dtof::sim;
@@ -66,14 +66,14 @@ struct band_stats {
 
 constexpr double tolerance_mps = 0.5;
 
-band_stats stats_on(const tool::reconstruction& r, const ground_truth& truth,
+band_stats stats_on(const reconstruction& r, const ground_truth& truth,
                     const std::vector<bool>& mask) {
     band_stats b;
     double sq = 0.0;
     for (std::size_t i = 0; i < mask.size(); ++i) {
         if (!mask[i]) continue;
         ++b.pixels;
-        if (r.reason[i] != tool::pixel_reason::ok) continue;
+        if (r.reason[i] != pixel_reason::ok) continue;
         ++b.valid;
         const double e = static_cast<double>(r.velocity_mps[i]) - truth.velocity_mps[i];
         sq += e * e;
@@ -123,14 +123,13 @@ TEST_CASE("alignment removes the velocity artifacts of lateral motion at edges")
                 }
             }
 
-        tool::reconstruct_options o;
+        reconstruct_options o;
         o.threads = 2;
         // the closed forms, exact but for the motion between the subframes
-        o.estimator = plan == plan_kind::three ? tool::estimator_kind::ratio
-                                               : tool::estimator_kind::quadrature;
-        const auto plain = tool::reconstruct(sim.cap, describe_device(s.dev), o);
+        o.estimator = plan == plan_kind::three ? estimator_kind::ratio : estimator_kind::quadrature;
+        const auto plain = dtof::reconstruct(sim.cap, o);
         o.align = true;
-        const auto aligned = tool::reconstruct(sim.cap, describe_device(s.dev), o);
+        const auto aligned = dtof::reconstruct(sim.cap, o);
         REQUIRE(aligned.alignment.applied);
         CHECK(aligned.alignment.reference == 0);
 
@@ -214,11 +213,11 @@ TEST_CASE("alignment needs the intensity planes, and leaves simultaneous subfram
     ro.supersampling = 1;
     ro.intensity = false;
     const simulation dark = render(s.sc, s.dev, s.meta, dtof::sequential{}, ro);
-    tool::reconstruct_options o;
+    reconstruct_options o;
     o.threads = 1;
-    o.estimator = tool::estimator_kind::ratio;
+    o.estimator = estimator_kind::ratio;
     o.align = true;
-    CHECK_THROWS_AS(tool::reconstruct(dark.cap, describe_device(s.dev), o), align_error);
+    CHECK_THROWS_AS(dtof::reconstruct(dark.cap, o), align_error);
 
     // every subframe exposed at once: nothing to warp, the same maps
     for (auto& sf : s.meta.subframes)
@@ -226,16 +225,16 @@ TEST_CASE("alignment needs the intensity planes, and leaves simultaneous subfram
     ro.intensity = true;
     const simulation together = render(s.sc, s.dev, s.meta, dtof::sequential{}, ro);
     o.align = false;
-    const auto plain = tool::reconstruct(together.cap, describe_device(s.dev), o);
+    const auto plain = dtof::reconstruct(together.cap, o);
     o.align = true;
-    const auto aligned = tool::reconstruct(together.cap, describe_device(s.dev), o);
+    const auto aligned = dtof::reconstruct(together.cap, o);
     CHECK(aligned.alignment.applied);
     for (const auto& e : aligned.alignment.subframes)
         CHECK_FALSE(e.warped);
     CHECK(aligned.counts == plain.counts);
     bool same = true;
     for (std::size_t i = 0; i < plain.velocity_mps.size(); ++i)
-        if (plain.reason[i] == tool::pixel_reason::ok)
+        if (plain.reason[i] == pixel_reason::ok)
             same = same && plain.velocity_mps[i] == aligned.velocity_mps[i];
     CHECK(same);
 }

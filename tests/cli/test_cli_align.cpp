@@ -97,8 +97,12 @@ TEST_CASE("--denoise: the fan with noise, before and after") {
     const auto r = run_tool("reconstruct " + quoted(cap) + " --denoise --out " + quoted(res));
     REQUIRE(r.status == 0);
     CHECK(r.out.find("denoised the velocity") != std::string::npos);
-    CHECK(r.out.find("before denoising") != std::string::npos);
+    CHECK(r.out.find("velocity, raw") != std::string::npos);
+    CHECK(r.out.find("velocity, denoised") != std::string::npos);
     const auto j = result_of(res);
+    // the sigma maps say which estimate they describe
+    CHECK(j["sigma_maps"]["describe"].get<std::string>().find("before denoising") !=
+          std::string::npos);
     CHECK(j["options"]["denoise"] == true);
     CHECK(j["options"]["align"] == false);
     REQUIRE(j.contains("denoise"));

@@ -6,9 +6,9 @@ dtof_add_test(dtof_test_sim
 
 # Simulations reconstructed by the tool's pipeline: against the truth, and
 # against the Cramer-Rao bound with noise.
-if(TARGET dtof_tool_core)
+if(DTOF_HAVE_IO)
   dtof_add_test(dtof_test_sim_reconstruct
     SOURCES test_truth.cpp test_noise.cpp
-    LIBS dtof_tool_core
+    LIBS dtof::io dtof::kernels_dispatch
     LABELS sim)
 endif()

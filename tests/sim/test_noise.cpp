@@ -11,9 +11,9 @@
 #include "dtof/estimate/crlb.hpp"
 #include "dtof/estimate/phase.hpp"
 #include "dtof/layout/registry.hpp"
+#include "dtof/pipeline/pipeline.hpp"
 #include "dtof/sim/sim.hpp"
 #include "dtof/sim/write.hpp"
-#include "reconstruction.hpp"
 
 using namespace dtof;
 using namespace dtof::sim;
@@ -59,12 +59,12 @@ outcome run(plan_kind plan, double depth_m, std::uint64_t seed) {
     noisy.seed = seed;
     const auto expected = render(sc, dev, meta, dual_sensor{}, quiet);
     const auto measured = render(sc, dev, meta, dual_sensor{}, noisy);
-    tool::reconstruct_options o;
+    reconstruct_options o;
     o.threads = 2;
     o.max_speed_mps = 1e5; // raw pixels are noisy by nature (tens of m/s): no truncation
-    const auto rec = tool::reconstruct(measured.cap, describe_device(dev), o);
-    REQUIRE(rec.used == (plan == plan_kind::three ? tool::estimator_kind::ratio
-                                                  : tool::estimator_kind::quadrature));
+    const auto rec = dtof::reconstruct(measured.cap, o);
+    REQUIRE(rec.used ==
+            (plan == plan_kind::three ? estimator_kind::ratio : estimator_kind::quadrature));
 
     // the nominal model the reconstruction assumes, for the library's bound
     const measurement_model<> model = sinusoidal_model(fplan);
@@ -82,7 +82,7 @@ outcome run(plan_kind plan, double depth_m, std::uint64_t seed) {
     for (int y = H / 2 - half_window; y < H / 2 + half_window; ++y)
         for (int x = W / 2 - half_window; x < W / 2 + half_window; ++x) {
             const std::size_t i = std::size_t(y * W + x);
-            REQUIRE(rec.reason[i] == tool::pixel_reason::ok);
+            REQUIRE(rec.reason[i] == pixel_reason::ok);
             // sigma of A - B: Poisson in both buckets (their sum), read noise and
             // quantisation in both
             const double sum = expected.cap.intensity.plane(0)[i];

@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "dtof/layout/registry.hpp"
+#include "dtof/pipeline/pipeline.hpp"
 #include "dtof/sim/sim.hpp"
 #include "dtof/sim/write.hpp"
-#include "reconstruction.hpp"
 
 using namespace dtof;
 using namespace dtof::sim;
@@ -42,10 +42,9 @@ setup make_setup(const std::string& layout, plan_kind plan, bool simultaneous, i
     return {{p.camera, p.sensor, p.light}, make_meta(r)};
 }
 
-tool::reconstruction reconstruct(const simulation& s, const device& dev,
-                                 tool::reconstruct_options o = {}) {
+reconstruction reconstruct(const simulation& s, const device& /*dev*/, reconstruct_options o = {}) {
     o.threads = 2;
-    return tool::reconstruct(s.cap, describe_device(dev), o);
+    return dtof::reconstruct(s.cap, o);
 }
 
 /// Pixels where the truth satisfies `keep`, shrunk by `erode` pixels (the
@@ -92,13 +91,13 @@ struct accuracy {
     double max_velocity_error = 0, max_depth_error = 0;
 };
 
-accuracy accuracy_on(const tool::reconstruction& r, const ground_truth& g,
+accuracy accuracy_on(const reconstruction& r, const ground_truth& g,
                      const std::vector<bool>& mask) {
     accuracy a;
     for (std::size_t i = 0; i < mask.size(); ++i) {
         if (!mask[i]) continue;
         ++a.target;
-        if (r.reason[i] != tool::pixel_reason::ok) continue;
+        if (r.reason[i] != pixel_reason::ok) continue;
         ++a.valid;
         a.max_velocity_error = std::max(a.max_velocity_error,
                                         std::fabs(double(r.velocity_mps[i]) - g.velocity_mps[i]));
@@ -126,15 +125,15 @@ TEST_CASE("noise-free planar target: every layout and plan reconstructs to the t
                 ro.noise = false;
                 ro.supersampling = 2;
                 const auto s = render(tilted_target(2.0), st.dev, st.meta, layout_of(st.meta), ro);
-                tool::reconstruct_options o;
+                reconstruct_options o;
                 // the 3-subframe plan captured one after another has several exact
                 // solutions within +-150 m/s at most pixels; +-20 m/s leaves one
                 if (plan == plan_kind::three && !simultaneous) o.max_speed_mps = 20.0;
                 const auto r = reconstruct(s, st.dev, o);
                 CHECK(r.used == (simultaneous
-                                     ? (plan == plan_kind::three ? tool::estimator_kind::ratio
-                                                                 : tool::estimator_kind::quadrature)
-                                     : tool::estimator_kind::fit));
+                                     ? (plan == plan_kind::three ? estimator_kind::ratio
+                                                                 : estimator_kind::quadrature)
+                                     : estimator_kind::fit));
                 const int erode = layout == "sequential" ? 1 : 2;
                 const auto mask = mask_of(
                     s.truth, [&](int i) { return s.truth.depth_m[std::size_t(i)] < 2.0f; }, erode);
@@ -155,7 +154,7 @@ TEST_CASE("the 3-subframe plan captured one after another is ambiguous, and says
     ro.noise = false;
     const auto s = render(tilted_target(2.0), st.dev, st.meta, sequential{}, ro);
     const auto r = reconstruct(s, st.dev); // +-150 m/s
-    CHECK(r.counts[std::size_t(tool::pixel_reason::ambiguous)] > 0.5 * 80 * 60);
+    CHECK(r.counts[std::size_t(pixel_reason::ambiguous)] > 0.5 * 80 * 60);
     const auto mask = mask_of(
         s.truth, [](int) { return true; }, 1);
     const auto a = accuracy_on(r, s.truth, mask);
@@ -177,13 +176,13 @@ TEST_CASE("the airsoft pellet at 99 m/s (simultaneous subframes) within 0.5 %") 
         const auto centre_ray = render_truth(make_scene("pellet"), st.dev, st.meta, 0.0, 1);
         CHECK(centre_ray.velocity_mps[centre] == doctest::Approx(99.0).epsilon(1e-6));
         REQUIRE(std::isfinite(s.truth.velocity_mps[centre]));
-        REQUIRE(r.reason[centre] == tool::pixel_reason::ok);
+        REQUIRE(r.reason[centre] == pixel_reason::ok);
         CHECK(r.velocity_mps[centre] == doctest::Approx(99.0).epsilon(0.005));
         CHECK(r.depth_m[centre] == doctest::Approx(0.397).epsilon(0.005)); // 0.4 m less the radius
         int pellet_pixels = 0;
         for (std::size_t i = 0; i < r.reason.size(); ++i)
             if (std::isfinite(s.truth.velocity_mps[i]) && s.truth.velocity_mps[i] > 50 &&
-                r.reason[i] == tool::pixel_reason::ok) {
+                r.reason[i] == pixel_reason::ok) {
                 ++pellet_pixels;
                 CHECK(r.velocity_mps[i] == doctest::Approx(s.truth.velocity_mps[i]).epsilon(0.005));
             }
@@ -216,7 +215,7 @@ TEST_CASE("the fan: radial speed grows with the radius and matches its analytic 
         for (int y = 0; y < 120; ++y)
             for (int x = 0; x < 160; ++x) {
                 const std::size_t i = std::size_t(y * 160 + x);
-                if (!blades[i] || r.reason[i] != tool::pixel_reason::ok) continue;
+                if (!blades[i] || r.reason[i] != pixel_reason::ok) continue;
                 const double X = (x - 79.5) / 140.0, Y = (y - 59.5) / 140.0, xi = std::hypot(X, Y);
                 const double theta = std::atan2(Y, X);
                 const double spacing = two_pi / f.blades;
@@ -261,13 +260,13 @@ TEST_CASE(
     const auto mask = mask_of(
         s.truth, [&](int i) { return s.truth.depth_m[std::size_t(i)] < 2.0f; }, 1);
     const auto fitted = reconstruct(s, st.dev);
-    CHECK(fitted.used == tool::estimator_kind::fit);
+    CHECK(fitted.used == estimator_kind::fit);
     const auto a = accuracy_on(fitted, s.truth, mask);
     CHECK(a.valid >= 0.95 * a.target);
     CHECK(a.max_velocity_error < 1e-3);
     CHECK(a.max_depth_error < 1e-4);
-    tool::reconstruct_options o;
-    o.estimator = tool::estimator_kind::quadrature;
+    reconstruct_options o;
+    o.estimator = estimator_kind::quadrature;
     const auto closed = reconstruct(s, st.dev, o);
     CHECK_FALSE(closed.warnings.empty());
     CHECK(accuracy_on(closed, s.truth, mask).max_depth_error > 1e-3);
@@ -288,11 +287,11 @@ TEST_CASE("saturated buckets and dark pixels are marked, not estimated") {
     ro.seed = 3;
     const auto s = render(sc, st.dev, st.meta, dual_sensor{}, ro);
     const auto r = reconstruct(s, st.dev);
-    CHECK(r.counts[std::size_t(tool::pixel_reason::saturated)] > 200);
-    CHECK(r.counts[std::size_t(tool::pixel_reason::low_signal)] > 1000);
+    CHECK(r.counts[std::size_t(pixel_reason::saturated)] > 200);
+    CHECK(r.counts[std::size_t(pixel_reason::low_signal)] > 1000);
     for (std::size_t i = 0; i < r.reason.size(); ++i)
-        if (r.reason[i] != tool::pixel_reason::ok) CHECK(std::isnan(r.velocity_mps[i]));
+        if (r.reason[i] != pixel_reason::ok) CHECK(std::isnan(r.velocity_mps[i]));
     // the saturated pixels are the close plate's
     const std::size_t on_plate = 30 * 80 + 15;
-    CHECK(r.reason[on_plate] == tool::pixel_reason::saturated);
+    CHECK(r.reason[on_plate] == pixel_reason::saturated);
 }

@@ -63,10 +63,20 @@ struct capture_meta {
     /// reconstruction detect saturated buckets and judge the shot noise.
     std::optional<std::string> intensity;
     std::optional<double> full_well_e; ///< bucket capacity [electrons]
+    /// The sensor's noise (capture-format.md, "Noise"): read noise per bucket
+    /// (standard deviation), the ADC step and the dark current per bucket.
+    /// Absent keys are unknown, not zero.
+    std::optional<double> read_noise_e;
+    std::optional<double> adc_step_e;
+    std::optional<double> dark_current_e_per_s;
+    /// true: the planes are exact expectations (a noise-free simulation); a
+    /// reconstruction then treats them as exact. Absent or false: noisy.
+    bool noise_free = false;
 
     int plane_count() const {
         int n = 0;
-        for (const auto& s : subframes) n = s.plane + 1 > n ? s.plane + 1 : n;
+        for (const auto& s : subframes)
+            n = s.plane + 1 > n ? s.plane + 1 : n;
         return n;
     }
 };

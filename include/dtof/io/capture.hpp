@@ -121,6 +121,31 @@ inline raw_planes planes_of(const npy_header& h, std::vector<float> electrons) {
     return r;
 }
 
+/// The fuller bucket of a sample, (A + B + |A - B|) / 2, cannot hold more than
+/// "full_well_e" (within one ADC step): a capture that says otherwise has a
+/// wrong full well or wrong planes, and its saturation test would be wrong too.
+inline void check_full_well(const capture& c, problem_list& p) {
+    const auto& m = c.meta;
+    if (!m.full_well_e || c.intensity.electrons.size() != c.raw.electrons.size()) return;
+    const double step = m.adc_step_e.value_or(m.gain_e_per_dn.value_or(0.0));
+    const double limit = *m.full_well_e * (1.0 + 1e-6) + step;
+    for (std::size_t i = 0; i < c.raw.electrons.size(); ++i) {
+        const double bucket =
+            0.5 * (static_cast<double>(c.intensity.electrons[i]) + std::fabs(c.raw.electrons[i]));
+        if (bucket > limit) {
+            const std::size_t plane_size = static_cast<std::size_t>(m.width) * m.height;
+            const std::size_t k = i % plane_size;
+            p.add("full_well_e",
+                  std::to_string(*m.full_well_e) + " electrons is below a recorded bucket: plane " +
+                      std::to_string(i / plane_size) + ", pixel (" + std::to_string(k % m.width) +
+                      ", " + std::to_string(k / m.width) + ") holds " + std::to_string(bucket) +
+                      " electrons ((A + B + |A - B|) / 2 from the intensity and raw "
+                      "planes)");
+            return;
+        }
+    }
+}
+
 /// Reads (or, without `load_data`, only checks) a capture folder.
 inline capture load_capture(const fs::path& dir, problem_list& p, bool load_data,
                             nlohmann::json* extra) {
@@ -176,7 +201,10 @@ inline capture load_capture(const fs::path& dir, problem_list& p, bool load_data
             e[i] = static_cast<float>(gain * (static_cast<double>(dn[i]) - offset));
         c.raw = planes_of(*raw, std::move(e));
     }
-    if (intensity) c.intensity = planes_of(*intensity, read_npy<float>(dir / *m.intensity).data);
+    if (intensity) {
+        c.intensity = planes_of(*intensity, read_npy<float>(dir / *m.intensity).data);
+        check_full_well(c, p);
+    }
     return c;
 }
 

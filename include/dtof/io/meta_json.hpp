@@ -325,11 +325,27 @@ inline bool is_builtin_layout(const std::string& layout) {
 }
 
 inline const std::set<std::string>& known_meta_keys() {
-    static const std::set<std::string> keys{
-        "format",       "version",          "width",  "height",           "exposure_s",
-        "illumination", "sensor_harmonics", "layout", "reference_time_s", "subframes",
-        "camera",       "registration",     "raw",    "gain_e_per_dn",    "offset_dn",
-        "intensity",    "full_well_e"};
+    static const std::set<std::string> keys{"format",
+                                            "version",
+                                            "width",
+                                            "height",
+                                            "exposure_s",
+                                            "illumination",
+                                            "sensor_harmonics",
+                                            "layout",
+                                            "reference_time_s",
+                                            "subframes",
+                                            "camera",
+                                            "registration",
+                                            "raw",
+                                            "gain_e_per_dn",
+                                            "offset_dn",
+                                            "intensity",
+                                            "full_well_e",
+                                            "read_noise_e",
+                                            "adc_step_e",
+                                            "dark_current_e_per_s",
+                                            "noise_free"};
     return keys;
 }
 
@@ -488,6 +504,22 @@ inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& 
     }
     if (const auto fw = f.number("full_well_e", false, fields::sign::positive, "electrons"))
         m.full_well_e = *fw;
+    if (const auto r = f.number("read_noise_e", false, fields::sign::non_negative,
+                                "electrons per bucket, standard deviation"))
+        m.read_noise_e = *r;
+    if (const auto q =
+            f.number("adc_step_e", false, fields::sign::positive, "electrons per ADC code"))
+        m.adc_step_e = *q;
+    if (const auto d = f.number("dark_current_e_per_s", false, fields::sign::non_negative,
+                                "electrons per second per bucket"))
+        m.dark_current_e_per_s = *d;
+    if (const auto* nf = f.find("noise_free")) {
+        if (!nf->is_boolean())
+            problems.add("noise_free", std::string("must be true or false, got ") +
+                                           detail::json_kind(*nf) + " " + detail::brief(*nf));
+        else
+            m.noise_free = nf->get<bool>();
+    }
 
     // What the built-in layouts allow.
     const bool builtin = detail::is_builtin_layout(m.layout);
@@ -611,6 +643,10 @@ inline nlohmann::json capture_meta_to_json(const capture_meta& m,
     if (m.offset_dn) doc["offset_dn"] = *m.offset_dn;
     if (m.intensity) doc["intensity"] = *m.intensity;
     if (m.full_well_e) doc["full_well_e"] = *m.full_well_e;
+    if (m.read_noise_e) doc["read_noise_e"] = *m.read_noise_e;
+    if (m.adc_step_e) doc["adc_step_e"] = *m.adc_step_e;
+    if (m.dark_current_e_per_s) doc["dark_current_e_per_s"] = *m.dark_current_e_per_s;
+    if (m.noise_free) doc["noise_free"] = true;
     if (extra.is_object())
         for (const auto& [k, v] : extra.items())
             if (!detail::known_meta_keys().count(k)) doc[k] = v;

@@ -23,8 +23,14 @@
 
 namespace dtof::io {
 
-/// The maps a reconstruction produces (all three required when writing).
-using result_maps = pixel_maps;
+/// The maps a reconstruction produces: velocity, depth and amplitude
+/// (required when writing), and optionally their 1-sigma maps
+/// (velocity_sigma.npy, depth_sigma.npy, float32) and the per-pixel reason
+/// (reason.npy, uint8, the codes of dtof::pixel_reason).
+struct result_maps : pixel_maps {
+    std::vector<float> velocity_sigma_mps, depth_sigma_m;
+    std::vector<std::uint8_t> reason;
+};
 
 inline constexpr const char* result_file = "result.json";
 
@@ -55,6 +61,13 @@ inline void write_result(const std::filesystem::path& dir, const result_maps& ma
     detail::check_map(where, "velocity", maps.velocity_mps, maps.width, maps.height, true);
     detail::check_map(where, "depth", maps.depth_m, maps.width, maps.height, true);
     detail::check_map(where, "amplitude", maps.amplitude, maps.width, maps.height, true);
+    detail::check_map(where, "velocity_sigma", maps.velocity_sigma_mps, maps.width, maps.height,
+                      false);
+    detail::check_map(where, "depth_sigma", maps.depth_sigma_m, maps.width, maps.height, false);
+    const std::size_t pixels = static_cast<std::size_t>(maps.width) * maps.height;
+    if (!maps.reason.empty() && maps.reason.size() != pixels)
+        throw io_error(where + ": the reason map has " + std::to_string(maps.reason.size()) +
+                       " values for " + std::to_string(pixels) + " pixels");
     if (!info.is_object() && !info.is_null())
         throw io_error(where + ": result.json must be a JSON object, got " +
                        detail::json_kind(info));
@@ -92,18 +105,27 @@ inline void write_result(const std::filesystem::path& dir, const result_maps& ma
     }
     const std::vector<std::size_t> hw{static_cast<std::size_t>(maps.height),
                                       static_cast<std::size_t>(maps.width)};
-    write_folder_atomically(dir,
-                            [&](const std::filesystem::path& staging) {
-                                for (std::size_t i = 0; i < 3; ++i) {
-                                    const std::string name = plots[i].name;
-                                    detail::write_npy_file(staging / (name + ".npy"), hw,
-                                                           std::span<const float>(*plots[i].data),
-                                                           true);
-                                    write_file(staging / (name + ".png"), {pngs[i]}, true);
-                                }
-                                write_file(staging / result_file, {info_text}, true);
-                            },
-                            {overwrite, result_file, "result"});
+    write_folder_atomically(
+        dir,
+        [&](const std::filesystem::path& staging) {
+            for (std::size_t i = 0; i < 3; ++i) {
+                const std::string name = plots[i].name;
+                detail::write_npy_file(staging / (name + ".npy"), hw,
+                                       std::span<const float>(*plots[i].data), true);
+                write_file(staging / (name + ".png"), {pngs[i]}, true);
+            }
+            const std::pair<const char*, const std::vector<float>*> sigmas[] = {
+                {"velocity_sigma", &maps.velocity_sigma_mps}, {"depth_sigma", &maps.depth_sigma_m}};
+            for (const auto& [name, data] : sigmas)
+                if (!data->empty())
+                    detail::write_npy_file(staging / (std::string(name) + ".npy"), hw,
+                                           std::span<const float>(*data), true);
+            if (!maps.reason.empty())
+                detail::write_npy_file(staging / "reason.npy", hw,
+                                       std::span<const std::uint8_t>(maps.reason), true);
+            write_file(staging / result_file, {info_text}, true);
+        },
+        {overwrite, result_file, "result"});
 }
 
 /// A result folder read back.

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <string>
 
+#include "../core/reason.hpp"
+
 namespace dtof::kernels {
 
 namespace reason {
@@ -19,6 +21,15 @@ inline constexpr std::uint8_t out_of_range =
 /// samples would overflow float)
 inline constexpr std::uint8_t not_finite = 16;
 } // namespace reason
+
+/// The pixel_reason (core/reason.hpp) of a kernel's mask: the first cause that applies.
+constexpr pixel_reason pixel_reason_of_mask(std::uint8_t mask) {
+    if (mask == reason::none) return pixel_reason::ok;
+    if (mask & reason::not_finite) return pixel_reason::no_data;
+    if (mask & reason::saturated) return pixel_reason::saturated;
+    if (mask & (reason::zero_signal | reason::low_amplitude)) return pixel_reason::low_signal;
+    return pixel_reason::out_of_range;
+}
 
 /// "zero_signal|saturated" style text for a reason mask ("ok" for none).
 inline std::string describe_reason(std::uint8_t r) {

@@ -3,6 +3,7 @@
 // same operations as the concept. Copies share the (immutable) layout.
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -33,6 +34,14 @@ class any_layout {
                      image_view<float> out, image_view<std::uint8_t> valid) const {
         self_->demultiplex(m, raw, subframe, out, valid);
     }
+    /// The same, and the noise variance of each output value relative to one
+    /// raw sample's: what the layout reports if it can (an optional 6-argument
+    /// demultiplex, see concept.hpp), else 1 wherever the value is valid.
+    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
+                     image_view<float> out, image_view<std::uint8_t> valid,
+                     image_view<float> noise_scale) const {
+        self_->demultiplex_scaled(m, raw, subframe, out, valid, noise_scale);
+    }
     /// The concrete layout, or nullptr if it is not an L.
     template <class L>
     const L* target() const {
@@ -49,6 +58,9 @@ class any_layout {
         virtual void validate(const capture_meta&, int) const = 0;
         virtual void demultiplex(const capture_meta&, const raw_planes&, int, image_view<float>,
                                  image_view<std::uint8_t>) const = 0;
+        virtual void demultiplex_scaled(const capture_meta&, const raw_planes&, int,
+                                        image_view<float>, image_view<std::uint8_t>,
+                                        image_view<float>) const = 0;
     };
     template <class L>
     struct model final : interface {
@@ -66,6 +78,19 @@ class any_layout {
         void demultiplex(const capture_meta& m, const raw_planes& raw, int s, image_view<float> out,
                          image_view<std::uint8_t> valid) const override {
             layout.demultiplex(m, raw, s, out, valid);
+        }
+        void demultiplex_scaled(const capture_meta& m, const raw_planes& raw, int s,
+                                image_view<float> out, image_view<std::uint8_t> valid,
+                                image_view<float> scale) const override {
+            if constexpr (requires { layout.demultiplex(m, raw, s, out, valid, scale); }) {
+                layout.demultiplex(m, raw, s, out, valid, scale);
+            } else {
+                layout.demultiplex(m, raw, s, out, valid);
+                if (!scale.data) return;
+                for (int y = 0; y < out.height; ++y)
+                    for (int x = 0; x < out.width; ++x)
+                        scale(x, y) = valid(x, y) ? 1.0f : std::numeric_limits<float>::quiet_NaN();
+            }
         }
     };
     std::shared_ptr<const interface> self_;

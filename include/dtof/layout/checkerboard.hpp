@@ -84,13 +84,27 @@ struct checkerboard {
 
     void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
                      image_view<float> out, image_view<std::uint8_t> valid) const {
+        demultiplex(m, raw, subframe, out, valid, image_view<float>{});
+    }
+
+    /// The same, and the noise variance of each output value relative to one
+    /// raw sample's (1 where measured, sum(w^2) / sum(w)^2 where interpolated;
+    /// the samples' own variances taken equal), if `noise_scale` has pixels.
+    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
+                     image_view<float> out, image_view<std::uint8_t> valid,
+                     image_view<float> noise_scale) const {
         const auto& s = layout_checks::demultiplex_checks(*this, m, raw, subframe, out, valid);
         const auto in = layout_checks::plane_view(raw, s.plane);
         const int parity = parity_of(s.pixels);
-        if (mode == checkerboard_mode::half_resolution)
+        if (mode == checkerboard_mode::half_resolution) {
             half_resolution(in, parity, out, valid);
-        else
-            interpolate(in, parity, out, valid);
+            if (noise_scale.data)
+                for (int y = 0; y < in.height; ++y)
+                    for (int x = 0; x < in.width; ++x)
+                        noise_scale(x, y) = valid(x, y) ? 1.0f : nan;
+        } else {
+            interpolate(in, parity, out, valid, noise_scale);
+        }
     }
 
   private:
@@ -109,7 +123,8 @@ struct checkerboard {
     }
 
     void interpolate(image_view<const float> in, int parity, image_view<float> out,
-                     image_view<std::uint8_t> valid) const {
+                     image_view<std::uint8_t> valid, image_view<float> noise_scale) const {
+        const bool scale_wanted = noise_scale.data != nullptr;
         const int w = in.width, h = in.height;
         static constexpr int dx[4] = {-1, 1, 0, 0};
         static constexpr int dy[4] = {0, 0, -1, 1};
@@ -121,6 +136,7 @@ struct checkerboard {
                     const bool ok = std::isfinite(in(x, y));
                     out(x, y) = ok ? in(x, y) : nan;
                     valid(x, y) = ok ? 1 : 0;
+                    if (scale_wanted) noise_scale(x, y) = ok ? 1.0f : nan;
                     continue;
                 }
                 // (x, y) carries the guide; its four neighbours carry the subframe.
@@ -163,23 +179,28 @@ struct checkerboard {
                 if (n == 0) {
                     out(x, y) = nan;
                     valid(x, y) = 0;
+                    if (scale_wanted) noise_scale(x, y) = nan;
                     continue;
                 }
                 // Cauchy weights on the guide difference, relative to the local guide level;
                 // the tiny floor keeps an all-zero guide (no signal) an unweighted mean.
                 const double scale =
                     edge_threshold * (n_guide > 0 ? guide_mag / n_guide : 0.0) + 1e-30;
-                double wsum = 0.0, vsum = 0.0, plain = 0.0;
+                double wsum = 0.0, vsum = 0.0, plain = 0.0, w2sum = 0.0;
                 for (int k = 0; k < 4; ++k) {
                     if (!use[k]) continue;
                     const double t = guide_diff[k] / scale;
                     const double wk = 1.0 / (1.0 + t * t);
                     wsum += wk;
+                    w2sum += wk * wk;
                     vsum += wk * value[k];
                     plain += value[k];
                 }
                 out(x, y) = static_cast<float>(wsum > 0.0 ? vsum / wsum : plain / n);
                 valid(x, y) = 1;
+                if (scale_wanted)
+                    noise_scale(x, y) =
+                        static_cast<float>(wsum > 0.0 ? w2sum / (wsum * wsum) : 1.0 / n);
             }
     }
 };

@@ -19,6 +19,12 @@
 //                                            valid: 1 where recovered, 0 (and out NaN)
 //                                            where it cannot be
 //   static constexpr std::string_view name   the "layout" value in meta.json
+// Optional:
+//   void demultiplex(meta, raw, subframe, out, valid, noise_scale)
+//                                            the same, and per output pixel the
+//                                            noise variance relative to one raw
+//                                            sample's (interpolation lowers it);
+//                                            without it any_layout reports 1
 #include <array>
 #include <concepts>
 #include <cstdint>

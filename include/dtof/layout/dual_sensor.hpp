@@ -68,6 +68,16 @@ struct dual_sensor {
 
     void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
                      image_view<float> out, image_view<std::uint8_t> valid) const {
+        demultiplex(m, raw, subframe, out, valid, image_view<float>{});
+    }
+
+    /// The same, and the noise variance of each output value relative to one
+    /// raw sample's (1 on sensor 0; the bilinear weights' sum of squares on
+    /// sensor 1), if `noise_scale` has pixels.
+    void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
+                     image_view<float> out, image_view<std::uint8_t> valid,
+                     image_view<float> noise_scale) const {
+        const bool scale_wanted = noise_scale.data != nullptr;
         const auto& s = layout_checks::demultiplex_checks(*this, m, raw, subframe, out, valid);
         const auto in = layout_checks::plane_view(raw, s.plane);
         constexpr float nan = std::numeric_limits<float>::quiet_NaN();
@@ -77,6 +87,7 @@ struct dual_sensor {
                     const bool ok = std::isfinite(in(x, y));
                     out(x, y) = ok ? in(x, y) : nan;
                     valid(x, y) = ok ? 1 : 0;
+                    if (scale_wanted) noise_scale(x, y) = ok ? 1.0f : nan;
                 }
             return;
         }
@@ -88,6 +99,13 @@ struct dual_sensor {
                 const bool ok = std::isfinite(value);
                 out(x, y) = ok ? static_cast<float>(value) : nan;
                 valid(x, y) = ok ? 1 : 0;
+                if (scale_wanted) {
+                    // the weights (1 - fx, fx) x (1 - fy, fy) of bilinear()
+                    const double fx = u - std::floor(u), fy = v - std::floor(v);
+                    const double sx = (1 - fx) * (1 - fx) + fx * fx;
+                    const double sy = (1 - fy) * (1 - fy) + fy * fy;
+                    noise_scale(x, y) = ok ? static_cast<float>(sx * sy) : nan;
+                }
             }
     }
 

@@ -201,7 +201,12 @@ simulation render(const scene& sc, const device& dev, const capture_meta& meta,
 
     simulation out;
     out.cap.meta = meta;
-    if (options.intensity) out.cap.meta.full_well_e = dev.sensor.capacity_e();
+    // The sensor's noise description, as a real camera's capture would carry it.
+    out.cap.meta.full_well_e = dev.sensor.capacity_e();
+    out.cap.meta.read_noise_e = dev.sensor.read_noise_e;
+    out.cap.meta.adc_step_e = dev.sensor.gain_e_per_dn;
+    out.cap.meta.dark_current_e_per_s = dev.sensor.dark_current_e_per_s;
+    out.cap.meta.noise_free = !options.noise;
     const std::size_t plane_size =
         static_cast<std::size_t>(meta.width) * static_cast<std::size_t>(meta.height);
     out.cap.raw =

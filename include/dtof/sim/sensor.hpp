@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <string>
 
+#include "../core/error.hpp"
 #include "../core/signal.hpp"
 #include "../model/forward.hpp"
 #include "random.hpp"
@@ -53,6 +55,29 @@ struct sensor_model {
         return std::min(full_well_e, adc_top);
     }
 };
+
+/// Sets the light so that a pixel collects `electrons` (A + B, per exposure
+/// `exposure_s`) from a white surface 1 m from the source, lit head-on: a light
+/// level given by what the sensor sees rather than by the source's power.
+inline void set_light_electrons(illumination_model& light, const sensor_model& sensor,
+                                double electrons, double exposure_s) {
+    if (!(electrons > 0) || !std::isfinite(electrons) || !(exposure_s > 0))
+        throw domain_error("set_light_electrons: the electrons per exposure (" +
+                           std::to_string(electrons) + ") and the exposure (" +
+                           std::to_string(exposure_s) + " s) must be positive and finite");
+    light.photons_per_s_at_1m = electrons / (sensor.quantum_efficiency * exposure_s);
+}
+
+/// Sets the bucket capacity, and the ADC gain so that its top code is the full
+/// well (a brighter light needs both, or every bucket clips).
+inline void set_full_well(sensor_model& sensor, double full_well_e) {
+    if (!(full_well_e > 0) || !std::isfinite(full_well_e))
+        throw domain_error("set_full_well: the full well must be a positive number of electrons, "
+                           "got " +
+                           std::to_string(full_well_e));
+    sensor.full_well_e = full_well_e;
+    sensor.gain_e_per_dn = full_well_e / (std::ldexp(1.0, sensor.adc_bits) - 1.0);
+}
 
 /// One pixel's reading of one subframe [electrons].
 struct pixel_reading {

@@ -1,0 +1,176 @@
+#pragma once
+// A reconstruction (dtof/pipeline) as a result folder: the maps, their sigma
+// maps and reason.npy, the PNGs, and result.json describing what was done
+// (docs/capture-format.md, "A result folder"). Needs dtof::io.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "../pipeline/compare.hpp"
+#include "../pipeline/options.hpp"
+#include "../pipeline/reconstruction.hpp"
+#include "capture.hpp"
+#include "result.hpp"
+
+#ifndef DTOF_VERSION
+#define DTOF_VERSION "0.1.0"
+#endif
+
+namespace dtof::io {
+
+/// The capture's truth as the comparison takes it.
+inline truth_maps truth_of(const capture_truth& t) {
+    return {t.width, t.height, t.velocity_mps, t.depth_m};
+}
+
+inline nlohmann::json describe(const error_stats& s) {
+    return {{"count", s.count},
+            {"median_abs", s.median_abs},
+            {"rmse", s.rmse},
+            {"p95_abs", s.p95_abs},
+            {"median", s.median},
+            {"max_abs", s.max_abs},
+            {"median_sigma", s.median_sigma},
+            {"z_std", s.z_std},
+            {"beyond_4_sigma", s.beyond_4_sigma}};
+}
+
+inline nlohmann::json describe(const truth_comparison& c) {
+    return {{"over", "pixels where the truth has a surface and the result is valid"},
+            {"velocity_mps", describe(c.velocity)},
+            {"depth_m", describe(c.depth)},
+            {"truth_pixels", c.truth_pixels},
+            {"valid_pixels", c.valid_pixels},
+            {"valid_fraction", c.valid_fraction()}};
+}
+
+/// result.json's content.
+inline nlohmann::json describe(const reconstruction& r, const reconstruct_options& o,
+                               const std::optional<truth_comparison>& c = std::nullopt) {
+    nlohmann::json j;
+    j["format"] = "dtof-result";
+    j["version"] = 1;
+    j["library_version"] = DTOF_VERSION;
+    j["plan"] = {{"k", r.plan.k},
+                 {"l", r.plan.l},
+                 {"exposure_s", r.plan.exposure_s()},
+                 {"illumination_hz", r.plan.illumination_hz()},
+                 {"heterodyne_hz", r.plan.heterodyne_hz()}};
+    j["estimator"] = {{"requested", to_string(r.requested)},
+                      {"used", to_string(r.used)},
+                      {"choice", r.choice},
+                      {"warnings", r.warnings},
+                      {"simd_kernels", r.used_kernels}};
+    j["options"] = {{"min_snr", o.min_snr},
+                    {"max_speed_mps", o.max_speed_mps},
+                    {"align", o.align},
+                    {"denoise", o.denoise},
+                    {"not_applied", r.not_applied}};
+    j["noise"] = {{"source", to_string(r.noise.source)},
+                  {"method", r.noise.method},
+                  {"model", "var(A - B) = shot_gain * level + floor_e2 [electrons^2]"},
+                  {"level", r.noise.source == noise_source::intensity
+                                ? "A + B of the sample [electrons]"
+                                : "homodyne magnitude of the pixel [electrons]"},
+                  {"shot_gain", r.noise.shot_gain},
+                  {"floor_e2", r.noise.floor_e2}};
+    if (r.noise.source == noise_source::estimated || r.noise.source == noise_source::unknown)
+        j["noise"]["estimate"] = {{"samples", r.noise.samples},
+                                  {"bins", r.noise.bins},
+                                  {"worst_bin_misfit", r.noise.worst_bin_misfit}};
+    j["sigma_maps"] = {
+        {"files", {"velocity_sigma.npy", "depth_sigma.npy"}},
+        {"describe", r.denoising.applied && !r.sigma_describes_denoised
+                         ? "the raw estimate before denoising (velocity.npy is denoised)"
+                         : "the estimate in velocity.npy and depth.npy"},
+        {"method", r.used == estimator_kind::fit
+                       ? "covariance of the model fit at the estimate (Jacobian sandwich)"
+                       : "first-order propagation of the measurement noise (delta method)"}};
+    nlohmann::json invalid = nlohmann::json::object();
+    for (int k = 1; k < pixel_reason_count; ++k)
+        invalid[std::string(to_string(static_cast<pixel_reason>(k)))] =
+            r.counts[static_cast<std::size_t>(k)];
+    nlohmann::json codes = nlohmann::json::object();
+    for (int k = 0; k < pixel_reason_count; ++k)
+        codes[std::to_string(k)] = std::string(to_string(static_cast<pixel_reason>(k)));
+    j["pixels"] = {
+        {"total", r.pixels()}, {"valid", r.valid()}, {"invalid", invalid}, {"reason_codes", codes}};
+    if (r.alignment.applied) {
+        nlohmann::json subs = nlohmann::json::array();
+        for (const auto& e : r.alignment.subframes)
+            subs.push_back({{"subframe", e.subframe},
+                            {"warped", e.warped},
+                            {"mean_displacement_px", e.mean_displacement_px},
+                            {"max_displacement_px", e.max_displacement_px},
+                            {"dropped_pixels", e.dropped}});
+        const auto& a = o.alignment;
+        j["alignment"] = {{"method", "pyramidal Lucas-Kanade flow on sqrt(A + B), bilinear warp"},
+                          {"reference_subframe", r.alignment.reference},
+                          {"subframes", subs},
+                          {"flow",
+                           {{"levels", a.flow.levels},
+                            {"window_sigma_px", a.flow.window_sigma_px},
+                            {"iterations", a.flow.iterations},
+                            {"regularization", a.flow.regularization},
+                            {"median_radius", a.flow.median_radius},
+                            {"rest_margin", a.flow.rest_margin}}},
+                          {"occlusion_check", a.occlusion_check},
+                          {"consistency_tolerance_px", a.consistency_tolerance_px}};
+    }
+    if (r.denoising.applied) {
+        const auto& d = o.denoising;
+        j["denoise"] = {{"method", "binning non-local means, amplitude and depth guides"},
+                        {"noise_sigma_mps", r.denoising.noise_sigma_mps},
+                        {"reference_amplitude", r.denoising.reference_amplitude},
+                        {"bin", d.bin},
+                        {"patch_radius", d.patch_radius},
+                        {"search_radius", d.search_radius},
+                        {"strength", d.strength},
+                        {"guided_strength", d.guided_strength},
+                        {"depth_scale_m", d.depth_scale_m}};
+    }
+    j["timings_s"] = {{"demultiplex", r.seconds.demultiplex},
+                      {"noise", r.seconds.noise},
+                      {"estimate", r.seconds.estimate},
+                      {"total", r.seconds.total}};
+    if (r.alignment.applied) j["timings_s"]["align"] = r.seconds.align;
+    if (r.denoising.applied) j["timings_s"]["denoise"] = r.seconds.denoise;
+    j["units"] = {{"velocity", "m/s, towards the camera positive"},
+                  {"depth", "m, along the pixel's ray, at reference_time_s"},
+                  {"amplitude", "electrons per second (the model's a)"},
+                  {"velocity_sigma", "m/s, 1-sigma"},
+                  {"depth_sigma", "m, 1-sigma"},
+                  {"reason", "uint8 codes, see pixels.reason_codes"}};
+    if (c) j["errors"] = describe(*c);
+    return j;
+}
+
+/// The result folder's maps of a reconstruction.
+inline result_maps maps_of(const reconstruction& r) {
+    result_maps m;
+    m.width = r.width;
+    m.height = r.height;
+    m.velocity_mps = r.velocity_mps;
+    m.depth_m = r.depth_m;
+    m.amplitude = r.amplitude;
+    m.velocity_sigma_mps = r.velocity_sigma_mps;
+    m.depth_sigma_m = r.depth_sigma_m;
+    m.reason.reserve(r.reason.size());
+    for (auto why : r.reason)
+        m.reason.push_back(static_cast<std::uint8_t>(why));
+    return m;
+}
+
+/// Writes `r` as a result folder (atomically, write_result); `info` is
+/// describe(r, ...) plus whatever the caller adds.
+inline void write_reconstruction(const std::filesystem::path& dir, const reconstruction& r,
+                                 const nlohmann::json& info, bool overwrite = true) {
+    result_images images;
+    images.amplitude_unit = "e-/s";
+    write_result(dir, maps_of(r), info, images, overwrite);
+}
+
+} // namespace dtof::io

@@ -1,0 +1,128 @@
+#pragma once
+// A reconstruction against a ground truth (the simulator's, or a measured
+// reference): error statistics over the pixels valid in both, and the spread
+// of (estimate - truth) / sigma, which says whether the sigma maps are honest.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "../core/error.hpp"
+#include "reconstruction.hpp"
+
+namespace dtof {
+
+/// Per-pixel maps [height][width] of the truth: velocity [m/s], depth [m] at
+/// reference_time_s; NaN where no surface is hit. An empty vector is absent.
+struct truth_maps {
+    int width = 0, height = 0;
+    std::vector<float> velocity_mps, depth_m;
+};
+
+struct error_stats {
+    std::size_t count = 0;
+    double median_abs = 0.0, rmse = 0.0, p95_abs = 0.0, median = 0.0, max_abs = 0.0;
+    /// Over the same pixels: the median predicted 1-sigma and the standard
+    /// deviation of the z-score (estimate - truth) / sigma (1 when the sigma
+    /// maps are right; NaN without sigma maps).
+    double median_sigma = std::numeric_limits<double>::quiet_NaN();
+    double z_std = std::numeric_limits<double>::quiet_NaN();
+    double beyond_4_sigma = std::numeric_limits<double>::quiet_NaN(); ///< fraction with |z| > 4
+};
+
+struct truth_comparison {
+    error_stats velocity, depth;
+    std::size_t truth_pixels = 0; ///< pixels where the truth has a surface
+    std::size_t valid_pixels = 0; ///< of those, valid in the result
+    double valid_fraction() const {
+        return truth_pixels ? static_cast<double>(valid_pixels) / static_cast<double>(truth_pixels)
+                            : 0.0;
+    }
+};
+
+/// Statistics of errors e (and their sigmas, same length or empty).
+inline error_stats stats_of(std::vector<double> e, const std::vector<double>& sigma = {}) {
+    error_stats s;
+    s.count = e.size();
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    if (e.empty()) {
+        s.median_abs = s.rmse = s.p95_abs = s.median = s.max_abs = nan;
+        return s;
+    }
+    auto median_of_sorted = [](const std::vector<double>& v) {
+        const std::size_t n = v.size();
+        return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    };
+    if (sigma.size() == e.size()) {
+        std::vector<double> sg;
+        double zz = 0;
+        std::size_t nz = 0, far = 0;
+        for (std::size_t i = 0; i < e.size(); ++i) {
+            if (!(sigma[i] > 0) || !std::isfinite(sigma[i])) continue;
+            sg.push_back(sigma[i]);
+            const double z = e[i] / sigma[i];
+            zz += z * z;
+            ++nz;
+            if (std::fabs(z) > 4) ++far;
+        }
+        if (nz > 1) {
+            std::sort(sg.begin(), sg.end());
+            s.median_sigma = median_of_sorted(sg);
+            s.z_std = std::sqrt(zz / static_cast<double>(nz));
+            s.beyond_4_sigma = static_cast<double>(far) / static_cast<double>(nz);
+        }
+    }
+    double sq = 0;
+    for (double v : e)
+        sq += v * v;
+    s.rmse = std::sqrt(sq / static_cast<double>(e.size()));
+    std::vector<double> sorted = e;
+    std::sort(sorted.begin(), sorted.end());
+    s.median = median_of_sorted(sorted);
+    for (double& v : e)
+        v = std::fabs(v);
+    std::sort(e.begin(), e.end());
+    s.median_abs = median_of_sorted(e);
+    const std::size_t rank =
+        static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(e.size())));
+    s.p95_abs = e[std::max<std::size_t>(rank, 1) - 1]; // nearest-rank percentile
+    s.max_abs = e.back();
+    return s;
+}
+
+/// `velocity` defaults to r.velocity_mps; pass r.raw_velocity_mps for the
+/// estimate before denoising (the sigma maps describe that one).
+inline truth_comparison compare(const reconstruction& r, const truth_maps& truth,
+                                const std::vector<float>* velocity = nullptr) {
+    if (truth.width != r.width || truth.height != r.height)
+        throw domain_error("the truth is " + std::to_string(truth.width) + " x " +
+                           std::to_string(truth.height) + " but the reconstruction is " +
+                           std::to_string(r.width) + " x " + std::to_string(r.height));
+    const std::vector<float>& v = velocity && !velocity->empty() ? *velocity : r.velocity_mps;
+    const bool sigma_valid = &v != &r.velocity_mps || !r.denoising.applied;
+    truth_comparison c;
+    std::vector<double> ev, ed, sv, sd;
+    for (std::size_t i = 0; i < r.pixels(); ++i) {
+        const bool has_v = !truth.velocity_mps.empty() && std::isfinite(truth.velocity_mps[i]);
+        const bool has_d = !truth.depth_m.empty() && std::isfinite(truth.depth_m[i]);
+        if (!has_v && !has_d) continue;
+        ++c.truth_pixels;
+        if (r.reason[i] != pixel_reason::ok) continue;
+        ++c.valid_pixels;
+        if (has_v) {
+            ev.push_back(static_cast<double>(v[i]) - truth.velocity_mps[i]);
+            sv.push_back(r.velocity_sigma_mps.empty() ? 0.0 : r.velocity_sigma_mps[i]);
+        }
+        if (has_d) {
+            ed.push_back(static_cast<double>(r.depth_m[i]) - truth.depth_m[i]);
+            sd.push_back(r.depth_sigma_m.empty() ? 0.0 : r.depth_sigma_m[i]);
+        }
+    }
+    c.velocity = stats_of(std::move(ev), sigma_valid ? sv : std::vector<double>{});
+    c.depth = stats_of(std::move(ed), sd);
+    return c;
+}
+
+} // namespace dtof

@@ -1,0 +1,61 @@
+#pragma once
+// What dtof::reconstruct is asked to do (docs/pipeline.md, "Options").
+#include <functional>
+#include <string>
+
+#include "../align/subframe.hpp"
+#include "../core/error.hpp"
+#include "../denoise/velocity.hpp"
+
+namespace dtof {
+
+enum class estimator_kind { automatic, ratio, linear, quadrature, fit };
+
+inline std::string to_string(estimator_kind e) {
+    switch (e) {
+    case estimator_kind::automatic:
+        return "auto";
+    case estimator_kind::ratio:
+        return "ratio";
+    case estimator_kind::linear:
+        return "linear";
+    case estimator_kind::quadrature:
+        return "quadrature";
+    case estimator_kind::fit:
+        return "fit";
+    }
+    return "?";
+}
+
+/// The estimator of a name ("auto", "ratio", "linear", "quadrature", "fit");
+/// throws dtof::domain_error for anything else.
+inline estimator_kind estimator_of(const std::string& name) {
+    for (auto e : {estimator_kind::automatic, estimator_kind::ratio, estimator_kind::linear,
+                   estimator_kind::quadrature, estimator_kind::fit})
+        if (to_string(e) == name) return e;
+    throw domain_error("unknown estimator \"" + name +
+                       "\"; expected auto, ratio, linear, quadrature or fit");
+}
+
+struct reconstruct_options {
+    estimator_kind estimator = estimator_kind::automatic;
+    /// A pixel is low_signal when the estimator's denominator magnitude is
+    /// below min_snr times its noise sigma (the noise model of the capture:
+    /// intensity planes, or estimated from the data). Not applied (and said
+    /// so in the report) when the capture is exact or no noise is known.
+    double min_snr = 3.0;
+    double max_speed_mps = 150.0; ///< the fit's search range, and the out_of_range limit
+    int threads = 0;              ///< 0: std::thread::hardware_concurrency()
+    /// Fraction done, called on the calling thread only; may be empty.
+    std::function<void(double)> progress;
+    /// Warp the subframes onto the reference subframe (reference_subframe())
+    /// before estimating; needs the capture's intensity planes (align_error
+    /// without them). Pixels without a source in some subframe are no_data.
+    bool align = false;
+    alignment_options alignment{};
+    /// Denoise the velocity map after estimating (amplitude and depth as guides).
+    bool denoise = false;
+    velocity_denoise_options denoising{};
+};
+
+} // namespace dtof

@@ -1,0 +1,11 @@
+#pragma once
+// The reconstruction pipeline: a capture in, maps with per-pixel sigma and
+// reason out (docs/pipeline.md). Header-only; link dtof::kernels_dispatch
+// (find_package(dtof COMPONENTS kernels)) for the run-time dispatched SIMD
+// kernels, else the header-only kernels run.
+#include "compare.hpp"
+#include "noise.hpp"
+#include "options.hpp"
+#include "reconstruct.hpp"
+#include "reconstruction.hpp"
+#include "roles.hpp"

@@ -1,0 +1,633 @@
+#pragma once
+// From a capture to velocity, depth and amplitude maps with their per-pixel
+// uncertainty (docs/pipeline.md): demultiplex every subframe through the
+// capture's layout policy, find the noise of every measurement, optionally
+// align the subframes, pick the estimator that is exact for the capture's plan
+// and timing, estimate, mark the pixels that cannot be trusted (with the
+// reason), optionally denoise.
+//
+// `automatic` chooses:
+//  - the closed forms (quadrature when the capture has heterodyne and homodyne
+//    at psi = 0 and pi/2, else the ratio) when they are exact: sinusoidal
+//    signals, every subframe they use starting at the same time, and the
+//    heterodyne generator phase-synchronous, (f_h - f_g) t_j an integer;
+//  - otherwise the per-pixel model fit of the exact forward model (any
+//    timing, any harmonics), which reports ambiguous pixels instead of
+//    choosing one of several solutions.
+//
+// The closed forms run in the SIMD pixel kernels: the run-time dispatched
+// ones when the program links dtof::kernels_dispatch (which defines
+// DTOF_HAVE_KERNELS_DISPATCH), else the header-only ones for the compiler's
+// default instruction set. Threads: rows are shared out dynamically; the
+// results do not depend on the thread count.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "../align/error.hpp"
+#include "../align/subframe.hpp"
+#include "../core/capture.hpp"
+#include "../core/error.hpp"
+#include "../denoise/velocity.hpp"
+#include "../estimate/fit.hpp"
+#include "../estimate/phase.hpp"
+#include "../estimate/ratio.hpp"
+#include "../estimate/uncertainty.hpp"
+#include "../kernels/reason.hpp"
+#include "../layout/registry.hpp"
+#include "../model/forward.hpp"
+#include "noise.hpp"
+#include "options.hpp"
+#include "reconstruction.hpp"
+#include "roles.hpp"
+
+#if defined(DTOF_HAVE_KERNELS_DISPATCH)
+#include "../kernels/dispatch.hpp"
+#else
+#include "../kernels/pixel_kernels.hpp"
+#endif
+
+namespace dtof {
+
+namespace detail {
+
+/// A bucket this close to the full well (relative) counts as saturated.
+inline constexpr double saturation_margin = 2e-3;
+
+/// One demultiplexed subframe: values [electrons], valid flags, and the
+/// layout's noise variance scale (1 where measured, below where interpolated).
+struct subframe_image {
+    std::vector<float> value;
+    std::vector<std::uint8_t> valid;
+    std::vector<float> scale;
+    bool empty() const { return value.empty(); }
+};
+
+inline subframe_image demultiplexed(const any_layout& layout, const capture_meta& meta,
+                                    const raw_planes& raw, int subframe, bool with_scale) {
+    subframe_image img;
+    const int w = meta.width, h = meta.height;
+    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+    img.value.assign(n, 0.0f);
+    img.valid.assign(n, 0);
+    if (with_scale) img.scale.assign(n, 1.0f);
+    const image_view<float> out(img.value.data(), w, h);
+    const image_view<std::uint8_t> valid(img.valid.data(), w, h);
+    if (with_scale)
+        layout.demultiplex(meta, raw, subframe, out, valid,
+                           image_view<float>(img.scale.data(), w, h));
+    else
+        layout.demultiplex(meta, raw, subframe, out, valid);
+    return img;
+}
+
+/// A plane with its invalid pixels as NaN, for the flow and the warp.
+inline image_buffer<float> with_nan_holes(const subframe_image& img, int w, int h) {
+    image_buffer<float> out(w, h);
+    for (std::size_t i = 0; i < out.pixels.size(); ++i)
+        out.pixels[i] = img.valid[i] ? img.value[i] : std::numeric_limits<float>::quiet_NaN();
+    return out;
+}
+
+/// Warps the used subframes (A - B, A + B, saturation flags, noise scale)
+/// onto the reference subframe; a pixel without a source becomes invalid.
+inline void align_used_subframes(const any_layout& layout, const capture& cap,
+                                 const std::vector<int>& used, const alignment_options& options,
+                                 std::vector<subframe_image>& values,
+                                 std::vector<subframe_image>& sums,
+                                 std::vector<subframe_image>& saturation,
+                                 alignment_report& report) {
+    const capture_meta& meta = cap.meta;
+    if (cap.intensity.electrons.empty())
+        throw align_error(
+            "alignment needs the capture's intensity planes (A + B, \"intensity\" in meta.json), "
+            "which this capture does not have: A - B differs between heterodyne and homodyne "
+            "subframes and cannot be matched by a flow");
+    const int w = meta.width, h = meta.height;
+    const int ref = reference_subframe(meta);
+    const double t_ref = meta.subframes[static_cast<std::size_t>(ref)].start_s;
+    const subframe_image ref_sum = sums[static_cast<std::size_t>(ref)].empty()
+                                       ? demultiplexed(layout, meta, cap.intensity, ref, false)
+                                       : sums[static_cast<std::size_t>(ref)];
+    const image_buffer<float> ref_intensity = with_nan_holes(ref_sum, w, h);
+    report.applied = true;
+    report.reference = ref;
+    report.subframes.resize(meta.subframes.size());
+    for (std::size_t j = 0; j < meta.subframes.size(); ++j)
+        report.subframes[j].subframe = static_cast<int>(j);
+    // subframes exposed together share one scene, hence one flow
+    std::vector<std::pair<double, subframe_alignment>> by_start;
+    for (int j : used) {
+        const auto u = static_cast<std::size_t>(j);
+        const double start = meta.subframes[u].start_s;
+        if (start == t_ref) continue;
+        const subframe_alignment* a = nullptr;
+        for (const auto& [t, found] : by_start)
+            if (t == start) a = &found;
+        if (!a) {
+            const image_buffer<float> moving = with_nan_holes(sums[u], w, h);
+            by_start.emplace_back(start,
+                                  align_subframe(ref_intensity.view(), moving.view(), options));
+            a = &by_start.back().second;
+        }
+        auto& entry = report.subframes[u];
+        entry.warped = true;
+        entry.mean_displacement_px = a->mean_displacement_px;
+        entry.max_displacement_px = a->max_displacement_px;
+        entry.dropped = a->dropped;
+        auto warp_in_place = [&](subframe_image& img) {
+            if (img.empty()) return;
+            const image_buffer<float> warped = a->apply(with_nan_holes(img, w, h).view());
+            image_buffer<float> scale_src(w, h);
+            if (!img.scale.empty()) {
+                std::copy(img.scale.begin(), img.scale.end(), scale_src.pixels.begin());
+                const image_buffer<float> ws = a->apply(scale_src.view());
+                img.scale = ws.pixels;
+            }
+            for (std::size_t i = 0; i < warped.pixels.size(); ++i) {
+                const float v = warped.pixels[i];
+                // NaN where the source was invalid, hidden, or outside the frame
+                img.valid[i] = std::isfinite(v) ? 1 : 0;
+                img.value[i] = std::isfinite(v) ? v : 0.0f;
+            }
+        };
+        warp_in_place(values[u]);
+        warp_in_place(sums[u]);
+        warp_in_place(saturation[u]);
+    }
+}
+
+/// Calls body(y) for every row, rows handed out one at a time to `threads`
+/// threads (the caller's included); `progress` (may be empty) is called on
+/// the calling thread. The first exception thrown by a body is rethrown.
+template <class Body>
+void parallel_rows(int rows, int threads, const std::function<void(double)>& progress,
+                   Body&& body) {
+    std::atomic<int> next{0}, done{0};
+    std::exception_ptr failure;
+    std::mutex failure_mutex;
+    auto work = [&](bool caller) {
+        try {
+            for (int y = next++; y < rows; y = next++) {
+                body(y);
+                const int d = ++done;
+                if (caller && progress) progress(static_cast<double>(d) / rows);
+            }
+        } catch (...) {
+            std::lock_guard lock(failure_mutex);
+            if (!failure) failure = std::current_exception();
+            next = rows;
+        }
+    };
+    {
+        std::vector<std::jthread> pool;
+        for (int t = 1; t < std::min(threads, rows); ++t)
+            pool.emplace_back([&] { work(false); });
+        work(true);
+    }
+    if (failure) std::rethrow_exception(failure);
+}
+
+inline double seconds_since(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+} // namespace detail
+
+/// Reconstructs a capture. Throws dtof::error (layout_error, plan_error,
+/// domain_error, align_error) when the capture cannot be used as asked.
+inline reconstruction reconstruct(const capture& cap, const reconstruct_options& options = {}) {
+    using clock = std::chrono::steady_clock;
+    const auto started = clock::now();
+    const capture_meta& meta = cap.meta;
+    const any_layout layout = layout_of(meta);
+    layout.validate(meta, cap.raw.planes);
+    const plan_roles roles = find_roles(meta);
+    if (!roles.plan) throw domain_error(roles.plan_problem);
+    if (!(options.min_snr >= 0) || !(options.max_speed_mps > 0))
+        throw domain_error("min_snr must be >= 0 and max_speed_mps > 0");
+    if (options.threads < 0)
+        throw domain_error("threads must be >= 0 (0: one per core), got " +
+                           std::to_string(options.threads));
+
+    reconstruction out;
+    out.width = meta.width;
+    out.height = meta.height;
+    out.plan = *roles.plan;
+    out.requested = options.estimator;
+
+    // ---- which estimator ------------------------------------------------------------------
+    const auto ratio_check = check_closed_form(meta, roles, false);
+    const auto quad_check = check_closed_form(meta, roles, true);
+    auto require_roles = [&](bool quadrature) {
+        if (roles.h0 < 0 || roles.m0 < 0 || roles.m90 < 0 || (quadrature && roles.h90 < 0))
+            throw domain_error("estimator " + to_string(options.estimator) +
+                               " needs heterodyne psi = 0" + (quadrature ? " and pi/2" : "") +
+                               " and homodyne psi = 0 and pi/2 subframes; this capture has " +
+                               (roles.h0 < 0    ? "no heterodyne psi = 0"
+                                : roles.m0 < 0  ? "no homodyne psi = 0"
+                                : roles.m90 < 0 ? "no homodyne psi = pi/2"
+                                                : "no heterodyne psi = pi/2") +
+                               " subframe");
+    };
+    switch (options.estimator) {
+    case estimator_kind::automatic:
+        if (quad_check.exact) {
+            out.used = estimator_kind::quadrature;
+            out.choice = quad_check.reason;
+        } else if (ratio_check.exact) {
+            out.used = estimator_kind::ratio;
+            out.choice = ratio_check.reason;
+        } else {
+            out.used = estimator_kind::fit;
+            out.choice = "model fit: " + (roles.h0 >= 0 && roles.m0 >= 0 && roles.m90 >= 0
+                                              ? ratio_check.reason
+                                              : quad_check.reason);
+        }
+        break;
+    case estimator_kind::ratio:
+    case estimator_kind::linear:
+        require_roles(false);
+        out.used = options.estimator;
+        out.choice = "requested";
+        if (!ratio_check.exact)
+            out.warnings.push_back(ratio_check.reason + ": the ratio is biased");
+        if (options.estimator == estimator_kind::linear)
+            out.warnings.push_back("the linear formula errs by |r|, 1 % at " +
+                                   std::to_string(out.plan.linear_error_speed_mps(0.01)) + " m/s");
+        break;
+    case estimator_kind::quadrature:
+        require_roles(true);
+        out.used = estimator_kind::quadrature;
+        out.choice = "requested";
+        if (!quad_check.exact)
+            out.warnings.push_back(quad_check.reason + ": the quadrature ratio is biased");
+        break;
+    case estimator_kind::fit:
+        out.used = estimator_kind::fit;
+        out.choice = "requested";
+        break;
+    }
+    if (out.used == estimator_kind::fit && meta.subframes.size() < 3)
+        throw domain_error("the model fit needs at least 3 subframes; the capture has " +
+                           std::to_string(meta.subframes.size()));
+    const bool fitting = out.used == estimator_kind::fit;
+
+    // ---- demultiplex -------------------------------------------------------------------------
+    auto stage = clock::now();
+    std::vector<int> used;
+    if (fitting) {
+        for (std::size_t j = 0; j < meta.subframes.size(); ++j)
+            used.push_back(static_cast<int>(j));
+    } else {
+        used = {roles.h0, roles.m0, roles.m90};
+        if (out.used == estimator_kind::quadrature) used.push_back(roles.h90);
+    }
+    const std::size_t npix = out.pixels();
+    const bool have_intensity = !cap.intensity.electrons.empty();
+    const std::size_t nsub = meta.subframes.size();
+    std::vector<detail::subframe_image> values(nsub), sums(nsub), saturation(nsub);
+    raw_planes saturation_raw;
+    if (have_intensity && meta.full_well_e) {
+        // flag each raw sample whose fuller bucket, (A + B + |A - B|) / 2, reached the well
+        saturation_raw = cap.raw;
+        const double limit = *meta.full_well_e * (1.0 - detail::saturation_margin);
+        for (std::size_t i = 0; i < saturation_raw.electrons.size(); ++i) {
+            const double d = cap.raw.electrons[i], s = cap.intensity.electrons[i];
+            saturation_raw.electrons[i] = 0.5 * (s + std::fabs(d)) >= limit ? 1.0f : 0.0f;
+        }
+    }
+    for (int j : used) {
+        const auto u = static_cast<std::size_t>(j);
+        values[u] = detail::demultiplexed(layout, meta, cap.raw, j, true);
+        if (have_intensity) sums[u] = detail::demultiplexed(layout, meta, cap.intensity, j, false);
+        if (!saturation_raw.electrons.empty())
+            saturation[u] = detail::demultiplexed(layout, meta, saturation_raw, j, false);
+    }
+    out.seconds.demultiplex = detail::seconds_since(stage);
+
+    // ---- noise: var(A - B) of every used measurement -------------------------------------
+    stage = clock::now();
+    const double floor_e2 = documented_floor_e2(meta);
+    std::vector<float> level; // the estimated model's signal level per pixel
+    if (meta.noise_free) {
+        out.noise.source = noise_source::exact;
+        out.noise.method = "the capture says \"noise_free\": true; the planes are exact";
+    } else if (have_intensity) {
+        out.noise.source = noise_source::intensity;
+        out.noise.shot_gain = 1.0;
+        out.noise.floor_e2 = floor_e2;
+        out.noise.method = "shot noise A + B from the intensity planes, plus 2 read^2 + 2 step^2 "
+                           "/ 12 from \"read_noise_e\" and \"adc_step_e\"";
+    } else {
+        std::vector<std::vector<float>> v(nsub);
+        std::vector<std::vector<std::uint8_t>> ok(nsub);
+        for (int j : used) {
+            v[static_cast<std::size_t>(j)] = values[static_cast<std::size_t>(j)].value;
+            ok[static_cast<std::size_t>(j)] = values[static_cast<std::size_t>(j)].valid;
+        }
+        level = signal_level(meta, v, ok);
+        out.noise = estimate_noise(layout, meta, cap.raw, used, level);
+        if (out.noise.source == noise_source::estimated) {
+            // the level's own noise inflates it: E[P^2] = P_true^2 + 2 var; correct once, refit
+            auto debias = [&](std::vector<float>& lv) {
+                for (auto& l : lv)
+                    if (std::isfinite(l)) {
+                        const double p2 = static_cast<double>(l) * l - 2.0 * out.noise.variance(l);
+                        l = static_cast<float>(std::sqrt(std::max(p2, 0.0)));
+                    }
+            };
+            std::vector<float> corrected = level;
+            debias(corrected);
+            const noise_model refit = estimate_noise(layout, meta, cap.raw, used, corrected);
+            if (refit.source == noise_source::estimated) {
+                out.noise = refit;
+                level = signal_level(meta, v, ok);
+                debias(level);
+            }
+        }
+        if (out.noise.source == noise_source::unknown)
+            out.not_applied.push_back(
+                "min_snr and the sigma maps: the capture has no intensity planes and too few "
+                "usable samples (" +
+                std::to_string(out.noise.samples) +
+                ") to estimate its noise; only an exactly zero denominator is low_signal");
+    }
+    if (out.noise.source == noise_source::exact)
+        out.not_applied.push_back("min_snr: the capture is noise-free, so only an exactly zero "
+                                  "denominator is low_signal");
+    const bool have_noise =
+        out.noise.source == noise_source::intensity || out.noise.source == noise_source::estimated;
+    // variance of subframe j's value at pixel i [electrons^2]
+    auto variance = [&](std::size_t j, std::size_t i) -> double {
+        if (!have_noise) return 0.0;
+        const double scale = values[j].scale.empty() ? 1.0 : values[j].scale[i];
+        const double base = out.noise.source == noise_source::intensity
+                                ? out.noise.variance(sums[j].value[i])
+                                : out.noise.variance(level[i]);
+        return (std::isfinite(scale) ? scale : 1.0) * base;
+    };
+    out.seconds.noise = detail::seconds_since(stage);
+
+    if (options.align) {
+        stage = clock::now();
+        detail::align_used_subframes(layout, cap, used, options.alignment, values, sums, saturation,
+                                     out.alignment);
+        out.seconds.align = detail::seconds_since(stage);
+    }
+
+    // ---- per-pixel estimation ----------------------------------------------------------------
+    stage = clock::now();
+    const frequency_plan plan = out.plan;
+    const double T = meta.exposure_s;
+    const double t_ref = meta.reference_time_s;
+    // the nominal fundamentals g_1 c_1 scale every A - B of the model
+    const double gain =
+        (meta.illumination_harmonics.empty() ? 1.0 : meta.illumination_harmonics[0].amplitude) *
+        (meta.sensor_harmonics.empty() ? 1.0 : meta.sensor_harmonics[0].amplitude);
+    if (!(gain > 0) || !std::isfinite(gain))
+        throw domain_error(
+            "the fundamental amplitudes of \"illumination.harmonics\" and \"sensor_harmonics\" "
+            "must be positive; their product is " +
+            std::to_string(gain));
+    const int threads =
+        std::max(1, options.threads > 0 ? options.threads
+                                        : static_cast<int>(std::thread::hardware_concurrency()));
+
+    std::optional<pixel_fitter<harmonic_series, harmonic_series>> fitter;
+    if (fitting) {
+        const measurement_model<harmonic_series, harmonic_series> model{
+            meta.illumination_hz, T, harmonic_series{meta.sensor_harmonics, 0.0},
+            harmonic_series{meta.illumination_harmonics, 0.0}, 1.0};
+        std::vector<exposure_window> windows;
+        for (const auto& s : meta.subframes)
+            windows.push_back(model.window(s.sensor_frequency_hz, s.phase_rad, s.start_s));
+        fit_options fo;
+        fo.max_speed_mps = options.max_speed_mps;
+        // measurements are divided by each pixel's sigma, so unit noise fits them all
+        fo.noise_sigma = have_noise ? 1.0 : 0.0;
+        fitter.emplace(model, std::move(windows), t_ref, fo);
+    }
+
+    constexpr float nan = std::numeric_limits<float>::quiet_NaN();
+    out.velocity_mps.assign(npix, nan);
+    out.depth_m.assign(npix, nan);
+    out.amplitude.assign(npix, nan);
+    out.velocity_sigma_mps.assign(npix, nan);
+    out.depth_sigma_m.assign(npix, nan);
+    out.reason.assign(npix, pixel_reason::ok);
+
+    const double t_mid_phase =
+        roles.m0 >= 0 ? meta.subframes[static_cast<std::size_t>(roles.m0)].start_s + 0.5 * T : 0.0;
+
+    // The closed forms (not the paper's linear formula) run in the SIMD kernels.
+    struct kernel_maps {
+        std::vector<float> velocity, depth, amplitude, phase;
+        std::vector<std::uint8_t> reason;
+    };
+    std::optional<kernel_maps> km;
+    if (out.used == estimator_kind::ratio || out.used == estimator_kind::quadrature) {
+        km.emplace();
+        km->velocity.assign(npix, nan);
+        km->depth.assign(npix, nan);
+        km->amplitude.assign(npix, nan);
+        km->phase.assign(npix, nan);
+        km->reason.assign(npix, 0);
+        const int W = meta.width, H = meta.height;
+        auto in = [&](int j) {
+            return image_view<const float>(values[static_cast<std::size_t>(j)].value.data(), W, H);
+        };
+        const kernels::corrected_maps maps{image_view<float>(km->velocity.data(), W, H),
+                                           image_view<float>(km->phase.data(), W, H),
+                                           image_view<float>(km->depth.data(), W, H),
+                                           image_view<float>(km->amplitude.data(), W, H),
+                                           image_view<std::uint8_t>(km->reason.data(), W, H)};
+        kernels::pixel_options po;
+        po.max_speed_mps = static_cast<float>(options.max_speed_mps);
+        // Bands of rows cost the same everywhere in a closed form: a pool pays off only on
+        // frames large enough to amortise waking the threads.
+        std::optional<kernels::row_pool> pool;
+        if (threads > 1 && npix >= 1u << 18) {
+            pool.emplace(static_cast<unsigned>(threads));
+            po.pool = &*pool;
+        }
+        const auto pc = kernels::plan_constants::of(plan);
+        const double mid = t_mid_phase - t_ref;
+        const bool quad = out.used == estimator_kind::quadrature;
+#if defined(DTOF_HAVE_KERNELS_DISPATCH)
+        if (quad)
+            kernels::dispatched::corrected_depth(
+                pc,
+                kernels::quadrature_planes<float>{in(roles.h0), in(roles.h90), in(roles.m0),
+                                                  in(roles.m90)},
+                maps, mid, po);
+        else
+            kernels::dispatched::corrected_depth(
+                pc, kernels::ratio_depth_planes<float>{in(roles.h0), in(roles.m0), in(roles.m90)},
+                maps, mid, po);
+#else
+        if (quad)
+            kernels::corrected_depth(xsimd::default_arch{}, pc,
+                                     kernels::quadrature_planes<float>{in(roles.h0), in(roles.h90),
+                                                                       in(roles.m0), in(roles.m90)},
+                                     maps, mid, po);
+        else
+            kernels::corrected_depth(
+                xsimd::default_arch{}, pc,
+                kernels::ratio_depth_planes<float>{in(roles.h0), in(roles.m0), in(roles.m90)}, maps,
+                mid, po);
+#endif
+        out.used_kernels = true;
+    }
+
+    auto solve_pixel = [&](std::size_t i, std::vector<double>& y, std::vector<double>& var) {
+        for (int j : used)
+            if (!values[static_cast<std::size_t>(j)].valid[i]) return pixel_reason::no_data;
+        for (int j : used) {
+            const auto& s = saturation[static_cast<std::size_t>(j)];
+            if (!s.empty() && !(s.value[i] == 0.0f)) return pixel_reason::saturated;
+        }
+        for (std::size_t k = 0; k < used.size(); ++k) {
+            const auto u = static_cast<std::size_t>(used[k]);
+            y[k] = values[u].value[i];
+            var[k] = variance(u, i);
+        }
+        auto at = [&](int role) {
+            for (std::size_t k = 0; k < used.size(); ++k)
+                if (used[k] == role) return k;
+            return std::size_t{0};
+        };
+        if (fitting) {
+            double mean_var = 0.0;
+            for (double v : var)
+                mean_var += v;
+            mean_var /= static_cast<double>(var.size());
+            const double scale = mean_var > 0 ? std::sqrt(mean_var) : 1.0;
+            for (std::size_t k = 0; k < used.size(); ++k) {
+                y[k] /= scale;
+                var[k] /= scale * scale;
+            }
+            const fit_result f = fitter->fit(y);
+            switch (f.status) {
+            case fit_status::ok:
+                break;
+            case fit_status::ambiguous:
+                return pixel_reason::ambiguous;
+            case fit_status::not_converged:
+                return pixel_reason::not_converged;
+            case fit_status::no_signal:
+                return pixel_reason::low_signal;
+            }
+            const double amp = f.amplitude * scale;
+            // the fitted homodyne magnitude against the noise of one measurement
+            if (amp == 0.0 || (have_noise && !(amp * gain * 0.5 * T >= options.min_snr * scale)))
+                return pixel_reason::low_signal;
+            if (!std::isfinite(f.velocity_mps) || std::fabs(f.velocity_mps) > options.max_speed_mps)
+                return pixel_reason::out_of_range;
+            out.velocity_mps[i] = static_cast<float>(f.velocity_mps);
+            out.depth_m[i] = static_cast<float>(f.depth_m);
+            out.amplitude[i] = static_cast<float>(amp);
+            if (have_noise) {
+                for (double& v : var)
+                    v = std::sqrt(v); // the noise std of each scaled measurement
+                const estimate_sigma sg = fit_sigma(
+                    fitter->model(), {f.amplitude, f.phase_ref_rad, f.doppler_shift_rad_s}, var);
+                out.velocity_sigma_mps[i] = static_cast<float>(sg.velocity_mps);
+                out.depth_sigma_m[i] = static_cast<float>(sg.depth_m);
+            } else if (out.noise.source == noise_source::exact) {
+                out.velocity_sigma_mps[i] = out.depth_sigma_m[i] = 0.0f;
+            }
+            return pixel_reason::ok;
+        }
+        const bool quad = out.used == estimator_kind::quadrature;
+        const std::size_t kh0 = at(roles.h0), km0 = at(roles.m0), km90 = at(roles.m90);
+        const std::size_t kh90 = quad ? at(roles.h90) : 0;
+        const double m0 = y[km0], m90 = y[km90], h0 = y[kh0];
+        const double denominator = quad ? std::hypot(m0, m90) : std::fabs(m0);
+        const double denominator_var = quad ? 0.5 * (var[km0] + var[km90]) : var[km0];
+        if (denominator == 0.0 ||
+            (have_noise && denominator < options.min_snr * std::sqrt(denominator_var)))
+            return pixel_reason::low_signal;
+        double v = 0, depth = 0, amp = 0;
+        if (km) {
+            const std::uint8_t why = km->reason[i];
+            if (why != kernels::reason::none) return kernels::pixel_reason_of_mask(why);
+            v = km->velocity[i];
+            depth = km->depth[i];
+            amp = km->amplitude[i] / gain;
+        } else { // the paper's linear formula
+            const double r = h0 / m0;
+            const double dw = -r * plan.beat_rad_s();
+            v = plan.velocity_of_shift(dw);
+            const auto ph = homodyne_phase(m0, m90);
+            depth = corrected_depth(plan, ph.phase_rad, dw, t_mid_phase, t_ref);
+            amp = amplitude_of_magnitude(plan, ph.magnitude, dw) / gain;
+        }
+        if (!std::isfinite(v) || std::fabs(v) > options.max_speed_mps)
+            return pixel_reason::out_of_range;
+        out.velocity_mps[i] = static_cast<float>(v);
+        out.depth_m[i] = static_cast<float>(depth);
+        out.amplitude[i] = static_cast<float>(amp);
+        if (have_noise) {
+            const double mid = t_mid_phase - t_ref;
+            const estimate_sigma s =
+                quad ? quadrature_sigma(plan, h0, y[kh90], m0, m90,
+                                        {std::sqrt(var[kh0]), std::sqrt(var[kh90]),
+                                         std::sqrt(var[km0]), std::sqrt(var[km90])},
+                                        mid)
+                     : ratio_sigma(plan, h0, m0, m90,
+                                   {std::sqrt(var[kh0]), std::sqrt(var[km0]), std::sqrt(var[km90])},
+                                   mid, out.used == estimator_kind::linear);
+            out.velocity_sigma_mps[i] = static_cast<float>(s.velocity_mps);
+            out.depth_sigma_m[i] = static_cast<float>(s.depth_m);
+        } else if (out.noise.source == noise_source::exact) {
+            out.velocity_sigma_mps[i] = out.depth_sigma_m[i] = 0.0f;
+        }
+        return pixel_reason::ok;
+    };
+
+    detail::parallel_rows(meta.height, threads, options.progress, [&](int row) {
+        std::vector<double> y(used.size()), var(used.size());
+        for (int x = 0; x < meta.width; ++x) {
+            const std::size_t i = static_cast<std::size_t>(row) * meta.width + x;
+            out.reason[i] = solve_pixel(i, y, var);
+        }
+    });
+
+    for (std::size_t i = 0; i < npix; ++i) {
+        const auto r = out.reason[i];
+        ++out.counts[static_cast<std::size_t>(r)];
+        if (r != pixel_reason::ok)
+            out.velocity_mps[i] = out.depth_m[i] = out.amplitude[i] = out.velocity_sigma_mps[i] =
+                out.depth_sigma_m[i] = nan;
+    }
+    out.seconds.estimate = detail::seconds_since(stage);
+
+    if (options.denoise) {
+        stage = clock::now();
+        const int W = meta.width, H = meta.height;
+        const velocity_guides guides{image_view<const float>(out.amplitude.data(), W, H),
+                                     image_view<const float>(out.depth_m.data(), W, H)};
+        const denoised_velocity d = denoise_velocity(
+            image_view<const float>(out.velocity_mps.data(), W, H), guides, options.denoising);
+        out.raw_velocity_mps = out.velocity_mps;
+        out.velocity_mps = d.velocity.pixels;
+        out.denoising.applied = true;
+        out.denoising.noise_sigma_mps = d.noise_sigma;
+        out.denoising.reference_amplitude = d.reference_amplitude;
+        out.sigma_describes_denoised = false;
+        out.seconds.denoise = detail::seconds_since(stage);
+    }
+    out.seconds.total = detail::seconds_since(started);
+    if (options.progress) options.progress(1.0);
+    return out;
+}
+
+} // namespace dtof

@@ -1,0 +1,79 @@
+#pragma once
+// What dtof::reconstruct returns: the maps, the per-pixel uncertainty and
+// reason, and a report of what was done and why (docs/pipeline.md).
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "../core/plan.hpp"
+#include "../core/reason.hpp"
+#include "noise.hpp"
+#include "options.hpp"
+
+namespace dtof {
+
+/// What the alignment did, per subframe (meta.subframes order).
+struct alignment_report {
+    bool applied = false;
+    int reference = -1; ///< the subframe the others were warped onto
+    struct entry {
+        int subframe = 0;
+        bool warped = false;             ///< false: exposed with the reference, or not used
+        double mean_displacement_px = 0; ///< [pixels], over pixels with a source
+        double max_displacement_px = 0;  ///< [pixels]
+        std::size_t dropped = 0;         ///< reference pixels without a source
+    };
+    std::vector<entry> subframes;
+};
+
+/// What the denoiser did.
+struct denoise_report {
+    bool applied = false;
+    double noise_sigma_mps = 0.0;     ///< at the reference amplitude, estimated from the map
+    double reference_amplitude = 0.0; ///< [electrons per second]
+};
+
+/// Wall-clock seconds per stage.
+struct stage_timings {
+    double demultiplex = 0, noise = 0, align = 0, estimate = 0, denoise = 0, total = 0;
+};
+
+struct reconstruction {
+    int width = 0, height = 0;
+    /// [height][width], row-major; NaN where reason != ok. Velocity [m/s,
+    /// towards the camera positive], depth [m, at reference_time_s],
+    /// amplitude [electrons per second, the model's a].
+    std::vector<float> velocity_mps, depth_m, amplitude;
+    /// 1-sigma of the raw estimate at each valid pixel, from the noise model
+    /// and the estimator actually used (delta method for the closed forms,
+    /// the fit's covariance for the fit); NaN where invalid, +inf where the
+    /// data do not determine it. With denoising they still describe the raw
+    /// estimate (sigma_describes_denoised is false): see docs/pipeline.md.
+    std::vector<float> velocity_sigma_mps, depth_sigma_m;
+    bool sigma_describes_denoised = false;
+    std::vector<pixel_reason> reason;
+    std::array<std::size_t, pixel_reason_count> counts{};
+
+    estimator_kind requested = estimator_kind::automatic;
+    estimator_kind used = estimator_kind::automatic;
+    std::string choice;                ///< why this estimator
+    std::vector<std::string> warnings; ///< assumptions the chosen estimator violates
+    /// Options that were asked for but could not be applied, and why.
+    std::vector<std::string> not_applied;
+    frequency_plan plan{};
+    noise_model noise;         ///< where the noise sigmas came from
+    bool used_kernels = false; ///< the closed forms ran in the SIMD kernels
+    stage_timings seconds;
+    alignment_report alignment;
+    denoise_report denoising;
+    /// The velocity before denoising (empty unless denoised); NaN where invalid.
+    std::vector<float> raw_velocity_mps;
+
+    std::size_t pixels() const {
+        return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    }
+    std::size_t valid() const { return counts[0]; }
+};
+
+} // namespace dtof
