@@ -1,0 +1,6 @@
+# The library's reconstruction pipeline on captures as a real camera gives
+# them: noise on, intensity planes present or removed, every layout; against
+# the simulator's truth and an independently computed Cramer-Rao bound.
+dtof_add_test(dtof_test_pipeline SOURCES test_pipeline.cpp LIBS dtof::io dtof::kernels_dispatch
+              LABELS pipeline)
+set_tests_properties(dtof_test_pipeline PROPERTIES TIMEOUT 600)

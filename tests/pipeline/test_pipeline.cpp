@@ -1,0 +1,328 @@
+// dtof::reconstruct on noisy captures of every built-in layout, with the
+// intensity planes (A + B) and without them (what most cameras deliver: the
+// noise is then estimated from the data). Checked against the simulator's
+// truth: the valid fraction, the spread of (estimate - truth) / sigma (the
+// sigma maps must be honest), and the velocity RMSE over each flat region
+// against a Cramer-Rao bound computed here from the expected bucket contents
+// of a noise-free render (not from the pipeline's noise model).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <filesystem>
+
+#include "dtof/estimate/crlb.hpp"
+#include "dtof/estimate/phase.hpp"
+#include "dtof/io/capture.hpp"
+#include "dtof/layout/registry.hpp"
+#include "dtof/pipeline/pipeline.hpp"
+#include "dtof/sim/sim.hpp"
+
+using namespace dtof;
+using namespace dtof::sim;
+
+namespace {
+
+constexpr int W = 96, H = 72;
+
+struct setup {
+    device dev;
+    capture_meta meta;
+    scene sc;
+};
+
+/// A plate approaching at 2 m/s in front of a static wall, bright enough that
+/// the per-pixel velocity sigma is a few m/s (2e7 electrons per exposure from
+/// white at 1 m; a 16-bit ADC over a 4e7-electron well keeps quantisation small).
+setup bright_target(const std::string& layout) {
+    auto p = pmd19k();
+    p.camera.width = W;
+    p.camera.height = H;
+    p.camera.intrinsics = {84.0, (W - 1) / 2.0, (H - 1) / 2.0};
+    p.sensor.adc_bits = 16;
+    set_full_well(p.sensor, 4e7);
+    set_light_electrons(p.light, p.sensor, 2e7, p.exposure_s);
+    const auto plan = make_plan(p.frequency_hz, p.exposure_s);
+    meta_request r;
+    r.plan = plan;
+    r.subframes = plan_kind::quadrature;
+    r.layout = layout;
+    r.width = W;
+    r.height = H;
+    r.camera = p.camera.intrinsics;
+    return {{p.camera, p.sensor, p.light}, make_meta(r), make_scene("target")};
+}
+
+struct region_result {
+    std::size_t pixels = 0;
+    double rmse = 0, crlb = 0; ///< [m/s]: sqrt of the mean squared error / bound
+    double depth_z2 = 0;       ///< mean squared depth z-score
+};
+
+struct run_result {
+    double valid_fraction = 0;
+    double z_std = 0, beyond_4 = 0; ///< velocity
+    double depth_z_std = 0;         ///< depth, every valid pixel (edges included)
+    region_result plate, wall;
+    noise_source source{};
+};
+
+run_result run(const std::string& layout, bool with_intensity, std::uint64_t seed) {
+    const auto s = bright_target(layout);
+    const any_layout lay = layout_of(s.meta);
+    render_options quiet;
+    quiet.noise = false;
+    quiet.supersampling = 1;
+    render_options noisy = quiet;
+    noisy.noise = true;
+    noisy.seed = seed;
+    const auto expected = render(s.sc, s.dev, s.meta, lay, quiet);
+    auto measured = render(s.sc, s.dev, s.meta, lay, noisy);
+    if (!with_intensity) {
+        measured.cap.intensity = raw_planes{};
+        measured.cap.meta.intensity.reset();
+    }
+    reconstruct_options o;
+    o.threads = 2;
+    const reconstruction rec = dtof::reconstruct(measured.cap, o);
+    REQUIRE(rec.used == estimator_kind::fit); // staggered subframes: only the fit is exact
+    run_result out;
+    out.source = rec.noise.source;
+
+    // The bound at the truth, for the demultiplexed measurements: per subframe the
+    // expected A + B of the noise-free render plus the read and ADC terms, times the
+    // layout's interpolation scale.
+    const auto& meta = measured.cap.meta;
+    const auto fplan = make_plan(meta.illumination_hz, meta.exposure_s);
+    const measurement_model<> model = sinusoidal_model(fplan);
+    std::vector<exposure_window> windows;
+    for (const auto& sf : meta.subframes)
+        windows.push_back(model.window(sf.sensor_frequency_hz, sf.phase_rad, sf.start_s));
+    const pixel_model<sinusoid, sinusoid> pm(model, windows, meta.reference_time_s);
+    const double q = s.dev.sensor.gain_e_per_dn, read = s.dev.sensor.read_noise_e;
+    const std::size_t n = std::size_t(W) * H, nsub = meta.subframes.size();
+    std::vector<std::vector<float>> sum(nsub), scale(nsub);
+    for (std::size_t j = 0; j < nsub; ++j) {
+        std::vector<float> value(n);
+        std::vector<std::uint8_t> ok(n);
+        sum[j].resize(n);
+        scale[j].resize(n);
+        lay.demultiplex(meta, expected.cap.intensity, int(j),
+                        image_view<float>(sum[j].data(), W, H),
+                        image_view<std::uint8_t>(ok.data(), W, H));
+        lay.demultiplex(meta, measured.cap.raw, int(j), image_view<float>(value.data(), W, H),
+                        image_view<std::uint8_t>(ok.data(), W, H),
+                        image_view<float>(scale[j].data(), W, H));
+    }
+
+    const auto& truth = measured.truth;
+    std::size_t surface = 0, valid = 0, nz = 0, far = 0, nzd = 0;
+    double zz = 0, zzd = 0;
+    for (int y = 2; y < H - 2; ++y)
+        for (int x = 2; x < W - 2; ++x) {
+            const std::size_t i = std::size_t(y) * W + x;
+            if (!std::isfinite(truth.velocity_mps[i])) continue;
+            ++surface;
+            if (rec.reason[i] != pixel_reason::ok) continue;
+            ++valid;
+            const double e = rec.velocity_mps[i] - truth.velocity_mps[i];
+            const double z = e / rec.velocity_sigma_mps[i];
+            zz += z * z;
+            ++nz;
+            if (std::fabs(z) > 4) ++far;
+            const double ed = rec.depth_m[i] - truth.depth_m[i];
+            zzd += ed * ed / (rec.depth_sigma_m[i] * rec.depth_sigma_m[i]);
+            ++nzd;
+            // flat regions away from the plate's edges: the truth's neighbours agree
+            bool flat = true;
+            for (int dy = -2; dy <= 2; ++dy)
+                for (int dx = -2; dx <= 2; ++dx) {
+                    const std::size_t k = std::size_t(y + dy) * W + x + dx;
+                    flat = flat && std::isfinite(truth.depth_m[k]) &&
+                           std::fabs(truth.depth_m[k] - truth.depth_m[i]) < 0.1;
+                }
+            if (!flat) continue;
+            std::vector<double> sigma(nsub);
+            for (std::size_t j = 0; j < nsub; ++j)
+                sigma[j] =
+                    std::sqrt((sum[j][i] + 2 * read * read + 2 * q * q / 12.0) * scale[j][i]);
+            const pixel_parameters p{truth.amplitude[i], phase_of_depth(fplan, truth.depth_m[i]),
+                                     fplan.doppler_shift_per_mps() * truth.velocity_mps[i]};
+            const double bound =
+                cramer_rao_bound(pm, p, std::span<const double>(sigma)).velocity_mps;
+            auto& region = truth.depth_m[i] < 2.5 ? out.plate : out.wall;
+            ++region.pixels;
+            region.rmse += e * e;
+            region.crlb += bound * bound;
+            region.depth_z2 += ed * ed / (rec.depth_sigma_m[i] * rec.depth_sigma_m[i]);
+        }
+    for (auto* r : {&out.plate, &out.wall}) {
+        REQUIRE(r->pixels > 100);
+        r->rmse = std::sqrt(r->rmse / r->pixels);
+        r->crlb = std::sqrt(r->crlb / r->pixels);
+        r->depth_z2 = std::sqrt(r->depth_z2 / r->pixels);
+    }
+    out.valid_fraction = double(valid) / double(surface);
+    out.z_std = std::sqrt(zz / nz);
+    out.beyond_4 = double(far) / double(nz);
+    out.depth_z_std = std::sqrt(zzd / nzd);
+    return out;
+}
+
+} // namespace
+
+TEST_CASE("noisy captures of every layout, with and without intensity planes, against the truth") {
+    for (const std::string layout : {"sequential", "checkerboard", "dual_sensor"})
+        for (bool with_intensity : {true, false}) {
+            CAPTURE(layout);
+            CAPTURE(with_intensity);
+            INFO("");
+            const auto r = run(layout, with_intensity, 11);
+            MESSAGE(layout << std::string(with_intensity ? " with intensity" : " without intensity")
+                           << ": valid " << 100 * r.valid_fraction << " %, std(z) velocity "
+                           << r.z_std << " depth " << r.depth_z_std
+                           << ", |z| > 4: " << 100 * r.beyond_4 << " %; plate RMSE " << r.plate.rmse
+                           << " / CRLB " << r.plate.crlb << " = " << r.plate.rmse / r.plate.crlb
+                           << " (" << r.plate.pixels << " px), wall " << r.wall.rmse << " / "
+                           << r.wall.crlb << " = " << r.wall.rmse / r.wall.crlb << " ("
+                           << r.wall.pixels << " px); depth std(z) plate " << r.plate.depth_z2
+                           << " wall " << r.wall.depth_z2);
+            CHECK(r.source == (with_intensity ? noise_source::intensity : noise_source::estimated));
+            CHECK(r.valid_fraction >= 0.99);
+            CHECK(r.z_std >= 0.9);
+            CHECK(r.z_std <= 1.1);
+            CHECK(r.beyond_4 < 0.005);
+            // The static, plain wall: velocity RMSE at the bound, depth sigma honest.
+            CHECK(r.wall.rmse / r.wall.crlb >= 0.9);
+            CHECK(r.wall.rmse / r.wall.crlb <= 1.15);
+            CHECK(r.wall.depth_z2 >= 0.9);
+            CHECK(r.wall.depth_z2 <= 1.1);
+            // The textured plate approaching at 2 m/s: its checker texture moves between
+            // the staggered subframes and is interpolated across by the checkerboard's
+            // guided interpolation, which then does better than the per-sample bound
+            // (measured 0.86); its depth errors carry that texture (std(z) 1.2 to 4.5).
+            CHECK(r.plate.rmse / r.plate.crlb >= (layout == "checkerboard" ? 0.8 : 0.9));
+            CHECK(r.plate.rmse / r.plate.crlb <= 1.15);
+            CHECK(r.plate.depth_z2 < 5.0);
+        }
+}
+
+TEST_CASE("a camera's capture: uint16 digital numbers, no intensity, through the folder") {
+    // What a real camera writes: A - B as uint16 DN with gain and offset, its noise
+    // description, no A + B and no simulator keys; read back and reconstructed.
+    const auto s = bright_target("sequential");
+    const any_layout lay = layout_of(s.meta);
+    render_options noisy;
+    noisy.supersampling = 1;
+    noisy.seed = 5;
+    noisy.intensity = false;
+    const auto sim = render(s.sc, s.dev, s.meta, lay, noisy);
+    capture_meta m = sim.cap.meta;
+    const double gain = s.dev.sensor.gain_e_per_dn, offset = 32768.0;
+    m.gain_e_per_dn = gain;
+    m.offset_dn = offset;
+    std::vector<std::uint16_t> dn;
+    for (float e : sim.cap.raw.electrons) {
+        const double code = std::nearbyint(e / gain + offset);
+        REQUIRE(code >= 0.0);
+        REQUIRE(code <= 65535.0);
+        dn.push_back(static_cast<std::uint16_t>(code));
+    }
+    const auto dir = std::filesystem::temp_directory_path() / "dtof_test_pipeline_dn";
+    std::filesystem::remove_all(dir);
+    io::write_capture_dn(dir, m, sim.cap.raw.planes, dn);
+    const capture cap = io::read_capture(dir);
+    CHECK(cap.intensity.electrons.empty());
+    reconstruct_options o;
+    o.threads = 2;
+    const auto rec = dtof::reconstruct(cap, o);
+    CHECK(rec.noise.source == noise_source::estimated);
+    const auto c = compare(rec, truth_maps{W, H, sim.truth.velocity_mps, sim.truth.depth_m});
+    MESSAGE("uint16, no intensity: valid " << 100 * c.valid_fraction() << " %, velocity RMSE "
+                                           << c.velocity.rmse << " m/s, std(z) "
+                                           << c.velocity.z_std);
+    CHECK(c.valid_fraction() >= 0.99);
+    CHECK(c.velocity.z_std >= 0.9);
+    CHECK(c.velocity.z_std <= 1.1);
+    std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("default pmd19k light: removing the intensity planes costs at most 5 % of valid pixels") {
+    auto p = pmd19k();
+    p.camera.width = W;
+    p.camera.height = H;
+    p.camera.intrinsics = {84.0, (W - 1) / 2.0, (H - 1) / 2.0};
+    meta_request r;
+    r.plan = make_plan(p.frequency_hz, p.exposure_s);
+    r.subframes = plan_kind::quadrature;
+    r.width = W;
+    r.height = H;
+    r.camera = p.camera.intrinsics;
+    const auto meta = make_meta(r);
+    render_options noisy;
+    noisy.supersampling = 1;
+    noisy.seed = 3;
+    const device dev{p.camera, p.sensor, p.light};
+    const auto with = render(make_scene("target"), dev, meta, sequential{}, noisy);
+    capture without = with.cap;
+    without.intensity = raw_planes{};
+    without.meta.intensity.reset();
+    reconstruct_options o;
+    o.threads = 2;
+    const auto a = dtof::reconstruct(with.cap, o);
+    const auto b = dtof::reconstruct(without, o);
+    MESSAGE("valid with intensity " << a.valid() << ", without " << b.valid() << " of "
+                                    << a.pixels());
+    CHECK(a.noise.source == noise_source::intensity);
+    CHECK(b.noise.source == noise_source::estimated);
+    CHECK(double(b.valid()) >= 0.95 * double(a.valid()));
+    CHECK(a.valid() > a.pixels() / 2);
+}
+
+TEST_CASE("noise fields: bad values are errors naming the key, a noise-free capture is exact") {
+    io::problem_list p("meta.json", false);
+    auto doc = nlohmann::json::parse(R"({"format": "dtof-capture", "version": 1, "width": 4,
+        "height": 2, "exposure_s": 0.0015, "illumination": {"frequency_hz": 3e7},
+        "layout": "sequential", "reference_time_s": 0, "raw": "raw.npy",
+        "subframes": [{"sensor_frequency_hz": 3e7, "phase_rad": 0, "start_s": 0, "plane": 0}]})");
+    CHECK_NOTHROW(io::parse_capture_meta(doc, p));
+    for (const char* key : {"read_noise_e", "adc_step_e", "dark_current_e_per_s", "full_well_e"}) {
+        auto bad = doc;
+        bad[key] = -1.0;
+        CAPTURE(key);
+        try {
+            io::parse_capture_meta(bad, p);
+            FAIL("accepted a negative " << key);
+        } catch (const io_error& e) {
+            CHECK(std::string(e.what()).find(std::string("\"") + key + "\"") != std::string::npos);
+        }
+    }
+    auto bad = doc;
+    bad["noise_free"] = "yes";
+    CHECK_THROWS_WITH_AS(io::parse_capture_meta(bad, p), doctest::Contains("\"noise_free\""),
+                         io_error);
+
+    // a recorded bucket above the full well: the folder is refused, naming full_well_e
+    const auto s = bright_target("sequential");
+    render_options quiet;
+    quiet.noise = false;
+    quiet.supersampling = 1;
+    auto sim = render(s.sc, s.dev, s.meta, sequential{}, quiet);
+    const auto dir = std::filesystem::temp_directory_path() / "dtof_test_pipeline_well";
+    std::filesystem::remove_all(dir);
+    sim.cap.meta.full_well_e = 1000.0;
+    io::write_capture(dir, sim.cap);
+    CHECK_THROWS_WITH_AS(io::read_capture(dir), doctest::Contains("\"full_well_e\""), io_error);
+    std::filesystem::remove_all(dir);
+
+    // noise_free: exact, min_snr reported as not applied
+    sim.cap.meta.full_well_e = s.dev.sensor.capacity_e();
+    reconstruct_options o;
+    o.threads = 1;
+    const auto rec = dtof::reconstruct(sim.cap, o);
+    CHECK(rec.noise.source == noise_source::exact);
+    REQUIRE(!rec.not_applied.empty());
+    CHECK(rec.not_applied[0].find("min_snr") != std::string::npos);
+}
