@@ -8,3 +8,12 @@ if(DTOF_BUILD_TESTS AND TARGET dtof_quickstart)
   add_test(NAME example.quickstart COMMAND dtof_quickstart)
   set_tests_properties(example.quickstart PROPERTIES PASS_REGULAR_EXPRESSION "v = 12\\.0000")
 endif()
+
+# A capture folder to a result folder through the pipeline (needs dtof::io).
+if(TARGET dtof::io)
+  add_executable(dtof_reconstruct reconstruct.cpp)
+  target_link_libraries(dtof_reconstruct PRIVATE dtof::io)
+  if(TARGET dtof::kernels_dispatch)
+    target_link_libraries(dtof_reconstruct PRIVATE dtof::kernels_dispatch)
+  endif()
+endif()

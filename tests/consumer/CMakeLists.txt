@@ -18,3 +18,14 @@ if(TARGET dtof_drivers)
   set_tests_properties(consumer.find_package_drivers PROPERTIES LABELS consumer
                        PASS_REGULAR_EXPRESSION "drivers: exit 0")
 endif()
+
+# The pipeline through an installed dtof: find_package(dtof COMPONENTS io kernels).
+if(TARGET dtof_io AND TARGET dtof_kernels_dispatch)
+  add_test(NAME consumer.find_package_pipeline
+    COMMAND ${CMAKE_COMMAND} -DMODE=find_package_pipeline -DPROJECT_DIR=pipeline_project -DSOURCE=${PROJECT_SOURCE_DIR}
+            -DBUILD=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/find_package_pipeline
+            -DCXX=${CMAKE_CXX_COMPILER} -DGEN=${CMAKE_GENERATOR}
+            "-DFLAGS=${CMAKE_CXX_FLAGS}" "-DLDFLAGS=${CMAKE_EXE_LINKER_FLAGS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
+  set_tests_properties(consumer.find_package_pipeline PROPERTIES LABELS consumer
+                       PASS_REGULAR_EXPRESSION "pipeline consumer: .*: ok")
+endif()

@@ -122,13 +122,14 @@ inline raw_planes planes_of(const npy_header& h, std::vector<float> electrons) {
 }
 
 /// The fuller bucket of a sample, (A + B + |A - B|) / 2, cannot hold more than
-/// "full_well_e" (within one ADC step): a capture that says otherwise has a
-/// wrong full well or wrong planes, and its saturation test would be wrong too.
+/// "full_well_e" (within one ADC step and six read-noise sigmas, which a full
+/// bucket still gets): a capture that says otherwise has a wrong full well or
+/// wrong planes, and its saturation test would be wrong too.
 inline void check_full_well(const capture& c, problem_list& p) {
     const auto& m = c.meta;
     if (!m.full_well_e || c.intensity.electrons.size() != c.raw.electrons.size()) return;
     const double step = m.adc_step_e.value_or(m.gain_e_per_dn.value_or(0.0));
-    const double limit = *m.full_well_e * (1.0 + 1e-6) + step;
+    const double limit = *m.full_well_e * (1.0 + 1e-6) + step + 6.0 * m.read_noise_e.value_or(0.0);
     for (std::size_t i = 0; i < c.raw.electrons.size(); ++i) {
         const double bucket =
             0.5 * (static_cast<double>(c.intensity.electrons[i]) + std::fabs(c.raw.electrons[i]));

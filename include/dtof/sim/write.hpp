@@ -3,7 +3,8 @@
 // (truth_velocity.npy, truth_depth.npy, truth_amplitude.npy), all or nothing.
 // meta.json also gets a "sensor" and a "light" object describing the
 // simulated device (keys outside the capture format, which readers keep and
-// may use: a reconstruction takes its read noise from "sensor").
+// nothing reads: the noise a reconstruction uses is in the documented keys
+// read_noise_e, adc_step_e, dark_current_e_per_s, full_well_e, noise_free).
 // Needs dtof::io (nlohmann-json).
 #include <filesystem>
 
