@@ -62,16 +62,44 @@ void usbtmc_device::write_raw(std::string_view message) {
     while (done < message.size()) {
         const std::size_t n = std::min<std::size_t>(opt_.write_chunk, message.size() - done);
         const bool eom = done + n == message.size();
+        const std::uint8_t tag = tags_.next();
         const auto frame = usbtmc::encode_dev_dep_msg_out(
-            tags_.next(), std::span<const std::uint8_t>(bytes + done, n), eom);
-        io_->bulk_out(frame, opt_.timeout);
+            tag, std::span<const std::uint8_t>(bytes + done, n), eom);
+        send(frame, tag);
         done += n;
+    }
+}
+
+void usbtmc_device::send(std::span<const std::uint8_t> frame, std::uint8_t btag) {
+    last_write_tag_ = btag;
+    try {
+        io_->bulk_out(frame, opt_.timeout);
+    } catch (const device_lost&) {
+        throw;
+    } catch (const usbtmc_error&) {
+        throw;
+    } catch (const driver_error& e) {
+        // A timed-out or stalled Bulk-OUT leaves the device mid-message: abort
+        // it so the next message is parsed from a fresh header.
+        if (!opt_.abort_on_timeout) throw;
+        std::string note = "; the transfer was aborted";
+        try {
+            abort_bulk_out(btag);
+        } catch (const device_lost&) {
+            throw;
+        } catch (const driver_error& a) {
+            note = "; aborting it failed too: " + std::string(a.what());
+        }
+        const std::string what =
+            std::string(e.what()) + " [USBTMC write, bTag " + std::to_string(btag) + note + "]";
+        if (dynamic_cast<const timeout_error*>(&e)) throw timeout_error(what);
+        throw driver_error(what);
     }
 }
 
 std::vector<std::uint8_t> usbtmc_device::receive(std::size_t max_bytes) {
     try {
-        return io_->bulk_in(round_up(max_bytes, io_->max_packet_size()), opt_.timeout);
+        return io_->bulk_in(round_up(max_bytes, packet_size()), opt_.timeout);
     } catch (const timeout_error& e) {
         if (opt_.abort_on_timeout) {
             try {
@@ -87,41 +115,101 @@ std::vector<std::uint8_t> usbtmc_device::receive(std::size_t max_bytes) {
     }
 }
 
+std::size_t usbtmc_device::packet_size() const {
+    return std::max<std::size_t>(1, io_->max_packet_size());
+}
+
+std::size_t usbtmc_device::trailer_limit() const {
+    // The spec pads a transfer to 4 bytes; devices that avoid a zero-length
+    // packet pad up to wMaxPacketSize - 1 bytes instead (Linux usbtmc.c,
+    // usbtmc_generic_read with USBTMC_FLAG_IGNORE_TRAILER).
+    return std::max(quirks_.trailing_bytes_allowed, packet_size() - 1);
+}
+
 std::string usbtmc_device::read_raw() {
     std::string out;
-    const usbtmc::decode_rules rules{quirks_.trailing_bytes_allowed,
-                                     quirks_.single_request_per_message,
-                                     quirks_.check_reserved_attributes};
+    const std::size_t mps = packet_size();
+    const std::size_t trailer_max = trailer_limit();
+    const usbtmc::decode_rules rules{trailer_max, true, quirks_.check_reserved_attributes};
+    // Sum of the TransferSize fields (the message length for firmware whose
+    // TransferSize undercounts the bytes of its own transfer).
+    std::size_t declared = 0;
     // Each iteration either ends the message or adds at least one byte, and
     // the message is bounded, so this loop is bounded too.
     for (;;) {
         last_read_tag_ = tags_.next();
         const auto req =
             usbtmc::encode_request_dev_dep_msg_in(last_read_tag_, opt_.read_chunk, opt_.term_char);
-        io_->bulk_out(req, opt_.timeout);
-        const auto t =
-            receive(usbtmc::header_size + opt_.read_chunk + quirks_.trailing_bytes_allowed);
+        send(req, last_read_tag_);
+        const auto t = receive(usbtmc::header_size + opt_.read_chunk + trailer_max);
         auto m = usbtmc::decode_dev_dep_msg_in(t, last_read_tag_, opt_.read_chunk, rules);
-        out.append(m.payload.begin(), m.payload.end());
-        if (quirks_.single_request_per_message) {
-            std::size_t remaining = m.transfer_size - m.payload.size();
-            while (remaining > 0) {
-                const auto more = receive(remaining + quirks_.trailing_bytes_allowed);
-                if (more.empty())
-                    throw usbtmc_error(usbtmc_error::kind::short_payload,
-                                       io_->describe() + ": continuation transfer was empty with " +
-                                           std::to_string(remaining) + " bytes still expected");
-                const std::size_t n = std::min(remaining, more.size());
-                out.append(more.begin(), more.begin() + static_cast<std::ptrdiff_t>(n));
-                remaining -= n;
+        std::string payload(m.payload.begin(), m.payload.end());
+        std::vector<std::uint8_t> trailer(
+            t.begin() + static_cast<std::ptrdiff_t>(usbtmc::header_size + m.payload.size()),
+            t.end());
+        // A transfer ends with a short packet (USBTMC 3.3). Until TransferSize
+        // bytes have come, the rest arrives in header-less transfers (Rigol
+        // DG1000Z: header + 52 bytes, then the rest), as pyvisa-py reads it.
+        std::size_t last = t.size();
+        while (payload.size() < m.transfer_size) {
+            const std::size_t need = m.transfer_size - payload.size();
+            std::vector<std::uint8_t> more;
+            try {
+                more = receive(need + trailer_max);
+            } catch (const timeout_error& e) {
+                throw usbtmc_error(usbtmc_error::kind::short_payload,
+                                   io_->describe() + ": TransferSize " +
+                                       std::to_string(m.transfer_size) + " but only " +
+                                       std::to_string(payload.size()) +
+                                       " bytes came before the timeout (" + e.what() + ")");
             }
-            m.eom = true; // such devices report the whole message in one request
+            if (more.empty())
+                throw usbtmc_error(usbtmc_error::kind::short_payload,
+                                   io_->describe() + ": TransferSize " +
+                                       std::to_string(m.transfer_size) +
+                                       " but the transfer ended "
+                                       "after " +
+                                       std::to_string(payload.size()) + " bytes");
+            const std::size_t n = std::min(need, more.size());
+            payload.append(more.begin(), more.begin() + static_cast<std::ptrdiff_t>(n));
+            trailer.insert(trailer.end(), more.begin() + static_cast<std::ptrdiff_t>(n),
+                           more.end());
+            last = more.size();
         }
+        // All announced bytes are here but the last packet was full: the
+        // transfer is not over until a short packet (alignment bytes) or a
+        // zero-length packet. A device that sends neither (pyvisa-py #463) is
+        // waited for only briefly.
+        if (last % mps == 0 && last != 0 && !quirks_.single_request_per_message) {
+            try {
+                const auto more =
+                    io_->bulk_in(round_up(trailer_max + 1, mps), opt_.trailer_timeout);
+                trailer.insert(trailer.end(), more.begin(), more.end());
+            } catch (const timeout_error&) {
+            }
+        }
+        if (trailer.size() > trailer_max)
+            throw usbtmc_error(usbtmc_error::kind::overlong_payload,
+                               io_->describe() + ": " + std::to_string(trailer.size()) +
+                                   " bytes followed TransferSize " +
+                                   std::to_string(m.transfer_size) + ", more than the " +
+                                   std::to_string(trailer_max) + " alignment bytes a " +
+                                   std::to_string(mps) + "-byte endpoint may pad with");
+        out += payload;
+        declared += m.transfer_size;
+        if (quirks_.transfer_size_undercounts &&
+            std::any_of(trailer.begin(), trailer.end(), [](std::uint8_t b) { return b != 0; }))
+            out.append(trailer.begin(), trailer.end());
+        if (quirks_.single_request_per_message)
+            m.eom = true; // such devices report the whole message in one request
         if (out.size() > opt_.max_message_size)
             throw usbtmc_error(usbtmc_error::kind::message_too_long,
                                io_->describe() + ": response exceeds " +
                                    std::to_string(opt_.max_message_size) + " bytes without EOM");
-        if (m.eom || quirks_.ends_without_eom) return out;
+        if (m.eom || quirks_.ends_without_eom) {
+            if (quirks_.transfer_size_undercounts && out.size() > declared) out.resize(declared);
+            return out;
+        }
         if (m.transfer_size == 0)
             throw usbtmc_error(
                 usbtmc_error::kind::missing_eom,
@@ -158,12 +246,11 @@ std::size_t usbtmc_device::control(std::uint8_t request_type, std::uint8_t reque
 void usbtmc_device::drain_bulk_in() {
     // Reads until a short transfer (the device FIFO is empty); a timeout
     // means there was nothing left. Bounded by max_status_polls reads.
-    const std::size_t chunk =
-        round_up(usbtmc::header_size + opt_.read_chunk, io_->max_packet_size());
+    const std::size_t chunk = round_up(usbtmc::header_size + opt_.read_chunk, packet_size());
     for (int i = 0; i < opt_.max_status_polls; ++i) {
         std::vector<std::uint8_t> got;
         try {
-            got = io_->bulk_in(chunk, opt_.timeout);
+            got = io_->bulk_in(chunk, opt_.drain_timeout);
         } catch (const timeout_error&) {
             return;
         }
@@ -206,9 +293,17 @@ void usbtmc_device::abort_bulk_in(std::optional<std::uint8_t> btag) {
     std::uint8_t s[8] = {};
     control(request_in_class_endpoint, usbtmc::initiate_abort_bulk_in, tag, io_->bulk_in_endpoint(),
             std::span<std::uint8_t>(s, 2), "INITIATE_ABORT_BULK_IN");
-    // FAILED: nothing in progress and the FIFO is empty; TRANSFER_NOT_IN_PROGRESS:
-    // the transfer in progress has another bTag. Neither leaves anything to abort.
-    if (s[0] == usbtmc::status_failed || s[0] == usbtmc::status_transfer_not_in_progress) return;
+    // FAILED: no transfer in progress and the FIFO is empty, nothing to do.
+    if (s[0] == usbtmc::status_failed) return;
+    // TRANSFER_NOT_IN_PROGRESS: a transfer with another bTag is in progress, or
+    // none is but the FIFO still holds data (Linux usbtmc.c returns -ENOMSG
+    // for it). Either way stale bytes would be read as the next response:
+    // empty the FIFO and clear the device.
+    if (s[0] == usbtmc::status_transfer_not_in_progress) {
+        drain_bulk_in();
+        clear();
+        return;
+    }
     if (s[0] != usbtmc::status_success)
         throw usbtmc_error(usbtmc_error::kind::request_failed,
                            io_->describe() + ": INITIATE_ABORT_BULK_IN returned " +
@@ -232,6 +327,42 @@ void usbtmc_device::abort_bulk_in(std::optional<std::uint8_t> btag) {
                        io_->describe() + ": abort of bTag " + std::to_string(tag) +
                            " still PENDING after " + std::to_string(opt_.max_status_polls) +
                            " polls");
+}
+
+void usbtmc_device::abort_bulk_out(std::optional<std::uint8_t> btag) {
+    const std::uint8_t tag = btag.value_or(last_write_tag_);
+    std::uint8_t s[8] = {};
+    control(request_in_class_endpoint, usbtmc::initiate_abort_bulk_out, tag,
+            io_->bulk_out_endpoint(), std::span<std::uint8_t>(s, 2), "INITIATE_ABORT_BULK_OUT");
+    if (s[0] == usbtmc::status_success) {
+        bool done = false;
+        for (int i = 0; i < opt_.max_status_polls && !done; ++i) {
+            control(request_in_class_endpoint, usbtmc::check_abort_bulk_out_status, 0,
+                    io_->bulk_out_endpoint(), std::span<std::uint8_t>(s, 8),
+                    "CHECK_ABORT_BULK_OUT_STATUS");
+            if (s[0] == usbtmc::status_success) {
+                done = true;
+            } else if (s[0] == usbtmc::status_pending) {
+                std::this_thread::sleep_for(opt_.status_poll_interval);
+            } else {
+                throw usbtmc_error(usbtmc_error::kind::request_failed,
+                                   io_->describe() + ": CHECK_ABORT_BULK_OUT_STATUS returned " +
+                                       status_name(s[0]));
+            }
+        }
+        if (!done)
+            throw usbtmc_error(usbtmc_error::kind::still_pending,
+                               io_->describe() + ": abort of the Bulk-OUT transfer with bTag " +
+                                   std::to_string(tag) + " still PENDING after " +
+                                   std::to_string(opt_.max_status_polls) + " polls");
+    } else if (s[0] != usbtmc::status_failed && s[0] != usbtmc::status_transfer_not_in_progress) {
+        throw usbtmc_error(usbtmc_error::kind::request_failed,
+                           io_->describe() + ": INITIATE_ABORT_BULK_OUT returned " +
+                               status_name(s[0]));
+    }
+    // After an abort (or when the transfer was no longer in progress) the
+    // endpoint may still be halted by the failed transfer: clear it.
+    io_->clear_halt(false);
 }
 
 usbtmc_capabilities usbtmc_device::get_capabilities() {

@@ -21,11 +21,21 @@ usbtmc_quirks advantest() {
     return q;
 }
 
+// pyvisa-py pull request #449 (2024-09-21) shows an SDG1062X answering *IDN?
+// with TransferSize 52 in a 64-byte transfer followed by 4 more bytes of the
+// message (".33R"), and then TransferSize 6 for the last 2 bytes plus zeros.
+usbtmc_quirks siglent() {
+    usbtmc_quirks q;
+    q.name = "Siglent: TransferSize undercounts the bytes of the transfer";
+    q.transfer_size_undercounts = true;
+    return q;
+}
+
 const std::vector<usbtmc_quirk_entry>& table() {
     static const std::vector<usbtmc_quirk_entry> t = {
-        {0x1AB1, 0x04CE, rigol_single_request()},
-        {0x1AB1, 0x0588, rigol_single_request()},
-        {0x1334, std::nullopt, advantest()},
+        {0x1AB1, 0x04CE, rigol_single_request()}, {0x1AB1, 0x0588, rigol_single_request()},
+        {0x1334, std::nullopt, advantest()},      {0xF4EC, std::nullopt, siglent()},
+        {0xF4ED, std::nullopt, siglent()},
     };
     return t;
 }

@@ -22,9 +22,15 @@ struct scripted_transport : transport {
     std::deque<bytes> control_script;
     std::vector<control_call> controls;
     int halts_out = 0, halts_in = 0;
+    /// The n-th bulk OUT transfer (1-based) times out; 0: none does.
+    int bulk_out_timeout_at = 0;
+    std::size_t packet = 64;
 
-    void bulk_out(std::span<const std::uint8_t> b, milliseconds) override {
+    void bulk_out(std::span<const std::uint8_t> b, milliseconds t) override {
         sent.emplace_back(b.begin(), b.end());
+        if (static_cast<int>(sent.size()) == bulk_out_timeout_at)
+            throw timeout_error("scripted: bulk OUT not accepted within " +
+                                std::to_string(t.count()) + " ms");
     }
     bytes bulk_in(std::size_t max, milliseconds t) override {
         if (bulk_in_script.empty())
@@ -52,6 +58,7 @@ struct scripted_transport : transport {
     std::uint8_t bulk_in_endpoint() const override { return 0x81; }
     std::uint8_t bulk_out_endpoint() const override { return 0x02; }
     std::uint8_t interface_number() const override { return 3; }
+    std::size_t max_packet_size() const override { return packet; }
     std::string describe() const override { return "scripted transport"; }
 
     /// Queue one DEV_DEP_MSG_IN answer built from the tag of the last request sent.

@@ -1,10 +1,12 @@
 #pragma once
 // A USBTMC instrument session over any transport: messages out
 // (DEV_DEP_MSG_OUT, split with EOM on the last transfer), responses in
-// (REQUEST_DEV_DEP_MSG_IN / DEV_DEP_MSG_IN, validated), device clear
-// (INITIATE_CLEAR / CHECK_CLEAR_STATUS), abort of a timed-out read
-// (INITIATE_ABORT_BULK_IN / CHECK_ABORT_BULK_IN_STATUS) and
-// GET_CAPABILITIES. Every loop is bounded.
+// (REQUEST_DEV_DEP_MSG_IN / DEV_DEP_MSG_IN, validated; a transfer's payload
+// may arrive over several bulk-IN reads and be padded up to wMaxPacketSize -
+// 1 bytes), device clear (INITIATE_CLEAR / CHECK_CLEAR_STATUS), abort of a
+// timed-out read (INITIATE_ABORT_BULK_IN / CHECK_ABORT_BULK_IN_STATUS) or
+// write (INITIATE_ABORT_BULK_OUT / CHECK_ABORT_BULK_OUT_STATUS, clear halt)
+// and GET_CAPABILITIES. Every loop is bounded.
 #include <chrono>
 #include <cstdint>
 #include <optional>
@@ -26,7 +28,14 @@ struct usbtmc_options {
     std::optional<std::uint8_t> term_char;   ///< request TermChar termination (if supported)
     int max_status_polls = 100;              ///< CHECK_*_STATUS requests before giving up
     milliseconds status_poll_interval{5};    ///< wait between PENDING polls
-    bool abort_on_timeout = true;            ///< INITIATE_ABORT_BULK_IN after a read timeout
+    bool abort_on_timeout = true;            ///< abort the bulk-IN / bulk-OUT transfer that failed
+    /// Wait for the end of a transfer whose announced bytes have all come in
+    /// full packets (a short or zero-length packet should follow; some
+    /// firmware sends neither).
+    milliseconds trailer_timeout{20};
+    /// Per read while emptying the bulk-IN FIFO during an abort or clear
+    /// (Linux usbtmc.c uses 300 ms: data must already be there).
+    milliseconds drain_timeout{300};
 };
 
 /// GET_CAPABILITIES response (Table 37; USB488 subclass Table 8).
@@ -57,7 +66,13 @@ class usbtmc_device : public scpi_port {
     /// Device clear: discards the device's input and output buffers.
     void clear();
     /// Aborts the Bulk-IN transfer with `btag` (default: the last read's).
+    /// STATUS_TRANSFER_NOT_IN_PROGRESS (another transfer, or data left in the
+    /// FIFO) drains the FIFO and clears the device, so the next read starts clean.
     void abort_bulk_in(std::optional<std::uint8_t> btag = {});
+    /// Aborts the Bulk-OUT transfer with `btag` (default: the last write's):
+    /// INITIATE_ABORT_BULK_OUT, CHECK_ABORT_BULK_OUT_STATUS while PENDING, then
+    /// the Bulk-OUT halt is cleared (USBTMC 4.2.1.2-4.2.1.3, Linux usbtmc.c).
+    void abort_bulk_out(std::optional<std::uint8_t> btag = {});
     usbtmc_capabilities get_capabilities();
 
     const usbtmc::btag_counter& tags() const { return tags_; }
@@ -68,7 +83,10 @@ class usbtmc_device : public scpi_port {
     transport& io() { return *io_; }
 
   private:
+    void send(std::span<const std::uint8_t> frame, std::uint8_t btag);
     std::vector<std::uint8_t> receive(std::size_t max_bytes);
+    std::size_t packet_size() const;
+    std::size_t trailer_limit() const;
     void drain_bulk_in();
     std::size_t control(std::uint8_t request_type, std::uint8_t request, std::uint16_t value,
                         std::uint16_t index, std::span<std::uint8_t> data, const char* name);
@@ -77,6 +95,7 @@ class usbtmc_device : public scpi_port {
     usbtmc_options opt_;
     usbtmc::btag_counter tags_;
     std::uint8_t last_read_tag_ = 0;
+    std::uint8_t last_write_tag_ = 0;
 };
 
 } // namespace dtof::drivers

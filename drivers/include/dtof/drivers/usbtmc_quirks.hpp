@@ -26,6 +26,10 @@ struct usbtmc_quirks {
     bool ends_without_eom = false;
     /// Alignment bytes accepted after a Bulk-IN payload (the spec pads to 4).
     std::size_t trailing_bytes_allowed = 3;
+    /// TransferSize counts fewer bytes than the transfer carries: bytes past it
+    /// that are not all zero are message data, and the message is as long as
+    /// the TransferSize fields add up to (Siglent SDG1062X, pyvisa-py #449).
+    bool transfer_size_undercounts = false;
     /// Reject responses with reserved bmTransferAttributes bits set.
     bool check_reserved_attributes = true;
 };
@@ -36,7 +40,9 @@ struct usbtmc_quirk_entry {
     usbtmc_quirks quirks;
 };
 
-/// The built-in table (Rigol oscilloscopes 1AB1:04CE and 1AB1:0588, Advantest 1334:*).
+/// The built-in table (Rigol oscilloscopes 1AB1:04CE and 1AB1:0588, Advantest
+/// 1334:*, Siglent F4EC:* and F4ED:*). Split and padded responses need no
+/// entry: every device's are assembled.
 std::span<const usbtmc_quirk_entry> builtin_usbtmc_quirks();
 
 /// Quirks for a device: the first match in `extra`, then in the built-in
