@@ -81,18 +81,6 @@ std::string sci(double v, int decimals) {
     return b;
 }
 
-double max_frequency(generator_family f) {
-    switch (f) {
-    case generator_family::keysight_trueform:
-        return 120e6; // 33622A
-    case generator_family::rigol_dg1000z:
-        return 60e6; // DG1062Z
-    case generator_family::siglent_sdg:
-        return 120e6; // SDG2122X
-    }
-    return 0;
-}
-
 bool on_off(const std::string& a, bool& out) {
     const std::string u = upper(trim(a));
     if (u == "ON" || u == "1") return out = true, true;
@@ -108,20 +96,82 @@ double wrap360(double d) {
 } // namespace
 
 emulated_generator::emulated_generator(generator_family family, int channels,
-                                       emulator_faults faults)
-    : family_(family), faults_(std::move(faults)),
-      channels_(static_cast<std::size_t>(std::max(1, channels))) {}
+                                       emulator_faults faults, emulator_behaviour behaviour)
+    : family_(family), faults_(std::move(faults)), behaviour_(std::move(behaviour)),
+      channels_(static_cast<std::size_t>(std::max(1, channels))) {
+    if (behaviour_.max_packet_size == 0) behaviour_.max_packet_size = 64;
+    reset_state();
+    if (behaviour_.leftover_state) {
+        for (auto& c : channels_) {
+            c.burst = c.sweep = c.modulation = true;
+            c.load_ohm = 50.0;
+        }
+        coupling_ = tracking_ = true;
+        angle_unit_ = "RAD";
+        phase_locked_ = false;
+    }
+}
+
+void emulated_generator::reset_state() {
+    // What *RST restores (each manual's "factory default" table): 1 kHz sine,
+    // outputs off, no burst, sweep or modulation, no coupling or tracking,
+    // degrees; Keysight resets the load to 50 ohm, Rigol and Siglent to high
+    // impedance; the Siglent channels become independent. *RST leaves the
+    // error queue and the reference clock source alone (IEEE 488.2 10.32; the
+    // reference is a system setting).
+    channel_state d;
+    if (family_ == generator_family::keysight_trueform) d.load_ohm = 50.0;
+    if (family_ == generator_family::rigol_dg1000z) d.amplitude_vpp = 5.0;
+    if (family_ == generator_family::siglent_sdg) d.amplitude_vpp = 4.0;
+    channels_.assign(channels_.size(), d);
+    coupling_ = tracking_ = false;
+    phase_locked_ = false;
+    angle_unit_ = "DEG";
+}
+
+double emulated_generator::max_sine_hz() const {
+    // The instrument's own limit (its datasheet), kept here apart from the
+    // driver's table so the driver's plan check is tested against it.
+    const std::string m = idn().substr(idn().find(',') + 1);
+    const std::string model = m.substr(0, m.find(','));
+    static const std::map<std::string, double> limit = {
+        {"33509B", 20e6},   {"33510B", 20e6},   {"33511B", 20e6},   {"33512B", 20e6},
+        {"33519B", 30e6},   {"33520B", 30e6},   {"33521B", 30e6},   {"33522B", 30e6},
+        {"33611A", 80e6},   {"33612A", 80e6},   {"33621A", 120e6},  {"33622A", 120e6},
+        {"DG1022Z", 25e6},  {"DG1032Z", 30e6},  {"DG1062Z", 60e6},  {"SDG1032X", 30e6},
+        {"SDG1062X", 60e6}, {"SDG2042X", 40e6}, {"SDG2082X", 80e6}, {"SDG2122X", 120e6}};
+    const auto it = limit.find(model);
+    return it == limit.end() ? 20e6 : it->second;
+}
+
+double emulated_generator::phase_step_deg() const {
+    return family_ == generator_family::keysight_trueform ? 0.001 : 0.1;
+}
+
+double emulated_generator::load_value(const std::string& arg, bool& ok) const {
+    const std::string u = upper(trim(arg));
+    ok = true;
+    if (u == "INF" || u == "INFINITY" || u == "HZ" || u == "MAX" || u == "MAXIMUM") return 0.0;
+    double v = 0;
+    if (parse_double(u, v) && v >= 1 && v <= 10000) return v;
+    if (parse_double(u, v) && v >= 9.9e37) return 0.0;
+    ok = false;
+    return 0.0;
+}
 
 emulated_generator::~emulated_generator() = default;
 
 std::string emulated_generator::idn() const {
+    const std::string& m = behaviour_.model;
     switch (family_) {
     case generator_family::keysight_trueform:
-        return "Keysight Technologies,33622A,MY53000001,A.02.03-3.15-2.00-58-00";
+        return "Keysight Technologies," + (m.empty() ? "33622A" : m) +
+               ",MY53000001,A.02.03-3.15-2.00-58-00";
     case generator_family::rigol_dg1000z:
-        return "Rigol Technologies,DG1062Z,DG1ZA000000001,00.01.14";
+        return "Rigol Technologies," + (m.empty() ? "DG1062Z" : m) + ",DG1ZA000000001,00.01.14";
     case generator_family::siglent_sdg:
-        return "Siglent Technologies,SDG2122X,SDG2XCAD000001,2.01.01.35R3";
+        return "Siglent Technologies," + (m.empty() ? "SDG2122X" : m) +
+               ",SDG2XCAD000001,2.01.01.35R3";
     }
     return "dtof,emulated,0,0";
 }
@@ -146,9 +196,23 @@ void emulated_generator::count_transfer() {
                                        "reconnect it and start again.");
 }
 
-void emulated_generator::bulk_out(std::span<const std::uint8_t> bytes, milliseconds) {
+void emulated_generator::bulk_out(std::span<const std::uint8_t> bytes, milliseconds timeout) {
     count_transfer();
+    ++bulk_out_count_;
     const auto h = usbtmc::decode_bulk_out_header(bytes);
+    if (faults_.bulk_out_timeout_at == bulk_out_count_) {
+        // Half the transfer reached the device; it waits for the rest.
+        out_stalled_tag_ = h.btag;
+        input_.append(reinterpret_cast<const char*>(bytes.data()) + usbtmc::header_size,
+                      std::min<std::size_t>(h.transfer_size, bytes.size() - usbtmc::header_size) /
+                          2);
+        throw timeout_error(describe() + ": bulk OUT not accepted within " +
+                            std::to_string(timeout.count()) + " ms (injected)");
+    }
+    if (out_stalled_tag_)
+        throw endpoint_stalled(libusb_error_pipe, describe() +
+                                                      ": the bulk OUT endpoint is halted after an "
+                                                      "unfinished transfer; abort it first");
     if (bytes.size() % 4 != 0)
         throw endpoint_stalled(libusb_error_pipe,
                                describe() + ": Bulk-OUT transfer of " +
@@ -182,33 +246,53 @@ std::vector<std::uint8_t> emulated_generator::bulk_in(std::size_t max_bytes, mil
     const std::string waited = " within " + std::to_string(timeout.count()) + " ms";
     if (faults_.timeout_at == bulk_in_count_)
         throw timeout_error(describe() + ": no answer" + waited + " (injected)");
-    if (!request_)
-        throw timeout_error(describe() + ": no answer" + waited +
-                            ": no REQUEST_DEV_DEP_MSG_IN was pending");
-    if (output_.empty())
-        throw timeout_error(describe() + ": no answer" + waited +
-                            ": the last message was not a query, so there is nothing to read");
-    ++responses_;
-    const std::size_t n = std::min<std::size_t>(request_->max_size, output_.size());
-    const std::string payload = output_.substr(0, n);
-    output_.erase(0, n);
-    auto frame = usbtmc::encode_dev_dep_msg_in(
-        request_->btag,
-        std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(payload.data()),
-                                      payload.size()),
-        output_.empty());
-    const std::uint8_t tag = request_->btag;
-    request_.reset();
-    if (faults_.wrong_btag_at == responses_) {
-        frame[1] = static_cast<std::uint8_t>(tag == 255 ? 1 : tag + 1);
-        frame[2] = static_cast<std::uint8_t>(~frame[1]);
+    if (in_fifo_.empty()) {
+        if (!request_)
+            throw timeout_error(describe() + ": no answer" + waited +
+                                ": no REQUEST_DEV_DEP_MSG_IN was pending");
+        if (output_.empty())
+            throw timeout_error(describe() + ": no answer" + waited +
+                                ": the last message was not a query, so there is nothing to read");
+        ++responses_;
+        const std::size_t n = std::min<std::size_t>(request_->max_size, output_.size());
+        const std::string payload = output_.substr(0, n);
+        output_.erase(0, n);
+        auto frame = usbtmc::encode_dev_dep_msg_in(
+            request_->btag,
+            std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(payload.data()),
+                                          payload.size()),
+            output_.empty());
+        in_tag_ = request_->btag;
+        request_.reset();
+        if (faults_.wrong_btag_at == responses_) {
+            frame[1] = static_cast<std::uint8_t>(in_tag_ == 255 ? 1 : in_tag_ + 1);
+            frame[2] = static_cast<std::uint8_t>(~frame[1]);
+        }
+        if (faults_.short_read_at == responses_)
+            frame.resize(usbtmc::header_size + payload.size() / 2);
+        const std::size_t mps = behaviour_.max_packet_size;
+        bool zlp = frame.size() % mps == 0;
+        if (zlp && behaviour_.pad_instead_of_zlp) {
+            frame.resize(frame.size() + 4, 0); // alignment bytes instead of a zero-length packet
+            zlp = false;
+        }
+        if (behaviour_.split_at_packet) {
+            for (std::size_t i = 0; i < frame.size(); i += mps)
+                in_fifo_.emplace_back(
+                    frame.begin() + static_cast<std::ptrdiff_t>(i),
+                    frame.begin() + static_cast<std::ptrdiff_t>(std::min(i + mps, frame.size())));
+            if (zlp) in_fifo_.emplace_back(); // the zero-length packet ends the transfer
+        } else {
+            in_fifo_.push_back(std::move(frame)); // the zero-length packet ends it in the same read
+        }
     }
-    if (faults_.short_read_at == responses_) frame.resize(usbtmc::header_size + payload.size() / 2);
-    if (frame.size() > max_bytes)
+    auto chunk = std::move(in_fifo_.front());
+    in_fifo_.pop_front();
+    if (chunk.size() > max_bytes)
         throw usb_error(libusb_error_overflow,
-                        describe() + ": the response of " + std::to_string(frame.size()) +
+                        describe() + ": the response of " + std::to_string(chunk.size()) +
                             " bytes overflows the " + std::to_string(max_bytes) + "-byte buffer");
-    return frame;
+    return chunk;
 }
 
 std::size_t emulated_generator::control_in(const control_setup& s, std::span<std::uint8_t> d,
@@ -223,7 +307,9 @@ std::size_t emulated_generator::control_in(const control_setup& s, std::span<std
     case usbtmc::initiate_clear:
         input_.clear();
         output_.clear();
+        in_fifo_.clear();
         request_.reset();
+        out_stalled_tag_.reset();
         ++clears_;
         put(0, usbtmc::status_success);
         return std::min<std::size_t>(d.size(), 1);
@@ -232,16 +318,38 @@ std::size_t emulated_generator::control_in(const control_setup& s, std::span<std
         return std::min<std::size_t>(d.size(), 2);
     case usbtmc::initiate_abort_bulk_in:
         ++aborts_;
-        if (request_ && request_->btag == s.value) {
+        // USBTMC 1.0 Table 18: SUCCESS for the transfer in progress with this
+        // bTag; TRANSFER_NOT_IN_PROGRESS when another is, or none is but the
+        // FIFO holds data; FAILED when nothing is in progress and it is empty.
+        if ((request_ && request_->btag == s.value) || (!in_fifo_.empty() && in_tag_ == s.value)) {
             request_.reset();
             output_.clear();
+            in_fifo_.clear();
             put(0, usbtmc::status_success);
             put(1, static_cast<std::uint8_t>(s.value));
+        } else if (!in_fifo_.empty() || request_) {
+            put(0, usbtmc::status_transfer_not_in_progress);
+            put(1, in_tag_);
         } else {
             put(0, usbtmc::status_failed);
         }
         return std::min<std::size_t>(d.size(), 2);
     case usbtmc::check_abort_bulk_in_status:
+        put(0, usbtmc::status_success);
+        put(1, in_fifo_.empty() ? 0 : 1);
+        return std::min<std::size_t>(d.size(), 8);
+    case usbtmc::initiate_abort_bulk_out:
+        ++aborts_out_;
+        if (out_stalled_tag_ && *out_stalled_tag_ == s.value) {
+            input_.clear(); // the half-received message is dropped
+            out_stalled_tag_.reset();
+            put(0, usbtmc::status_success);
+            put(1, static_cast<std::uint8_t>(s.value));
+        } else {
+            put(0, usbtmc::status_transfer_not_in_progress);
+        }
+        return std::min<std::size_t>(d.size(), 2);
+    case usbtmc::check_abort_bulk_out_status:
         put(0, usbtmc::status_success);
         return std::min<std::size_t>(d.size(), 8);
     case usbtmc::get_capabilities:
@@ -343,7 +451,7 @@ void emulated_generator::execute_one(std::string command) {
         else if (u == "*OPC" && query)
             answer = "1";
         else if (u == "*RST" && !query)
-            channels_.assign(channels_.size(), channel_state{});
+            reset_state();
         else if (u == "*CLS" && !query)
             errors_.clear();
         else if ((u == "*OPC" || u == "*WAI") && !query) {
@@ -396,9 +504,39 @@ std::optional<std::string> emulated_generator::keysight(const std::vector<std::s
     }
     if (!h.empty() && split_suffix(h[0]).first.size() && kw(split_suffix(h[0]).first, "OUTPut")) {
         auto* c = channel_for(h[0], "OUTPut");
+        if (c && h.size() == 2 && kw(h[1], "LOAD")) {
+            if (query)
+                return c->load_ohm == 0 ? std::string("+9.90000000000000E+37")
+                                        : sci(c->load_ohm, 14);
+            bool ok = false;
+            const double v = load_value(args, ok);
+            if (ok)
+                c->load_ohm = v;
+            else
+                push_error(-224, "Illegal parameter value");
+            return std::nullopt;
+        }
         if (!c || h.size() != 1) return c ? undefined() : std::nullopt;
         if (query) return std::string(c->output ? "1" : "0");
         if (!on_off(args, c->output)) push_error(-224, "Illegal parameter value");
+        return std::nullopt;
+    }
+    if (!h.empty() && kw(h[0], "ROSCillator") && h.size() >= 2 && kw(h[1], "SOURce")) {
+        if (h.size() == 3 && kw(h[2], "AUTO")) {
+            if (query) return std::string("0");
+            bool on = false;
+            if (!on_off(args, on)) push_error(-224, "Illegal parameter value");
+            return std::nullopt;
+        }
+        if (h.size() != 2) return undefined();
+        if (query) return std::string(external_ref_ ? "EXT" : "INT");
+        const std::string a = upper(args);
+        if (kw(a, "INTernal"))
+            external_ref_ = false;
+        else if (kw(a, "EXTernal"))
+            external_ref_ = true;
+        else
+            push_error(-224, "Illegal parameter value");
         return std::nullopt;
     }
     // [SOURce<n>:]...
@@ -419,17 +557,43 @@ std::optional<std::string> emulated_generator::keysight(const std::vector<std::s
         if (query) return sci(read_frequency(n), 14);
         double v = 0;
         if (!number(v)) return std::nullopt;
-        if (v < 1e-6 || v > max_frequency(family_)) {
+        if (v < 1e-6 || v > max_sine_hz()) {
             push_error(-222, "Data out of range;value clipped to upper limit");
-            v = std::clamp(v, 1e-6, max_frequency(family_));
+            v = std::clamp(v, 1e-6, max_sine_hz());
         }
         c->frequency_hz = v;
         return std::nullopt;
     }
     if (rest.size() >= 2 && kw(rest[0], "FREQuency") && kw(rest[1], "COUPle")) {
-        if (query) return std::string("0");
+        if (query) return std::string(coupling_ ? "1" : "0");
+        if (!on_off(args, coupling_)) push_error(-224, "Illegal parameter value");
+        return std::nullopt;
+    }
+    if (rest.size() >= 2 && kw(rest[0], "VOLTage") && kw(rest[1], "COUPle")) {
         bool on = false;
+        if (query) return std::string(coupling_ ? "1" : "0");
         if (!on_off(args, on)) push_error(-224, "Illegal parameter value");
+        return std::nullopt;
+    }
+    if (rest.size() == 1 && kw(rest[0], "TRACk")) {
+        if (query) return std::string(tracking_ ? "ON" : "OFF");
+        const std::string a = upper(args);
+        if (a == "OFF" || a == "0")
+            tracking_ = false;
+        else if (a == "ON" || a == "1" || kw(a, "INVerted"))
+            tracking_ = true;
+        else
+            push_error(-224, "Illegal parameter value");
+        return std::nullopt;
+    }
+    if (rest.size() == 2 && kw(rest[1], "STATe") &&
+        (kw(rest[0], "BURSt") || kw(rest[0], "SWEep") || kw(rest[0], "AM") || kw(rest[0], "FM") ||
+         kw(rest[0], "PM") || kw(rest[0], "FSKey"))) {
+        bool& flag = kw(rest[0], "BURSt")   ? c->burst
+                     : kw(rest[0], "SWEep") ? c->sweep
+                                            : c->modulation;
+        if (query) return std::string(flag ? "1" : "0");
+        if (!on_off(args, flag)) push_error(-224, "Illegal parameter value");
         return std::nullopt;
     }
     if (rest.size() == 1 && kw(rest[0], "VOLTage")) {
@@ -457,7 +621,7 @@ std::optional<std::string> emulated_generator::keysight(const std::vector<std::s
             push_error(-222, "Data out of range");
             return std::nullopt;
         }
-        c->phase_deg = v * scale;
+        c->phase_deg = std::round(v * scale / phase_step_deg()) * phase_step_deg();
         return std::nullopt;
     }
     if (rest.size() == 2 && kw(rest[0], "PHASe") && kw(rest[1], "SYNChronize") && !query) {
@@ -486,9 +650,31 @@ std::optional<std::string> emulated_generator::rigol(const std::vector<std::stri
     }
     if (!h.empty() && kw(h[0], "COUPling") &&
         (h.size() == 1 || (h.size() == 2 && kw(h[1], "STATe")))) {
-        if (query) return std::string("FREQ:OFF,PHASE:OFF,AMPL:OFF");
-        bool on = false;
-        if (!on_off(args, on)) push_error(-224, "Illegal parameter value");
+        if (query) return std::string(coupling_ ? "ON" : "OFF");
+        if (!on_off(args, coupling_)) push_error(-224, "Illegal parameter value");
+        return std::nullopt;
+    }
+    if (h.size() == 3 && kw(h[0], "SYSTem") && kw(h[1], "ROSCillator") && kw(h[2], "SOURce")) {
+        if (query) return std::string(external_ref_ ? "EXT" : "INT");
+        const std::string a = upper(args);
+        if (kw(a, "INTernal"))
+            external_ref_ = false;
+        else if (kw(a, "EXTernal"))
+            external_ref_ = true;
+        else
+            push_error(-224, "Illegal parameter value");
+        return std::nullopt;
+    }
+    if (!h.empty() && kw(split_suffix(h[0]).first, "OUTPut") && h.size() == 2 && kw(h[1], "LOAD")) {
+        auto* c = channel_for(h[0], "OUTPut");
+        if (!c) return std::nullopt;
+        if (query) return c->load_ohm == 0 ? std::string("INFINITY") : rsci(c->load_ohm);
+        bool ok = false;
+        const double v = load_value(args, ok);
+        if (ok)
+            c->load_ohm = v;
+        else
+            push_error(-224, "Illegal parameter value");
         return std::nullopt;
     }
     if (!h.empty() && kw(split_suffix(h[0]).first, "OUTPut") &&
@@ -514,18 +700,42 @@ std::optional<std::string> emulated_generator::rigol(const std::vector<std::stri
             push_error(-224, "Illegal parameter value");
             return std::nullopt;
         }
-        if (f < 1e-6 || f > max_frequency(family_) || p < 0 || p > 360) {
+        if (f < 1e-6 || f > max_sine_hz() || p < 0 || p > 360) {
             push_error(-222, "Data out of range");
             return std::nullopt;
         }
-        *c = channel_state{"SIN", f, a, o, p, c->output};
+        c->function = "SIN";
+        c->frequency_hz = f;
+        c->amplitude_vpp = a;
+        c->offset_v = o;
+        c->phase_deg = std::round(p / phase_step_deg()) * phase_step_deg();
+        return std::nullopt;
+    }
+    if (!rest.empty() && (kw(rest[0], "BURSt") || kw(rest[0], "MOD") || kw(rest[0], "SWEep")) &&
+        (rest.size() == 1 || (rest.size() == 2 && kw(rest[1], "STATe")))) {
+        if (kw(rest[0], "SWEep") && rest.size() == 1) return undefined();
+        bool& flag = kw(rest[0], "BURSt") ? c->burst
+                     : kw(rest[0], "MOD") ? c->modulation
+                                          : c->sweep;
+        if (query) return std::string(flag ? "ON" : "OFF");
+        if (!on_off(args, flag)) push_error(-224, "Illegal parameter value");
+        return std::nullopt;
+    }
+    if (rest.size() == 1 && kw(rest[0], "FUNCtion") && query) return c->function;
+    if (rest.size() == 1 && kw(rest[0], "VOLTage") && query) return rsci(c->amplitude_vpp);
+    if (rest.size() == 2 && kw(rest[0], "VOLTage") && kw(rest[1], "OFFSet") && query)
+        return rsci(c->offset_v);
+    if (rest.size() == 2 && kw(rest[0], "VOLTage") && kw(rest[1], "UNIT")) {
+        if (query) return std::string("VPP");
+        if (upper(args) != "VPP" && upper(args) != "VRMS" && upper(args) != "DBM")
+            push_error(-224, "Illegal parameter value");
         return std::nullopt;
     }
     if (!rest.empty() && kw(rest[0], "FREQuency") &&
         (rest.size() == 1 || (rest.size() == 2 && kw(rest[1], "FIXed")))) {
         if (query) return rsci(read_frequency(n));
         double v = 0;
-        if (!parse_double(args, v) || v < 1e-6 || v > max_frequency(family_)) {
+        if (!parse_double(args, v) || v < 1e-6 || v > max_sine_hz()) {
             push_error(-222, "Data out of range");
             return std::nullopt;
         }
@@ -540,7 +750,7 @@ std::optional<std::string> emulated_generator::rigol(const std::vector<std::stri
             push_error(-222, "Data out of range");
             return std::nullopt;
         }
-        c->phase_deg = v;
+        c->phase_deg = std::round(v / phase_step_deg()) * phase_step_deg();
         return std::nullopt;
     }
     if (rest.size() == 2 && kw(rest[0], "PHASe") &&
@@ -563,17 +773,63 @@ std::optional<std::string> emulated_generator::siglent(const std::vector<std::st
         ++phase_syncs_;
         return std::nullopt;
     }
-    if (h.size() == 1 && (kw(h[0], "COUPling") || upper(h[0]) == "MODE")) return std::nullopt;
+    if (h.size() == 1 && kw(h[0], "COUPling")) {
+        const auto v = split(args, ',');
+        if (v.size() == 2 && upper(v[1]) == "OFF") {
+            const std::string k = upper(v[0]);
+            if (k == "TRACE") tracking_ = false;
+            if (k == "FCOUP" || k == "PCOUP" || k == "ACOUP") coupling_ = false;
+        }
+        return std::nullopt;
+    }
+    if (h.size() == 1 && upper(h[0]) == "MODE") {
+        if (query)
+            return "MODE " + (phase_locked_ ? behaviour_.siglent_mode_spelling : "INDEPENDENT");
+        const std::string a = upper(trim(args));
+        if (a == upper(behaviour_.siglent_mode_spelling))
+            phase_locked_ = true;
+        else if (a == "INDEPENDENT")
+            phase_locked_ = false;
+        else
+            return ignored();
+        return std::nullopt;
+    }
+    if (h.size() == 1 && (kw(h[0], "ROSCillator") || upper(h[0]) == "ROSC")) {
+        if (query) return std::string("ROSC ") + (external_ref_ ? "EXT" : "INT") + ",10MOUT,OFF";
+        const auto v = split(args, ',');
+        if (!v.empty() && upper(v[0]) == "INT") external_ref_ = false;
+        if (!v.empty() && upper(v[0]) == "EXT") external_ref_ = true;
+        return std::nullopt;
+    }
     if (h.size() != 2 || upper(h[0]).size() < 2 || upper(h[0])[0] != 'C') return ignored();
     const int n = std::atoi(h[0].c_str() + 1);
     if (n < 1 || n > channels()) return ignored();
     channel_state& c = channels_[static_cast<std::size_t>(n - 1)];
     if (kw(h[1], "OUTPut") || upper(h[1]) == "OUTP") {
         if (query)
-            return "C" + std::to_string(n) + ":OUTP " + (c.output ? "ON" : "OFF") +
-                   ",LOAD,HZ,PLRT,NOR";
+            return "C" + std::to_string(n) + ":OUTP " + (c.output ? "ON" : "OFF") + ",LOAD," +
+                   (c.load_ohm == 0 ? std::string("HZ") : format_scpi_number(c.load_ohm)) +
+                   ",PLRT,NOR";
         const auto v = split(args, ',');
-        if (!v.empty()) on_off(v[0], c.output);
+        for (std::size_t i = 0; i < v.size(); ++i) {
+            if (upper(v[i]) == "LOAD" && i + 1 < v.size()) {
+                bool ok = false;
+                const double l = load_value(v[++i], ok);
+                if (!ok) return ignored();
+                c.load_ohm = l;
+            } else if (!on_off(v[i], c.output)) {
+                return ignored();
+            }
+        }
+        return std::nullopt;
+    }
+    if ((upper(h[1]) == "BTWV" || upper(h[1]) == "SWWV" || upper(h[1]) == "MDWV") && !query) {
+        const auto v = split(args, ',');
+        if (v.size() != 2 || upper(v[0]) != "STATE") return ignored();
+        bool& flag = upper(h[1]) == "BTWV"   ? c.burst
+                     : upper(h[1]) == "SWWV" ? c.sweep
+                                             : c.modulation;
+        if (!on_off(v[1], flag)) return ignored();
         return std::nullopt;
     }
     if (upper(h[1]) == "BSWV" || upper(h[1]) == "BASIC_WAVE") {
@@ -598,14 +854,14 @@ std::optional<std::string> emulated_generator::siglent(const std::vector<std::st
             const bool numeric = parse_double(v[i + 1], x);
             if (key == "WVTP")
                 next.function = upper(v[i + 1]) == "SINE" ? "SIN" : upper(v[i + 1]);
-            else if (key == "FRQ" && numeric && x >= 1e-6 && x <= max_frequency(family_))
+            else if (key == "FRQ" && numeric && x >= 1e-6 && x <= max_sine_hz())
                 next.frequency_hz = x;
             else if (key == "AMP" && numeric)
                 next.amplitude_vpp = x;
             else if (key == "OFST" && numeric)
                 next.offset_v = x;
             else if (key == "PHSE" && numeric && x >= 0 && x <= 360)
-                next.phase_deg = wrap360(x);
+                next.phase_deg = wrap360(std::round(x / phase_step_deg()) * phase_step_deg());
             else
                 return ignored();
         }

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <span>
 
 #include <dtof/core/constants.hpp>
 
@@ -61,21 +62,100 @@ std::string siglent_field(std::string_view response, const char* key) {
     return it->second;
 }
 
+std::string load_word(output_load l, const char* high_z, const char* fifty) {
+    return l == output_load::high_z ? high_z : fifty;
+}
+
+/// The answer is one of `accepted` (case-insensitive).
+state_check expect_word(std::string query, std::vector<std::string> accepted, std::string what) {
+    return {query, [accepted, what](std::string_view r) -> std::optional<std::string> {
+                const std::string got = upper(trim(r));
+                for (const auto& a : accepted)
+                    if (got == upper(a)) return std::nullopt;
+                return what + " reads back as '" + std::string(trim(r)) + "', expected " +
+                       accepted.front();
+            }};
+}
+
+/// The answer is the number `want` to its printed resolution (or 1 ppm).
+state_check expect_number(std::string query, double want, std::string what, std::string unit) {
+    return {query, [want, what, unit](std::string_view r) -> std::optional<std::string> {
+                const auto got = parse_scpi_number(r);
+                if (std::fabs(got.value - want) <= got.resolution + 1e-6 * std::fabs(want) + 1e-12)
+                    return std::nullopt;
+                return what + " reads back as " + format_scpi_number(got.value) + " " + unit +
+                       ", set " + format_scpi_number(want) + " " + unit;
+            }};
+}
+
+/// An output load answer: 50 (ohm), or high impedance printed as INFinity or
+/// 9.9E+37 (the SCPI "infinity").
+state_check expect_load(std::string query, output_load want) {
+    return {query, [want](std::string_view r) -> std::optional<std::string> {
+                const std::string u = upper(trim(r));
+                bool high = u.rfind("INF", 0) == 0 || u == "HZ" || u == "HIGHZ";
+                bool fifty = false;
+                if (!high) {
+                    try {
+                        const double v = parse_scpi_number(u).value;
+                        high = v >= 9.9e37;
+                        fifty = std::fabs(v - 50.0) < 1e-6;
+                    } catch (const instrument_error&) {
+                    }
+                }
+                if ((want == output_load::high_z && high) ||
+                    (want == output_load::fifty_ohm && fifty))
+                    return std::nullopt;
+                return "output load reads back as '" + std::string(trim(r)) + "', expected " +
+                       (want == output_load::high_z ? "high impedance" : "50 ohm");
+            }};
+}
+
 // Keysight Trueform Series (33500B, 33600A) Operating and Service Guide, SCPI
 // Programming Reference: SOURce:FUNCtion, SOURce:FREQuency,
-// SOURce:FREQuency:COUPle[:STATe], SOURce:VOLTage, SOURce:VOLTage:OFFSet,
-// SOURce:VOLTage:UNIT, SOURce:PHASe, SOURce:PHASe:SYNChronize ("resets all
-// phase generators in the instrument ... to establish a common, known phase
-// relationship between channels"), UNIT:ANGLe, OUTPut, SYSTem:ERRor?.
+// SOURce:FREQuency:COUPle[:STATe], SOURce:VOLTage:COUPle[:STATe],
+// SOURce:TRACk {ON|OFF|INVerted}, SOURce:VOLTage, SOURce:VOLTage:OFFSet,
+// SOURce:VOLTage:UNIT, SOURce:PHASe (the start phase), SOURce:PHASe:SYNChronize
+// ("resets all phase generators in the instrument ... to establish a common,
+// known phase relationship between channels"), SOURce:BURSt:STATe,
+// SOURce:SWEep:STATe, SOURce:AM|FM|PM|FSKey:STATe, OUTPut:LOAD
+// {<ohms>|INFinity} (query: +9.9E+37 for INFinity), ROSCillator:SOURce
+// {INTernal|EXTernal}, ROSCillator:SOURce:AUTO, UNIT:ANGLe, OUTPut,
+// SYSTem:ERRor?, *RST, *CLS, *OPC?.
 class keysight_dialect final : public scpi_dialect {
   public:
     generator_family family() const override { return generator_family::keysight_trueform; }
     std::string name() const override { return "Keysight 33500B/33600A"; }
-    std::vector<std::string> setup(int channels) const override {
+    std::vector<std::string> setup(const instrument_setup& st) const override {
         std::vector<std::string> c{"UNIT:ANGL DEG"};
-        if (channels > 1) c.push_back("SOUR1:FREQ:COUP OFF");
-        for (int n = 1; n <= channels; ++n)
-            c.push_back("SOUR" + ch(n) + ":VOLT:UNIT VPP");
+        if (st.channels > 1) {
+            c.push_back("SOUR1:FREQ:COUP OFF");
+            c.push_back("SOUR1:VOLT:COUP OFF");
+            c.push_back("SOUR1:TRAC OFF");
+        }
+        for (int n = 1; n <= st.channels; ++n) {
+            const std::string p = "SOUR" + ch(n);
+            for (const char* m : {":BURS:STAT OFF", ":SWE:STAT OFF", ":AM:STAT OFF", ":FM:STAT OFF",
+                                  ":PM:STAT OFF", ":FSK:STAT OFF", ":VOLT:UNIT VPP"})
+                c.push_back(p + m);
+            c.push_back("OUTP" + ch(n) + ":LOAD " + load_word(st.load, "INF", "50"));
+        }
+        c.push_back("ROSC:SOUR:AUTO OFF");
+        c.push_back(st.reference == reference_clock::internal ? "ROSC:SOUR INT" : "ROSC:SOUR EXT");
+        return c;
+    }
+    std::vector<state_check> setup_checks(const instrument_setup& st) const override {
+        std::vector<state_check> c;
+        if (st.channels > 1) {
+            c.push_back(expect_word("SOUR1:FREQ:COUP?", {"0", "OFF"}, "frequency coupling"));
+            c.push_back(expect_word("SOUR1:TRAC?", {"OFF"}, "channel tracking"));
+        }
+        for (int n = 1; n <= st.channels; ++n)
+            c.push_back(expect_word("SOUR" + ch(n) + ":BURS:STAT?", {"0", "OFF"},
+                                    "channel " + ch(n) + " burst"));
+        c.push_back(expect_word("ROSC:SOUR?",
+                                {st.reference == reference_clock::internal ? "INT" : "EXT"},
+                                "reference clock"));
         return c;
     }
     std::vector<std::string> configure(int n, const sine_setting& s) const override {
@@ -83,7 +163,16 @@ class keysight_dialect final : public scpi_dialect {
         return {p + ":FUNC SIN", p + ":FREQ " + format_scpi_number(s.frequency_hz),
                 p + ":VOLT " + format_scpi_number(s.amplitude_vpp),
                 p + ":VOLT:OFFS " + format_scpi_number(s.offset_v),
-                p + ":PHAS " + format_scpi_number(generator_phase_deg(s.phase_rad))};
+                p + ":PHAS " + format_scpi_number(generator_phase_deg(s.phase_rad, phase_sign()))};
+    }
+    std::vector<state_check> channel_checks(int n, const sine_setting& s,
+                                            output_load load) const override {
+        const std::string p = "SOUR" + ch(n);
+        return {expect_word(p + ":FUNC?", {"SIN"}, "waveform"),
+                expect_number(p + ":VOLT?", s.amplitude_vpp, "amplitude", "Vpp"),
+                expect_number(p + ":VOLT:OFFS?", s.offset_v, "offset", "V"),
+                expect_load("OUTP" + ch(n) + ":LOAD?", load),
+                expect_word("OUTP" + ch(n) + "?", {"1", "ON"}, "output")};
     }
     std::vector<std::string> output_on(int n) const override { return {"OUTP" + ch(n) + " ON"}; }
     std::vector<std::string> phase_sync() const override { return {"SOUR1:PHAS:SYNC"}; }
@@ -100,20 +189,56 @@ class keysight_dialect final : public scpi_dialect {
 
 // RIGOL Programming Guide, DG1000Z Series Function/Arbitrary Waveform
 // Generator, PGB09103-1110 (Feb 2014): [:SOURce<n>]:APPLy:SINusoid
-// <freq>,<amp>,<offset>,<phase> (phase in degrees, 0..360),
+// <freq>,<amp>,<offset>,<phase> (phase in degrees, 0..360, the start phase),
 // [:SOURce<n>]:FREQuency[:FIXed]?, [:SOURce<n>]:PHASe[:ADJust]?,
 // [:SOURce<n>]:PHASe:INITiate ("execute align phase operation"),
-// :COUPling[:STATe], :OUTPut<n>[:STATe], :SYSTem:ERRor?. Queries answer
-// with 7 significant digits ("3.000067E+07").
+// [:SOURce<n>]:FUNCtion?, [:SOURce<n>]:VOLTage[:LEVel][:IMMediate][:AMPLitude]?,
+// [:SOURce<n>]:VOLTage:OFFSet?, [:SOURce<n>]:VOLTage:UNIT VPP,
+// [:SOURce<n>]:BURSt[:STATe], [:SOURce<n>]:SWEep:STATe, [:SOURce<n>]:MOD[:STATe],
+// :COUPling[:STATe], :OUTPut<n>[:STATe], :OUTPut<n>:LOAD <ohms>|INFinity,
+// :SYSTem:ROSCillator:SOURce INTernal|EXTernal, :SYSTem:ERRor?. Queries
+// answer with 7 significant digits ("3.000067E+07").
 class rigol_dialect final : public scpi_dialect {
   public:
     generator_family family() const override { return generator_family::rigol_dg1000z; }
     std::string name() const override { return "Rigol DG1000Z"; }
-    std::vector<std::string> setup(int) const override { return {":COUP OFF"}; }
+    std::vector<std::string> setup(const instrument_setup& st) const override {
+        std::vector<std::string> c{":COUP OFF"};
+        for (int n = 1; n <= st.channels; ++n) {
+            const std::string p = ":SOUR" + ch(n);
+            for (const char* m : {":BURS OFF", ":SWE:STAT OFF", ":MOD OFF", ":VOLT:UNIT VPP"})
+                c.push_back(p + m);
+            c.push_back(":OUTP" + ch(n) + ":LOAD " + load_word(st.load, "INF", "50"));
+        }
+        c.push_back(st.reference == reference_clock::internal ? ":SYST:ROSC:SOUR INT"
+                                                              : ":SYST:ROSC:SOUR EXT");
+        return c;
+    }
+    std::vector<state_check> setup_checks(const instrument_setup& st) const override {
+        std::vector<state_check> c{expect_word(":COUP?", {"OFF", "0"}, "channel coupling")};
+        for (int n = 1; n <= st.channels; ++n)
+            c.push_back(expect_word(":SOUR" + ch(n) + ":BURS?", {"OFF", "0"},
+                                    "channel " + ch(n) + " burst"));
+        c.push_back(
+            expect_word(":SYST:ROSC:SOUR?",
+                        {st.reference == reference_clock::internal ? "INT" : "EXT",
+                         st.reference == reference_clock::internal ? "INTERNAL" : "EXTERNAL"},
+                        "reference clock"));
+        return c;
+    }
     std::vector<std::string> configure(int n, const sine_setting& s) const override {
         return {":SOUR" + ch(n) + ":APPL:SIN " + format_scpi_number(s.frequency_hz) + "," +
                 format_scpi_number(s.amplitude_vpp) + "," + format_scpi_number(s.offset_v) + "," +
-                format_scpi_number(generator_phase_deg(s.phase_rad))};
+                format_scpi_number(generator_phase_deg(s.phase_rad, phase_sign()))};
+    }
+    std::vector<state_check> channel_checks(int n, const sine_setting& s,
+                                            output_load load) const override {
+        const std::string p = ":SOUR" + ch(n);
+        return {expect_word(p + ":FUNC?", {"SIN", "SINUSOID"}, "waveform"),
+                expect_number(p + ":VOLT?", s.amplitude_vpp, "amplitude", "Vpp"),
+                expect_number(p + ":VOLT:OFFS?", s.offset_v, "offset", "V"),
+                expect_load(":OUTP" + ch(n) + ":LOAD?", load),
+                expect_word(":OUTP" + ch(n) + "?", {"ON", "1"}, "output")};
     }
     std::vector<std::string> output_on(int n) const override { return {":OUTP" + ch(n) + " ON"}; }
     std::vector<std::string> phase_sync() const override { return {":SOUR1:PHAS:INIT"}; }
@@ -130,24 +255,84 @@ class rigol_dialect final : public scpi_dialect {
 
 // Siglent SDG Series Arbitrary Waveform Generator Programming Guide
 // PG02_E05C: <channel>:BaSic_WaVe WVTP,SINE,FRQ,..,AMP,..,OFST,..,PHSE,..
-// (3.4; Hz, Vpp, V, degrees 0..360), <channel>:OUTPut ON (3.3), EQPHASE
-// (3.11, phase synchronisation of the two channels), COUPling (3.26; only
-// with TRACE off can the others be set), MODE PHASELOCKED|INDEPENDENT
-// (3.43). The guide lists no error queue query, so the whole BSWV? state is
-// read back and compared instead.
+// (3.4; Hz, Vpp, V, degrees 0..360), <channel>:OUTPut ON|OFF,LOAD,<50|HZ>
+// (3.3), <channel>:BursTWaVe STATE,OFF (3.7), <channel>:SweepWaVe STATE,OFF
+// (3.6), <channel>:MoDulateWaVe STATE,OFF (3.5), EQPHASE (3.11, phase
+// synchronisation of the two channels), COUPling TRACE|FCOUP|PCOUP|ACOUP,OFF
+// (3.26), ROSCillator INT|EXT (3.24), MODE PHASELOCKED|INDEPENDENT (3.43;
+// firmware also spells it PHASE-LOCKED, so both are tried and accepted). The
+// guide lists no error queue query, so the whole BSWV? state is read back.
 class siglent_dialect final : public scpi_dialect {
   public:
     generator_family family() const override { return generator_family::siglent_sdg; }
     std::string name() const override { return "Siglent SDG X series"; }
-    std::vector<std::string> setup(int) const override {
-        return {"COUP TRACE,OFF", "COUP FCOUP,OFF", "COUP PCOUP,OFF", "COUP ACOUP,OFF",
-                "MODE PHASELOCKED"};
+    std::vector<std::string> setup(const instrument_setup& st) const override {
+        std::vector<std::string> c{"COUP TRACE,OFF", "COUP FCOUP,OFF", "COUP PCOUP,OFF",
+                                   "COUP ACOUP,OFF"};
+        for (int n = 1; n <= st.channels; ++n) {
+            const std::string p = "C" + ch(n);
+            c.push_back(p + ":BTWV STATE,OFF");
+            c.push_back(p + ":SWWV STATE,OFF");
+            c.push_back(p + ":MDWV STATE,OFF");
+            c.push_back(p + ":OUTP LOAD," + load_word(st.load, "HZ", "50"));
+        }
+        c.push_back(st.reference == reference_clock::internal ? "ROSC INT" : "ROSC EXT");
+        return c;
+    }
+    std::vector<std::string> phase_lock_commands() const override {
+        return {"MODE PHASELOCKED", "MODE PHASE-LOCKED"};
+    }
+    std::optional<std::string> phase_lock_query() const override { return "MODE?"; }
+    bool phase_locked(std::string_view r) const override {
+        std::string u = upper(trim(r));
+        if (u.rfind("MODE ", 0) == 0) u.erase(0, 5);
+        return u == "PHASELOCKED" || u == "PHASE-LOCKED";
+    }
+    std::vector<state_check> setup_checks(const instrument_setup& st) const override {
+        const bool internal = st.reference == reference_clock::internal;
+        return {{"ROSC?", [internal](std::string_view r) -> std::optional<std::string> {
+                     const std::string u = upper(trim(r));
+                     if (u.find(internal ? "INT" : "EXT") != std::string::npos) return std::nullopt;
+                     return "reference clock reads back as '" + std::string(trim(r)) +
+                            "', expected " + (internal ? "INT" : "EXT");
+                 }}};
     }
     std::vector<std::string> configure(int n, const sine_setting& s) const override {
         return {"C" + ch(n) + ":BSWV WVTP,SINE,FRQ," + format_scpi_number(s.frequency_hz) +
                 ",AMP," + format_scpi_number(s.amplitude_vpp) + ",OFST," +
                 format_scpi_number(s.offset_v) + ",PHSE," +
-                format_scpi_number(generator_phase_deg(s.phase_rad))};
+                format_scpi_number(generator_phase_deg(s.phase_rad, phase_sign()))};
+    }
+    std::vector<state_check> channel_checks(int n, const sine_setting& s,
+                                            output_load load) const override {
+        const std::string want_load = load == output_load::high_z ? "HZ" : "50";
+        return {
+            {"C" + ch(n) + ":BSWV?",
+             [s](std::string_view r) -> std::optional<std::string> {
+                 const auto bad = siglent_bswv_mismatches(r, s);
+                 if (bad.empty()) return std::nullopt;
+                 std::string m;
+                 for (const auto& b : bad)
+                     m += (m.empty() ? "" : "; ") + b;
+                 return m;
+             }},
+            {"C" + ch(n) + ":OUTP?", [want_load](std::string_view r) -> std::optional<std::string> {
+                 // "C1:OUTP ON,LOAD,HZ,PLRT,NOR"
+                 std::string body(trim(r));
+                 if (const auto sp = body.find(' '); sp != std::string::npos) body.erase(0, sp + 1);
+                 const std::string u = upper(body);
+                 std::vector<std::string> bad;
+                 if (u.rfind("ON", 0) != 0) bad.push_back("output is not on");
+                 const auto kv = parse_siglent_pairs("X " + body.substr(body.find(',') + 1));
+                 const auto it = kv.find("LOAD");
+                 if (it == kv.end() || upper(it->second) != want_load)
+                     bad.push_back("output load is " +
+                                   (it == kv.end() ? std::string("missing") : it->second) +
+                                   ", expected " + want_load);
+                 if (bad.empty()) return std::nullopt;
+                 return "'" + std::string(trim(r)) + "': " + bad.front() +
+                        (bad.size() > 1 ? "; " + bad[1] : "");
+             }}};
     }
     std::vector<std::string> output_on(int n) const override { return {"C" + ch(n) + ":OUTP ON"}; }
     std::vector<std::string> phase_sync() const override { return {"EQPHASE"}; }
@@ -160,22 +345,6 @@ class siglent_dialect final : public scpi_dialect {
         return parse_scpi_number(siglent_field(r, "PHSE"));
     }
     std::optional<std::string> error_query() const override { return std::nullopt; }
-    std::optional<std::string> state_query(int n) const override { return "C" + ch(n) + ":BSWV?"; }
-    std::vector<std::string> state_mismatches(std::string_view r,
-                                              const sine_setting& s) const override {
-        std::vector<std::string> bad;
-        const std::string type = upper(siglent_field(r, "WVTP"));
-        if (type != "SINE") bad.push_back("waveform " + type + ", expected SINE");
-        const auto check = [&](const char* key, double want, const char* unit) {
-            const auto got = parse_scpi_number(siglent_field(r, key));
-            if (std::fabs(got.value - want) > got.resolution + 1e-9 * std::fabs(want))
-                bad.push_back(std::string(key) + " " + format_scpi_number(got.value) + " " + unit +
-                              ", expected " + format_scpi_number(want) + " " + unit);
-        };
-        check("AMP", s.amplitude_vpp, "Vpp");
-        check("OFST", s.offset_v, "V");
-        return bad;
-    }
 };
 
 } // namespace
@@ -243,8 +412,8 @@ std::string format_scpi_number(double v, int decimals) {
     return s;
 }
 
-double generator_phase_deg(double psi_rad) {
-    double d = std::fmod(psi_rad * 180.0 / pi + 90.0, 360.0);
+double generator_phase_deg(double psi_rad, int sign) {
+    double d = std::fmod((sign < 0 ? -1.0 : 1.0) * (psi_rad * 180.0 / pi + 90.0), 360.0);
     if (d < 0) d += 360.0;
     // Values within rounding of 360 print as 360; keep the range half-open.
     if (d >= 360.0 - 1e-9) d = 0.0;
@@ -268,13 +437,58 @@ std::optional<std::string> scpi_dialect::parse_error(std::string_view response) 
     return std::string(r);
 }
 
-std::optional<std::string> scpi_dialect::state_query(int) const {
-    return std::nullopt;
+std::vector<std::string> siglent_bswv_mismatches(std::string_view r, const sine_setting& s) {
+    std::vector<std::string> bad;
+    const std::string type = upper(siglent_field(r, "WVTP"));
+    if (type != "SINE") bad.push_back("waveform " + type + ", expected SINE");
+    const auto check = [&](const char* key, double want, const char* unit) {
+        const auto got = parse_scpi_number(siglent_field(r, key));
+        if (std::fabs(got.value - want) > got.resolution + 1e-9 * std::fabs(want))
+            bad.push_back(std::string(key) + " " + format_scpi_number(got.value) + " " + unit +
+                          ", expected " + format_scpi_number(want) + " " + unit);
+    };
+    check("AMP", s.amplitude_vpp, "Vpp");
+    check("OFST", s.offset_v, "V");
+    return bad;
 }
 
-std::vector<std::string> scpi_dialect::state_mismatches(std::string_view,
-                                                        const sine_setting&) const {
-    return {};
+model_limits limits_for(const instrument_identity& id, generator_family f) {
+    // Datasheets: Keysight 33500B Series (5991-0692EN) and 33600A Series
+    // (5992-0189EN) "sine ... 1 uHz to 20/30 MHz", "80/120 MHz", phase
+    // resolution 0.001 deg; Rigol DG1000Z datasheet (DSB09100-1110): 25, 30,
+    // 60 MHz sine; Siglent SDG1000X / SDG2000X / SDG6000X datasheets: 30/60,
+    // 40/80/120, 200/350/500 MHz sine. Phase resolution 0.1 deg for the Rigol
+    // and Siglent models.
+    struct row {
+        const char* model;
+        double max_hz;
+        double phase_res;
+    };
+    static const row keysight[] = {
+        {"33509B", 20e6, 0.001}, {"33510B", 20e6, 0.001},  {"33511B", 20e6, 0.001},
+        {"33512B", 20e6, 0.001}, {"33519B", 30e6, 0.001},  {"33520B", 30e6, 0.001},
+        {"33521B", 30e6, 0.001}, {"33522B", 30e6, 0.001},  {"33611A", 80e6, 0.001},
+        {"33612A", 80e6, 0.001}, {"33621A", 120e6, 0.001}, {"33622A", 120e6, 0.001},
+        {"33521A", 30e6, 0.001}, {"33522A", 30e6, 0.001}};
+    static const row rigol[] = {
+        {"DG1022Z", 25e6, 0.1}, {"DG1032Z", 30e6, 0.1}, {"DG1062Z", 60e6, 0.1}};
+    static const row siglent[] = {{"SDG1032X", 30e6, 0.1},  {"SDG1062X", 60e6, 0.1},
+                                  {"SDG2042X", 40e6, 0.1},  {"SDG2082X", 80e6, 0.1},
+                                  {"SDG2122X", 120e6, 0.1}, {"SDG6022X", 200e6, 0.1},
+                                  {"SDG6032X", 350e6, 0.1}, {"SDG6052X", 500e6, 0.1}};
+    std::span<const row> t = keysight;
+    if (f == generator_family::rigol_dg1000z) t = rigol;
+    if (f == generator_family::siglent_sdg) t = siglent;
+    const std::string m = upper(trim(id.model));
+    for (const auto& r : t)
+        if (m == r.model) return {r.model, r.max_hz, r.phase_res};
+    model_limits worst{"unknown model '" + id.model + "' (assumed the family's lowest limits)",
+                       t.front().max_hz, t.front().phase_res};
+    for (const auto& r : t) {
+        worst.max_sine_hz = std::min(worst.max_sine_hz, r.max_hz);
+        worst.phase_resolution_deg = std::max(worst.phase_resolution_deg, r.phase_res);
+    }
+    return worst;
 }
 
 std::unique_ptr<scpi_dialect> make_keysight_dialect() {

@@ -27,6 +27,7 @@ signal_generator::signal_generator(scpi_port& port, generator_options options)
     : port_(&port), opt_(options) {
     id_ = parse_idn(port_->query("*IDN?"));
     dialect_ = dialect_for(id_);
+    limits_ = limits_for(id_, dialect_->family());
     setup();
 }
 
@@ -34,18 +35,62 @@ signal_generator::signal_generator(scpi_port& port, std::unique_ptr<scpi_dialect
                                    generator_options options)
     : port_(&port), dialect_(std::move(dialect)), opt_(options) {
     id_ = parse_idn(port_->query("*IDN?"));
+    limits_ = limits_for(id_, dialect_->family());
     setup();
 }
 
 std::string signal_generator::describe() const {
-    return id_.manufacturer + " " + id_.model + " on " + port_->describe();
+    return id_.manufacturer + " " + id_.model + " on " + port_->describe() + " (reference " +
+           (opt_.reference == reference_clock::internal ? "internal" : "external 10 MHz") +
+           ", load " + (opt_.load == output_load::high_z ? "high-Z" : "50 ohm") + ")";
 }
 
 void signal_generator::setup() {
     if (opt_.channels < 1) throw driver_error("generator_options::channels must be at least 1");
-    for (const auto& c : dialect_->setup(opt_.channels))
+    const instrument_setup st{opt_.channels, opt_.load, opt_.reference};
+    if (opt_.reset)
+        for (const auto& c : dialect_->reset())
+            send(c);
+    for (const auto& c : dialect_->setup(st))
         send(c);
+    // The phase-locked mode, in the first spelling the firmware takes.
+    if (const auto q = dialect_->phase_lock_query()) {
+        bool locked = false;
+        std::string last;
+        for (const auto& c : dialect_->phase_lock_commands()) {
+            send(c);
+            last = ask(*q);
+            if ((locked = dialect_->phase_locked(last))) break;
+        }
+        if (!locked)
+            throw readback_mismatch(describe() + ": the phase-locked mode was not accepted ('" +
+                                    *q + "' answers '" + last + "')");
+    }
+    barrier("setup");
     check_errors("setup");
+    run_checks(dialect_->setup_checks(st), "setup");
+}
+
+void signal_generator::barrier(const std::string& context) {
+    const std::string r = ask("*OPC?");
+    std::string t = r;
+    while (!t.empty() && (t.back() == ' ' || t.back() == '\r' || t.back() == '\n'))
+        t.pop_back();
+    if (t != "1" && t != "+1")
+        throw instrument_error(describe() + ": *OPC? after " + context + " answered '" + r +
+                               "', expected 1");
+}
+
+void signal_generator::run_checks(const std::vector<state_check>& checks,
+                                  const std::string& context) {
+    std::vector<std::string> bad;
+    for (const auto& c : checks)
+        if (auto m = c.judge(ask(c.query))) bad.push_back(c.query + ": " + *m);
+    if (bad.empty()) return;
+    std::string msg = describe() + ", " + context + ":";
+    for (const auto& b : bad)
+        msg += "\n    " + b;
+    throw readback_mismatch(msg);
 }
 
 void signal_generator::send(const std::string& command) {
@@ -91,6 +136,12 @@ void signal_generator::program(std::span<const channel_program> channels, double
         if (p.channel < 1 || p.channel > opt_.channels)
             throw driver_error(describe() + ": channel " + std::to_string(p.channel) +
                                " does not exist (it has " + std::to_string(opt_.channels) + ")");
+        if (p.sine.frequency_hz > limits_.max_sine_hz)
+            throw dtof::plan_error("channel " + std::to_string(p.channel) + ": " +
+                                   num(p.sine.frequency_hz) + " Hz is above the " +
+                                   num(limits_.max_sine_hz / 1e6) + " MHz sine limit of the " +
+                                   limits_.model + " (" + describe() +
+                                   "); lower the frequency plan or use a faster model");
         const double periods = p.sine.frequency_hz * exposure_s;
         const double n = std::round(periods);
         if (!(n >= 1) || std::fabs(periods - n) > opt_.orthogonality_tolerance * n)
@@ -130,16 +181,16 @@ void signal_generator::verify(const channel_program& p, double exposure_s) {
                       " Hz: " + num(r.frequency_hz.value * exposure_s, 9) +
                       " periods per exposure instead of " + num(n, 0) + " (tolerance " +
                       num(allowed, 9) + " periods)");
-    const double want_deg = generator_phase_deg(p.sine.phase_rad);
+    const double want_deg = generator_phase_deg(p.sine.phase_rad, dialect_->phase_sign());
     const double dphi = angle_distance_deg(r.phase_deg.value, want_deg);
-    const double phi_allowed = std::max(opt_.phase_tolerance_deg, r.phase_deg.resolution);
+    // The instrument keeps the phase to its resolution: half a step is exact.
+    const double phi_allowed = std::max({opt_.phase_tolerance_deg, r.phase_deg.resolution,
+                                         0.5 * limits_.phase_resolution_deg * (1 + 1e-9)});
     if (!(dphi <= phi_allowed))
         bad.push_back("phase reads back as " + num(r.phase_deg.value) + " deg, set " +
                       num(want_deg) + " deg");
-    if (const auto q = dialect_->state_query(p.channel)) {
-        for (auto& m : dialect_->state_mismatches(ask(*q), p.sine))
-            bad.push_back(std::move(m));
-    }
+    for (const auto& c : dialect_->channel_checks(p.channel, p.sine, opt_.load))
+        if (auto m = c.judge(ask(c.query))) bad.push_back(c.query + ": " + *m);
     if (bad.empty()) return;
     std::string msg = describe() + ", channel " + std::to_string(p.channel) + ":";
     for (const auto& b : bad)
@@ -150,6 +201,7 @@ void signal_generator::verify(const channel_program& p, double exposure_s) {
 void signal_generator::sync_phase() {
     for (const auto& c : dialect_->phase_sync())
         send(c);
+    barrier("the phase sync");
     check_errors("the phase sync");
 }
 

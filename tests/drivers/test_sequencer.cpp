@@ -239,9 +239,9 @@ TEST_CASE("the folder written reads back with the right subframes") {
 }
 
 TEST_CASE("a device lost mid-capture: an error, and no folder") {
-    emulator_faults f;
-    f.lost_at = 40; // well after identification, during the sequence
-    bench b(1, 1, 4, 2, f);
+    bench b(1, 1, 4, 2);
+    // Well after identification and setup, during the sequence.
+    b.emus[0]->faults().lost_at = b.emus[0]->transfers() + 100;
     dtof::drivers::test::temp_folder tmp;
     bool lost = false;
     try {

@@ -8,6 +8,7 @@
 // channel is programmed at p = psi + 90 deg, wrapped into [0, 360): the
 // illumination (psi = 0) then is exactly cos(2 pi f_g t) and every sensor
 // reference cos(2 pi f t + psi), with t = 0 at the sync.
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -26,6 +27,38 @@ struct sine_setting {
 
 enum class generator_family { keysight_trueform, rigol_dg1000z, siglent_sdg };
 
+/// The load the amplitude is calibrated for: the instrument doubles its
+/// open-circuit voltage for high impedance. The prototype drives the
+/// high-impedance inputs of the light driver and the sensor modulation, so
+/// high_z is the default; set fifty_ohm when the cable is terminated.
+enum class output_load { high_z, fifty_ohm };
+
+/// The 10 MHz timebase: the instrument's own, or one fed to its reference
+/// input (to lock two generators, or a generator to the camera's clock).
+enum class reference_clock { internal, external };
+
+/// What every configuration starts from (sent after *RST and *CLS).
+struct instrument_setup {
+    int channels = 2;
+    output_load load = output_load::high_z;
+    reference_clock reference = reference_clock::internal;
+};
+
+/// Published limits of one model (datasheets; see drivers/README.md for the
+/// check at first power-up).
+struct model_limits {
+    std::string model;                 ///< as matched, e.g. "33522B"
+    double max_sine_hz = 0.0;          ///< highest sine frequency [Hz]
+    double phase_resolution_deg = 0.0; ///< smallest phase step the instrument keeps [deg]
+};
+
+/// One read-back check: the query, and a judge returning what is wrong with
+/// the answer (nothing when it is right).
+struct state_check {
+    std::string query;
+    std::function<std::optional<std::string>(std::string_view)> judge;
+};
+
 /// "Keysight Technologies,33622A,MY53000001,A.02.03" split at the commas.
 struct instrument_identity {
     std::string manufacturer;
@@ -34,6 +67,11 @@ struct instrument_identity {
     std::string firmware;
     std::string raw; ///< the *IDN? response as received
 };
+
+/// The limits of an identified instrument of family `f`; a model not in the
+/// table gets the family's lowest maximum frequency and coarsest phase step,
+/// with `model` saying so.
+model_limits limits_for(const instrument_identity& id, generator_family f);
 
 /// Parses an *IDN? response (also the Siglent "*IDN SDG,..." form); throws
 /// instrument_error when it has fewer than two fields.
@@ -55,8 +93,10 @@ readback_value parse_scpi_number(std::string_view text);
 /// zeros removed: 30000666.666667, 1, 0.5, 90.
 std::string format_scpi_number(double v, int decimals = 6);
 
-/// Generator phase [deg, in [0, 360)] for model phase psi [rad] (see above).
-double generator_phase_deg(double psi_rad);
+/// Generator phase [deg, in [0, 360)] for model phase psi [rad] (see above),
+/// for an instrument whose programmed phase advances the sine (sign +1), or
+/// delays it (sign -1: it is programmed at -(psi + 90 deg)).
+double generator_phase_deg(double psi_rad, int sign = +1);
 /// The inverse: model phase [rad, in (-pi, pi]] of a generator phase [deg].
 double model_phase_rad(double generator_deg);
 
@@ -65,8 +105,29 @@ class scpi_dialect {
     virtual ~scpi_dialect() = default;
     virtual generator_family family() const = 0;
     virtual std::string name() const = 0;
-    /// Sent once after identification: units, channel coupling off.
-    virtual std::vector<std::string> setup(int channels) const = 0;
+    /// Sign of the programmed phase: +1 when a phase p starts the sine at
+    /// sin(2 pi f t + p) after the sync (p advances the waveform), -1 when it
+    /// delays it. Every supported guide describes the phase as the start
+    /// phase, so all three are +1; drivers/README.md gives the one-minute
+    /// scope check.
+    virtual int phase_sign() const { return +1; }
+    /// The known state everything starts from: reset and clear status.
+    virtual std::vector<std::string> reset() const { return {"*RST", "*CLS"}; }
+    /// Sent once after the reset: burst, sweep, modulation, coupling and
+    /// tracking off, amplitude unit, output load and reference clock.
+    virtual std::vector<std::string> setup(const instrument_setup& s) const = 0;
+    /// Alternative commands, tried in order, that select the phase-locked
+    /// (common timebase) mode where an instrument has one; with the query
+    /// telling whether it took. Empty where the channels always share it.
+    virtual std::vector<std::string> phase_lock_commands() const { return {}; }
+    virtual std::optional<std::string> phase_lock_query() const { return std::nullopt; }
+    virtual bool phase_locked(std::string_view) const { return true; }
+    /// Read-back of the setup (coupling, tracking, reference, burst...).
+    virtual std::vector<state_check> setup_checks(const instrument_setup& s) const = 0;
+    /// Read-back of one programmed channel: waveform, amplitude, offset,
+    /// load and output state (frequency and phase are checked separately).
+    virtual std::vector<state_check> channel_checks(int channel, const sine_setting& sine,
+                                                    output_load load) const = 0;
     /// Sine at the setting on `channel` (1-based).
     virtual std::vector<std::string> configure(int channel, const sine_setting& s) const = 0;
     virtual std::vector<std::string> output_on(int channel) const = 0;
@@ -81,13 +142,11 @@ class scpi_dialect {
     virtual std::optional<std::string> error_query() const = 0;
     /// An error-queue entry: empty for "no error", else the entry's text.
     virtual std::optional<std::string> parse_error(std::string_view response) const;
-    /// For instruments without an error queue: a query returning the whole
-    /// channel state, and the differences from what was programmed (empty when
-    /// everything matches). The default has none.
-    virtual std::optional<std::string> state_query(int channel) const;
-    virtual std::vector<std::string> state_mismatches(std::string_view response,
-                                                      const sine_setting& s) const;
 };
+
+/// Differences of a Siglent `Cn:BSWV?` answer from the programmed sine
+/// (waveform, amplitude, offset); empty when everything matches.
+std::vector<std::string> siglent_bswv_mismatches(std::string_view response, const sine_setting& s);
 
 /// Keysight/Agilent 33500B and 33600A Trueform generators.
 std::unique_ptr<scpi_dialect> make_keysight_dialect();

@@ -2,9 +2,12 @@
 // The two-channel signal generator of the prototype: channel 1 drives the
 // light source at f_g, channel 2 the sensor modulation at the subframe's
 // frequency and phase, both sines, phase-locked by the instrument's phase
-// sync. After every configuration the instrument's error queue is read
-// (Siglent: its whole channel state instead) and each programmed frequency
-// and phase is read back; any queued error or mismatch throws.
+// sync. It starts from a known state (*RST, *CLS, burst, sweep, modulation,
+// coupling and tracking off, load, units, reference clock), refuses a plan
+// beyond the model's published limits before sending anything, and after
+// every configuration reads the error queue (where there is one) and reads
+// back frequency, phase, waveform, amplitude, offset, load and output state;
+// any queued error or mismatch throws.
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -27,6 +30,13 @@ struct generator_options {
     int max_error_entries = 32;
     /// Number of output channels to set up (most instruments: 2).
     int channels = 2;
+    /// The load the amplitudes are meant for (default: high impedance).
+    output_load load = output_load::high_z;
+    /// The 10 MHz timebase (default: the instrument's own).
+    reference_clock reference = reference_clock::internal;
+    /// Send *RST and *CLS before the setup (off: keep the front-panel state
+    /// except what the setup sets).
+    bool reset = true;
 };
 
 /// One channel of one configuration step.
@@ -53,6 +63,9 @@ class signal_generator {
     const instrument_identity& identity() const { return id_; }
     const scpi_dialect& dialect() const { return *dialect_; }
     const generator_options& options() const { return opt_; }
+    /// The model's limits used for the plan check and the read-back tolerance.
+    const model_limits& limits() const { return limits_; }
+    /// "Keysight 33622A on ... (reference internal, load high-Z)".
     std::string describe() const;
 
     /// Programs `channels` for an exposure of `exposure_s` seconds and verifies
@@ -61,7 +74,8 @@ class signal_generator {
     /// a queued error; readback_mismatch for a read-back beyond tolerance.
     void program(std::span<const channel_program> channels, double exposure_s);
 
-    /// Phase sync of all channels (the common phase origin), then an error check.
+    /// Phase sync of all channels (the common phase origin), then *OPC? as a
+    /// barrier (it returns after the instrument has acted), then an error check.
     void sync_phase();
 
     /// Reads the error queue until empty; throws instrument_error listing the
@@ -77,10 +91,13 @@ class signal_generator {
   private:
     void setup();
     void verify(const channel_program& p, double exposure_s);
+    void run_checks(const std::vector<state_check>& checks, const std::string& context);
+    void barrier(const std::string& context);
     scpi_port* port_;
     std::unique_ptr<scpi_dialect> dialect_;
     generator_options opt_;
     instrument_identity id_;
+    model_limits limits_;
     std::vector<int> enabled_;
 };
 
