@@ -81,23 +81,47 @@ double quantity(const std::string& text, const std::vector<std::pair<std::string
                              "; use " + known);
 }
 
-bool is_usbtmc_or_generator(const usb_device_info& d) {
-    return d.find_interface(usbtmc_interface_class, usbtmc_interface_subclass) != nullptr ||
-           generator_vendor(d.vendor_id);
+bool is_generator(const usb_device_info& d) {
+    return classify_device(d) == device_role::generator;
 }
 
 std::vector<usb_device_info> find_generators(const usb_context& ctx, const std::string& spec) {
     std::vector<usb_device_info> all = ctx.enumerate({}, true), out;
     if (spec == "usb") {
         for (auto& d : all)
-            if (is_usbtmc_or_generator(d)) out.push_back(d);
+            if (is_generator(d)) out.push_back(d);
+        return out;
+    }
+    const std::string ids = spec.rfind("usb:", 0) == 0 ? spec.substr(4) : spec;
+    const auto colon = ids.find(':');
+    if (colon == std::string::npos) {
+        // Serial numbers or bus paths, in the order given.
+        std::size_t start = 0;
+        for (std::size_t i = 0; i <= ids.size(); ++i)
+            if (i == ids.size() || ids[i] == ',') {
+                const std::string sel = trim(ids.substr(start, i - start));
+                start = i + 1;
+                if (sel.empty()) continue;
+                std::vector<usb_device_info> hit;
+                for (auto& d : all)
+                    if (device_selected(d, sel)) hit.push_back(d);
+                if (hit.empty())
+                    throw driver_error(
+                        "--generator: no USB device has serial number or bus path '" + sel +
+                        "' ('dtof devices' lists them)");
+                if (hit.size() > 1)
+                    throw driver_error("--generator: '" + sel + "' names " +
+                                       std::to_string(hit.size()) +
+                                       " devices; give the bus path instead");
+                if (!is_generator(hit.front()))
+                    throw driver_error("--generator: " + hit.front().id() + " (" +
+                                       hit.front().product +
+                                       ") is not a supported signal generator");
+                out.push_back(hit.front());
+            }
         return out;
     }
     // usb:VID:PID
-    const std::string ids = spec.substr(4);
-    const auto colon = ids.find(':');
-    if (colon == std::string::npos)
-        throw usage_error("--generator " + spec + ": expected usb:VID:PID");
     char* e1 = nullptr;
     char* e2 = nullptr;
     const std::string vs = ids.substr(0, colon), ps = ids.substr(colon + 1);
@@ -117,7 +141,46 @@ generator_family family_of(const std::string& name) {
     throw usage_error("--generator emulated:" + name + ": expected keysight, rigol or siglent");
 }
 
+bool generator_model(std::string s) {
+    s = lower(s);
+    // Keysight/Agilent Trueform 335xxB / 336xxA, Rigol DG1000Z, Siglent SDG.
+    for (std::size_t i = 0; i + 5 <= s.size(); ++i) {
+        const auto digits = [&](std::size_t at, std::size_t n) {
+            for (std::size_t k = 0; k < n; ++k)
+                if (at + k >= s.size() || !std::isdigit(static_cast<unsigned char>(s[at + k])))
+                    return false;
+            return true;
+        };
+        const bool word_start = i == 0 || !std::isalnum(static_cast<unsigned char>(s[i - 1]));
+        if (!word_start) continue;
+        if ((s.compare(i, 3, "335") == 0 || s.compare(i, 3, "336") == 0) && digits(i, 5))
+            return true;
+        if (s.compare(i, 3, "dg1") == 0 && digits(i + 2, 3) && i + 5 < s.size() && s[i + 5] == 'z')
+            return true;
+        if (s.compare(i, 3, "sdg") == 0) return true;
+    }
+    return false;
+}
+
 } // namespace
+
+device_role classify_device(const usb_device_info& d) {
+    if (d.vendor_id == vid_pmd) return device_role::camera;
+    const bool usbtmc = d.find_interface(usbtmc_interface_class, usbtmc_interface_subclass);
+    if (!usbtmc && !generator_vendor(d.vendor_id)) return device_role::other;
+    if (d.vendor_id == vid_rigol && d.product_id == 0x0642)
+        return device_role::generator; // DG1000Z
+    if (generator_model(d.product) || generator_model(d.serial_number))
+        return device_role::generator;
+    return device_role::instrument;
+}
+
+bool device_selected(const usb_device_info& d, const std::string& selector) {
+    if (selector.empty()) return false;
+    if (!d.serial_number.empty() && d.serial_number == selector) return true;
+    if (!d.port_path.empty() && d.port_path == selector) return true;
+    return selector == std::to_string(d.bus) + "." + std::to_string(d.address);
+}
 
 int run_devices(std::ostream& out, std::ostream& err) {
     (void)err;
@@ -133,10 +196,13 @@ int run_devices(std::ostream& out, std::ostream& err) {
     bool permission = false;
     for (const auto& d : all) {
         std::string kind;
-        if (is_usbtmc_or_generator(d))
-            kind = "generator";
-        else if (d.vendor_id == vid_pmd)
-            kind = "camera   ";
+        const auto role = classify_device(d);
+        if (role == device_role::generator)
+            kind = "generator ";
+        else if (role == device_role::instrument)
+            kind = "instrument";
+        else if (role == device_role::camera)
+            kind = "camera    ";
         else
             continue;
         ++shown;
@@ -144,10 +210,12 @@ int run_devices(std::ostream& out, std::ostream& err) {
         if (!d.manufacturer.empty() || !d.product.empty())
             out << "  " << d.manufacturer << (d.manufacturer.empty() ? "" : " ") << d.product;
         if (!d.serial_number.empty()) out << "  serial " << d.serial_number;
+        if (!d.port_path.empty()) out << "  path " << d.port_path;
         if (const auto* i = d.find_interface(usbtmc_interface_class, usbtmc_interface_subclass))
             out << "  [USBTMC interface " << int(i->number)
                 << (i->interface_protocol == 1 ? ", USB488" : "") << "]";
-        if (kind == "camera   ")
+        if (role == device_role::instrument) out << "  [not a supported signal generator]";
+        if (role == device_role::camera)
             out << "  [PMD; its protocol is not public: use --camera usb:DESCRIPTOR with a known "
                    "stream "
                    "format]";
@@ -274,8 +342,24 @@ int run_capture(const capture_options& opt, std::ostream& out, std::ostream& err
             for (std::size_t i = 0; i < generators_needed; ++i)
                 transports.push_back(usb_transport::open_usbtmc(context(), found[i]));
         } else {
-            throw usage_error("--generator " + opt.generator +
-                              ": expected emulated[:keysight|rigol|siglent], usb or usb:VID:PID");
+            // Serial numbers or bus paths.
+            std::vector<usb_device_info> found;
+            try {
+                found = find_generators(context(), opt.generator);
+            } catch (const driver_error& e) {
+                throw usage_error("--generator " + opt.generator +
+                                  ": expected emulated[:keysight|rigol|siglent], usb, usb:VID:PID, "
+                                  "or serial numbers / bus paths; " +
+                                  e.what());
+            }
+            if (found.size() < generators_needed)
+                throw usage_error(
+                    "--generator " + opt.generator + ": names " + std::to_string(found.size()) +
+                    " generator(s), the capture needs " + std::to_string(generators_needed) +
+                    " (expected emulated[:keysight|rigol|siglent], usb, usb:VID:PID, "
+                    "or serial numbers / bus paths separated by ',')");
+            for (std::size_t i = 0; i < generators_needed; ++i)
+                transports.push_back(usb_transport::open_usbtmc(context(), found[i]));
         }
         for (auto& t : transports) {
             usbtmc_quirks q;

@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -105,16 +106,35 @@ usb_camera_descriptor parse_camera_descriptor(std::string_view text) {
             d.discard_frames = static_cast<int>(integer(key, v, 0, 1000));
         else if (key == "sensor")
             d.sensor = static_cast<int>(integer(key, v, 0, 1));
-        else
+        else if (key == "serial")
+            d.serial = v;
+        else if (key == "path")
+            d.path = v;
+        else if (key == "exposure") {
+            d.fixed_exposure_s = real(key, v);
+            if (!(d.fixed_exposure_s > 0)) bad("\"exposure\" must be positive (seconds)");
+        } else if (key == "magic") {
+            std::string h = lower(v);
+            if (h.rfind("0x", 0) == 0) h.erase(0, 2);
+            if (h.empty() || h.size() % 2 ||
+                h.find_first_not_of("0123456789abcdef") != std::string::npos)
+                bad("\"magic\" is \"" + v + "\", expected hexadecimal bytes (e.g. 0x5aa5)");
+            for (std::size_t i = 0; i < h.size(); i += 2)
+                d.magic.push_back(
+                    static_cast<std::uint8_t>(std::stoi(h.substr(i, 2), nullptr, 16)));
+        } else
             bad("unknown key \"" + key +
                 "\"; known: vid, pid, interface, endpoint, width, height, header, format, gain, "
-                "offset, discard, sensor");
+                "offset, discard, sensor, serial, path, magic, exposure");
     }
     if (!have_vid || !have_pid)
         bad("\"vid\" and \"pid\" are required (e.g. vid=0x1c28,pid=0xc012)");
     if (!have_w || !have_h)
         bad("\"width\" and \"height\" are required (e.g. width=160,height=120)");
     if (!(d.gain_e_per_dn > 0)) bad("\"gain\" must be positive");
+    if (d.magic.size() > d.header_bytes)
+        bad("\"magic\" has " + std::to_string(d.magic.size()) + " bytes but \"header\" only " +
+            std::to_string(d.header_bytes) + ": the magic is part of the header");
     return d;
 }
 
@@ -133,6 +153,16 @@ frame decode_raw_frame(std::span<const std::uint8_t> bytes, const usb_camera_des
                            "camera frame: received " + std::to_string(bytes.size()) +
                                " bytes, more than the " + std::to_string(want) +
                                " of one frame; check width, height and header in the descriptor");
+    for (std::size_t i = 0; i < d.magic.size(); ++i)
+        if (bytes[i] != d.magic[i]) {
+            char b[96];
+            std::snprintf(b, sizeof b, "byte %zu is 0x%02x where the header magic has 0x%02x", i,
+                          bytes[i], d.magic[i]);
+            throw camera_error(camera_error::kind::bad_frame,
+                               std::string("camera frame: ") + b +
+                                   "; the stream is misaligned (a frame began mid-transfer) or "
+                                   "the descriptor's magic is wrong");
+        }
     frame f;
     f.width = d.width;
     f.height = d.height;
@@ -147,6 +177,11 @@ frame decode_raw_frame(std::span<const std::uint8_t> bytes, const usb_camera_des
         f.difference_e[i] = static_cast<float>(d.gain_e_per_dn * (dn - d.offset_dn));
     }
     return f;
+}
+
+std::size_t frame_transfer_bytes(const usb_camera_descriptor& d, std::size_t max_packet_size) {
+    const std::size_t m = max_packet_size == 0 ? 1 : max_packet_size;
+    return (d.frame_bytes() + m - 1) / m * m;
 }
 
 usb_camera::usb_camera(const usb_context& ctx, usb_camera_descriptor d, hook on_start, hook on_stop)
@@ -164,7 +199,13 @@ std::string usb_camera::describe() const {
     char b[64];
     std::snprintf(b, sizeof b, "USB camera %04x:%04x endpoint 0x%02x", d_.vendor_id, d_.product_id,
                   d_.endpoint);
-    return b;
+    std::string s = b;
+    if (!d_.serial.empty()) s += " serial " + d_.serial;
+    if (!d_.path.empty()) s += " path " + d_.path;
+    s += d_.fixed_exposure_s > 0
+             ? ", exposure fixed at " + std::to_string(d_.fixed_exposure_s) + " s (descriptor)"
+             : ", exposure not programmed over USB (recorded as requested, unverified)";
+    return s;
 }
 
 void usb_camera::open() {
@@ -172,12 +213,24 @@ void usb_camera::open() {
     usb_match m;
     m.vendor_id = d_.vendor_id;
     m.product_id = d_.product_id;
-    const auto found = ctx_->enumerate(m, false);
+    std::vector<usb_device_info> found;
+    for (auto& i : ctx_->enumerate(m, !d_.serial.empty()))
+        if ((d_.serial.empty() || i.serial_number == d_.serial) &&
+            (d_.path.empty() || i.port_path == d_.path))
+            found.push_back(i);
     if (found.empty())
         throw camera_error(camera_error::kind::bad_descriptor,
                            describe() + ": no such device on the USB bus (is it connected and "
                                         "powered? 'dtof devices' lists what is visible)");
+    if (found.size() > 1)
+        throw camera_error(camera_error::kind::bad_descriptor,
+                           describe() + ": " + std::to_string(found.size()) +
+                               " identical cameras are connected; add serial=... or path=... to "
+                               "the descriptor ('dtof devices' lists them)");
     dev_ = std::make_unique<usb_device>(*ctx_, found.front());
+    for (const auto& itf : found.front().interfaces)
+        for (const auto& ep : itf.endpoints)
+            if (ep.address == d_.endpoint && ep.max_packet_size) max_packet_ = ep.max_packet_size;
     claim_ = dev_->claim(d_.interface_number, true);
 }
 
@@ -185,7 +238,14 @@ void usb_camera::set_exposure(double seconds) {
     if (!(seconds > 0))
         throw camera_error(camera_error::kind::bad_frame,
                            describe() + ": exposure must be positive");
-    exposure_s_ = seconds;
+    if (d_.fixed_exposure_s > 0 &&
+        std::fabs(seconds - d_.fixed_exposure_s) > 1e-9 * d_.fixed_exposure_s)
+        throw camera_error(camera_error::kind::bad_descriptor,
+                           describe() + ": the capture needs an exposure of " +
+                               std::to_string(seconds) + " s but this camera runs at " +
+                               std::to_string(d_.fixed_exposure_s) +
+                               " s and cannot be programmed over USB");
+    exposure_s_ = d_.fixed_exposure_s > 0 ? d_.fixed_exposure_s : seconds;
 }
 
 void usb_camera::start() {
@@ -208,12 +268,14 @@ frame usb_camera::read_frame(std::chrono::milliseconds timeout) {
         throw camera_error(camera_error::kind::not_started,
                            describe() + ": read_frame without start() and trigger()");
     triggered_ = false;
-    async_bulk_transfer xfer(*dev_, d_.endpoint, d_.frame_bytes());
+    // Whole packets: a padded last packet fits and is judged by the frame check.
+    async_bulk_transfer xfer(*dev_, d_.endpoint, frame_transfer_bytes(d_, max_packet_));
     std::vector<std::uint8_t> bytes;
     double start_s = 0.0;
     for (int i = 0; i <= d_.discard_frames; ++i) {
         // The stream runs free: the kept frame's exposure is taken to begin
-        // when its transfer is submitted (accurate to one frame period).
+        // when its transfer is submitted (host clock, after this exposure's
+        // phase sync; accurate to one frame period, not a hardware timestamp).
         start_s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - pending_.phase_origin)
                 .count();

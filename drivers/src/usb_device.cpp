@@ -278,41 +278,53 @@ void handle_until(libusb_context* ctx, int* completed, std::chrono::steady_clock
 
 async_bulk_transfer::async_bulk_transfer(usb_device& device, std::uint8_t endpoint,
                                          std::size_t length)
-    : device_(&device), endpoint_(endpoint), buffer_(length) {
+    : device_(&device), endpoint_(endpoint), slot_(new slot) {
+    slot_->buffer.resize(length);
     transfer_ = libusb_alloc_transfer(0);
-    if (!transfer_) throw usb_error(LIBUSB_ERROR_NO_MEM, "allocate a USB transfer: out of memory");
+    if (!transfer_) {
+        delete slot_;
+        throw usb_error(LIBUSB_ERROR_NO_MEM, "allocate a USB transfer: out of memory");
+    }
 }
 
 async_bulk_transfer::~async_bulk_transfer() {
     if (in_flight_) cancel_and_drain();
     if (!in_flight_) {
-        if (transfer_) libusb_free_transfer(transfer_);
+        libusb_free_transfer(transfer_);
+        delete slot_;
         return;
     }
     // libusb never gave the transfer back: it may still write into the
-    // buffer, so both are left allocated (moving a vector keeps its storage).
-    (void)new std::vector<std::uint8_t>(std::move(buffer_));
+    // buffer and will call on_complete. The slot stays allocated and marked,
+    // and on_complete frees it and the transfer; user_data points at the
+    // slot, never at this object.
+    slot_->abandoned = true;
 }
 
 void LIBUSB_CALL async_bulk_transfer::on_complete(libusb_transfer* t) {
-    auto* self = static_cast<async_bulk_transfer*>(t->user_data);
-    self->completed_ = 1;
+    auto* s = static_cast<slot*>(t->user_data);
+    s->completed = 1;
+    if (s->abandoned) {
+        libusb_free_transfer(t);
+        delete s;
+    }
 }
 
 void async_bulk_transfer::submit(std::chrono::milliseconds timeout,
                                  std::span<const std::uint8_t> out) {
     if (in_flight_) throw driver_error("async bulk transfer: submitted twice before completion");
     device_->check_alive("submit bulk transfer");
+    auto& buffer = slot_->buffer;
     if ((endpoint_ & 0x80) == 0) {
-        if (out.size() > buffer_.size()) buffer_.resize(out.size());
-        std::memcpy(buffer_.data(), out.data(), out.size());
-        buffer_.resize(out.size());
+        if (out.size() > buffer.size()) buffer.resize(out.size());
+        std::memcpy(buffer.data(), out.data(), out.size());
+        buffer.resize(out.size());
     }
     timeout_ = timeout;
-    completed_ = 0;
-    libusb_fill_bulk_transfer(transfer_, device_->native(), endpoint_, buffer_.data(),
-                              static_cast<int>(buffer_.size()), &async_bulk_transfer::on_complete,
-                              this, timeout_ms(timeout));
+    slot_->completed = 0;
+    libusb_fill_bulk_transfer(transfer_, device_->native(), endpoint_, buffer.data(),
+                              static_cast<int>(buffer.size()), &async_bulk_transfer::on_complete,
+                              slot_, timeout_ms(timeout));
     const int rc = libusb_submit_transfer(transfer_);
     if (rc != 0) device_->fail(rc, "submit bulk transfer", endpoint_, timeout);
     in_flight_ = true;
@@ -320,16 +332,16 @@ void async_bulk_transfer::submit(std::chrono::milliseconds timeout,
 
 void async_bulk_transfer::cancel_and_drain() noexcept {
     libusb_cancel_transfer(transfer_);
-    handle_until(device_->context().native(), &completed_,
+    handle_until(device_->context().native(), &slot_->completed,
                  std::chrono::steady_clock::now() + cancel_grace);
-    if (completed_) in_flight_ = false;
+    if (slot_->completed) in_flight_ = false;
 }
 
 std::vector<std::uint8_t> async_bulk_transfer::wait(std::chrono::milliseconds max_wait) {
     if (!in_flight_) throw driver_error("async bulk transfer: wait() without submit()");
-    handle_until(device_->context().native(), &completed_,
+    handle_until(device_->context().native(), &slot_->completed,
                  std::chrono::steady_clock::now() + max_wait);
-    if (!completed_) {
+    if (!slot_->completed) {
         cancel_and_drain();
         auto op = device_->s_->op("asynchronous bulk transfer", endpoint_, max_wait);
         if (in_flight_)
@@ -343,7 +355,7 @@ std::vector<std::uint8_t> async_bulk_transfer::wait(std::chrono::milliseconds ma
     case LIBUSB_TRANSFER_COMPLETED: {
         std::vector<std::uint8_t> out;
         if (endpoint_ & 0x80)
-            out.assign(buffer_.begin(), buffer_.begin() + transfer_->actual_length);
+            out.assign(slot_->buffer.begin(), slot_->buffer.begin() + transfer_->actual_length);
         return out;
     }
     case LIBUSB_TRANSFER_TIMED_OUT:

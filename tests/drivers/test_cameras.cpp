@@ -187,3 +187,50 @@ TEST_CASE("the simulated camera composes checkerboard sites from per-subframe re
     CHECK(camera_reason([&] { other.read_frame(std::chrono::milliseconds(1)); }) ==
           camera_error::kind::bad_frame);
 }
+
+TEST_CASE("a misaligned stream is recognised by the header magic") {
+    const auto d = parse_camera_descriptor(
+        "vid=0x1c28,pid=0xc012,width=2,height=1,header=4,format=u16le,magic=0x5AA5");
+    REQUIRE(d.magic == bytes{0x5A, 0xA5});
+    const bytes good = {0x5A, 0xA5, 0x00, 0x00, 0x01, 0x00, 0x02, 0x00};
+    CHECK(decode_raw_frame(good, d).difference_e == std::vector<float>{1.0f, 2.0f});
+    // The same bytes two positions late: the frame began mid-transfer.
+    const bytes shifted = {0x02, 0x00, 0x5A, 0xA5, 0x00, 0x00, 0x01, 0x00};
+    try {
+        decode_raw_frame(shifted, d);
+        FAIL("a shifted frame was decoded");
+    } catch (const camera_error& e) {
+        CHECK(e.reason() == camera_error::kind::bad_frame);
+        CHECK(std::string(e.what()).find("misaligned") != std::string::npos);
+    }
+    CHECK(camera_reason([] {
+              parse_camera_descriptor("vid=1,pid=2,width=2,height=1,header=1,magic=0x5AA5");
+          }) == camera_error::kind::bad_descriptor);
+    CHECK(camera_reason([] {
+              parse_camera_descriptor("vid=1,pid=2,width=2,height=1,magic=xyz");
+          }) == camera_error::kind::bad_descriptor);
+}
+
+TEST_CASE("camera selection and exposure keys; transfers are whole packets") {
+    const auto d = parse_camera_descriptor(
+        "vid=0x1c28,pid=0xc012,width=160,height=120,serial=0005-1234,path=1-2.3,exposure=0.0015");
+    CHECK(d.serial == "0005-1234");
+    CHECK(d.path == "1-2.3");
+    CHECK(d.fixed_exposure_s == 0.0015);
+    CHECK(frame_transfer_bytes(d, 512) == 38400); // 160 x 120 x 2 = 75 packets
+    auto h = d;
+    h.header_bytes = 4;
+    CHECK(frame_transfer_bytes(h, 512) == 38912); // 38404 rounded up to 76 packets
+    CHECK(frame_transfer_bytes(h, 64) == 38464);
+    try {
+        usb_context ctx;
+        usb_camera cam(ctx, d);
+        CHECK(camera_reason([&] { cam.set_exposure(0.002); }) ==
+              camera_error::kind::bad_descriptor);
+        CHECK_NOTHROW(cam.set_exposure(0.0015));
+        CHECK(cam.describe().find("exposure fixed") != std::string::npos);
+        CHECK(cam.describe().find("serial 0005-1234") != std::string::npos);
+    } catch (const usb_error& e) {
+        MESSAGE("no libusb here: " << e.what());
+    }
+}

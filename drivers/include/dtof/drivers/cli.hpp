@@ -16,21 +16,45 @@
 #include "capture_sequencer.hpp"
 #include "emulated_generator.hpp"
 #include "simulated_camera.hpp"
+#include "usb_context.hpp"
 
 namespace dtof::drivers {
 
-/// Lists the USB devices that look like a supported generator (a USBTMC
-/// interface, or the vendor ids of Keysight 0957, Rigol 1AB1, Siglent
-/// F4EC/F4ED) or camera (PMD 1C28), or says plainly that none was found and
-/// why (no USB bus, no permission). Returns 0 also when nothing is found.
+/// What a USB device is to dtof.
+enum class device_role {
+    generator,  ///< a supported signal generator (Keysight 335xx/336xx, Rigol DG1000Z, Siglent SDG)
+    instrument, ///< another USBTMC instrument or test-equipment vendor device (scope, meter...)
+    camera,     ///< a PMD camera (vendor 1C28)
+    other,
+};
+
+/// The role of a device from its ids and descriptor strings: a generator by
+/// its product id (Rigol DG1000Z 1AB1:0642) or by a generator model in its
+/// product string or serial number (335.., 336.., DG1..Z, SDG..); a
+/// USBTMC interface or a Keysight/Rigol/Siglent vendor id alone makes only
+/// an instrument (oscilloscopes and meters of the same vendors).
+device_role classify_device(const usb_device_info& d);
+
+/// True when `selector` names the device: its serial number, its bus path
+/// ("1-2.3") or "bus.address" ("1.4").
+bool device_selected(const usb_device_info& d, const std::string& selector);
+
+/// Lists the USB devices that are supported generators, other instruments
+/// (marked as not usable as generators) or cameras (PMD 1C28), with serial
+/// number and bus path for --generator / --camera, or says plainly that none
+/// was found and why (no USB bus, no permission). Returns 0 also when nothing
+/// is found.
 int run_devices(std::ostream& out, std::ostream& err);
 
 struct capture_options {
     /// "emulated" or "emulated:keysight|rigol|siglent"; "usb" (every supported
-    /// generator found, in bus order); "usb:VID:PID" (hexadecimal, e.g. usb:0957:2807).
+    /// generator found, in bus order); "usb:VID:PID" (hexadecimal, e.g.
+    /// usb:0957:2807); or serial numbers / bus paths, one per generator
+    /// needed, separated by ',' ("MY53000001" or "usb:1-2.3,1-4").
     std::string generator = "emulated";
     /// "sim"; "replay:DIR" (a capture folder); "usb:DESCRIPTOR" (see
-    /// parse_camera_descriptor; two descriptors separated by ';' for dual_sensor).
+    /// parse_camera_descriptor; two descriptors separated by ';' for
+    /// dual_sensor, told apart by serial=SERIAL or path=BUS-PATH keys).
     std::string camera = "sim";
     /// "F,T[,offset]": illumination frequency (Hz, kHz, MHz suffixes), exposure
     /// (s, ms, us), heterodyne offset l - k (default 1): "30MHz,1.5ms".

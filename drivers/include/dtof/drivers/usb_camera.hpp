@@ -17,6 +17,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "camera.hpp"
 #include "usb_context.hpp"
@@ -42,6 +43,15 @@ struct usb_camera_descriptor {
     double offset_dn = 0.0;     ///< digital number of A - B = 0
     int discard_frames = 0;     ///< frames dropped after each trigger (exposed before settling)
     int sensor = 0;             ///< which sensor of a dual-sensor rig
+    std::string serial;         ///< USB serial number to open (two identical cameras)
+    std::string path;           ///< or the bus path ("1-2.3", see 'dtof devices')
+    /// Bytes every frame starts with (within the header), checked so a
+    /// misaligned stream is an error instead of a silently shifted image.
+    std::vector<std::uint8_t> magic;
+    /// The exposure the camera runs at when it cannot be programmed over USB
+    /// [s]; 0: unknown. A request for another exposure is then an error, and
+    /// a frame records this value, never the request.
+    double fixed_exposure_s = 0.0;
 
     std::size_t frame_bytes() const {
         return header_bytes +
@@ -50,15 +60,22 @@ struct usb_camera_descriptor {
 };
 
 /// Parses "vid=0x1c28,pid=0xc012,interface=0,endpoint=0x82,width=160,height=120,
-/// header=0,format=s16le[,gain=..][,offset=..][,discard=..][,sensor=..]"; the
+/// header=0,format=s16le[,gain=..][,offset=..][,discard=..][,sensor=..]
+/// [,serial=..][,path=..][,magic=HEX][,exposure=SECONDS]"; the
 /// text may also be the path of a file holding the same keys (commas or
 /// newlines between them, '#' starts a comment). Throws camera_error
 /// (bad_descriptor) naming the key.
 usb_camera_descriptor parse_camera_descriptor(std::string_view text);
 
 /// Decodes one raw frame; throws camera_error short_frame (fewer bytes than
-/// the descriptor's frame) or bad_frame (more).
+/// the descriptor's frame) or bad_frame (more, or not starting with the
+/// descriptor's magic bytes: the stream is misaligned).
 frame decode_raw_frame(std::span<const std::uint8_t> bytes, const usb_camera_descriptor& d);
+
+/// The buffer of one frame's bulk transfer: the frame rounded up to whole
+/// packets of `max_packet_size`, so a device that pads its last packet is
+/// read whole (and reported as bad_frame) instead of overflowing the buffer.
+std::size_t frame_transfer_bytes(const usb_camera_descriptor& d, std::size_t max_packet_size);
 
 class usb_camera : public camera {
   public:
@@ -85,6 +102,7 @@ class usb_camera : public camera {
     std::unique_ptr<usb_device> dev_;
     claimed_interface claim_;
     bool started_ = false;
+    std::size_t max_packet_ = 512;
     double exposure_s_ = 0.0;
     exposure_request pending_{};
     bool triggered_ = false;

@@ -94,7 +94,11 @@ class usb_device {
 /// One asynchronous bulk transfer (libusb_submit_transfer). wait() processes
 /// USB events for at most the given time; when the time runs out the transfer
 /// is cancelled and timeout_error is thrown. The destructor cancels a transfer
-/// still in flight and waits a bounded time for libusb to give it back.
+/// still in flight and waits a bounded time for libusb to give it back; if
+/// libusb still holds it, the buffer and the completion state it points to
+/// are handed over to the completion callback, which frees them (and the
+/// transfer) whenever libusb finally returns it, so no callback ever touches
+/// freed memory.
 class async_bulk_transfer {
   public:
     /// A transfer on `endpoint` (IN if bit 7 is set) with a buffer of `length` bytes.
@@ -110,13 +114,18 @@ class async_bulk_transfer {
     bool in_flight() const { return in_flight_; }
 
   private:
+    /// What libusb's callback may touch: outlives this object when abandoned.
+    struct slot {
+        std::vector<std::uint8_t> buffer;
+        int completed = 0;
+        bool abandoned = false;
+    };
     static void on_complete(libusb_transfer* t);
     void cancel_and_drain() noexcept;
     usb_device* device_;
     std::uint8_t endpoint_;
-    std::vector<std::uint8_t> buffer_;
+    slot* slot_ = nullptr;
     libusb_transfer* transfer_ = nullptr;
-    int completed_ = 0;
     bool in_flight_ = false;
     std::chrono::milliseconds timeout_{0};
 };
