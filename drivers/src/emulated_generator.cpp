@@ -795,10 +795,16 @@ std::optional<std::string> emulated_generator::siglent(const std::vector<std::st
         return std::nullopt;
     }
     if (h.size() == 1 && (kw(h[0], "ROSCillator") || upper(h[0]) == "ROSC")) {
-        if (query) return std::string("ROSC ") + (external_ref_ ? "EXT" : "INT") + ",10MOUT,OFF";
+        if (query)
+            return std::string("ROSC ") + (external_ref_ ? "EXT" : "INT") + ",10MOUT," +
+                   (reference_out_ ? "ON" : "OFF");
         const auto v = split(args, ',');
-        if (!v.empty() && upper(v[0]) == "INT") external_ref_ = false;
-        if (!v.empty() && upper(v[0]) == "EXT") external_ref_ = true;
+        if (v.size() == 1 && upper(v[0]) == "INT")
+            external_ref_ = false;
+        else if (v.size() == 1 && upper(v[0]) == "EXT")
+            external_ref_ = true;
+        else if (v.size() != 2 || upper(v[0]) != "10MOUT" || !on_off(v[1], reference_out_))
+            return ignored();
         return std::nullopt;
     }
     if (h.size() != 2 || upper(h[0]).size() < 2 || upper(h[0])[0] != 'C') return ignored();

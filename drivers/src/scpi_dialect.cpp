@@ -277,6 +277,7 @@ class siglent_dialect final : public scpi_dialect {
             c.push_back(p + ":OUTP LOAD," + load_word(st.load, "HZ", "50"));
         }
         c.push_back(st.reference == reference_clock::internal ? "ROSC INT" : "ROSC EXT");
+        if (st.reference_output) c.push_back("ROSC 10MOUT,ON");
         return c;
     }
     std::vector<std::string> phase_lock_commands() const override {
@@ -290,11 +291,15 @@ class siglent_dialect final : public scpi_dialect {
     }
     std::vector<state_check> setup_checks(const instrument_setup& st) const override {
         const bool internal = st.reference == reference_clock::internal;
-        return {{"ROSC?", [internal](std::string_view r) -> std::optional<std::string> {
+        const bool out = st.reference_output;
+        return {{"ROSC?", [internal, out](std::string_view r) -> std::optional<std::string> {
                      const std::string u = upper(trim(r));
-                     if (u.find(internal ? "INT" : "EXT") != std::string::npos) return std::nullopt;
+                     if (u.find(internal ? "INT" : "EXT") != std::string::npos &&
+                         (!out || u.find("10MOUT,ON") != std::string::npos))
+                         return std::nullopt;
                      return "reference clock reads back as '" + std::string(trim(r)) +
-                            "', expected " + (internal ? "INT" : "EXT");
+                            "', expected " + (internal ? "INT" : "EXT") +
+                            (out ? " with 10MOUT,ON" : "");
                  }}};
     }
     std::vector<std::string> configure(int n, const sine_setting& s) const override {

@@ -47,7 +47,7 @@ std::string signal_generator::describe() const {
 
 void signal_generator::setup() {
     if (opt_.channels < 1) throw driver_error("generator_options::channels must be at least 1");
-    const instrument_setup st{opt_.channels, opt_.load, opt_.reference};
+    const instrument_setup st{opt_.channels, opt_.load, opt_.reference, opt_.reference_output};
     if (opt_.reset)
         for (const auto& c : dialect_->reset())
             send(c);

@@ -303,3 +303,12 @@ TEST_CASE("a timed-out bulk OUT is aborted and the session goes on") {
     CHECK(r.emu.bulk_out_aborts() == 1);
     CHECK_NOTHROW(gen.program(subframe(f_g, f_h, 0.0), T));
 }
+
+TEST_CASE("Siglent: the 10 MHz reference output is switched on when asked") {
+    rig r(generator_family::siglent_sdg, {});
+    generator_options o;
+    o.reference_output = true;
+    signal_generator gen(r.tmc, o);
+    CHECK(r.emu.reference_output());
+    CHECK(index_of(r.emu.commands(), "ROSC 10MOUT,ON") >= 0);
+}

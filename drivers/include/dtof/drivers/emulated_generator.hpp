@@ -106,6 +106,7 @@ class emulated_generator : public transport {
     bool coupled() const { return coupling_; }
     bool tracking() const { return tracking_; }
     bool external_reference() const { return external_ref_; }
+    bool reference_output() const { return reference_out_; }
     const std::string& angle_unit() const { return angle_unit_; }
     bool phase_locked() const { return phase_locked_; }
     /// The emulated model's maximum sine frequency and phase step.
@@ -155,6 +156,7 @@ class emulated_generator : public transport {
     bool coupling_ = false;
     bool tracking_ = false;
     bool external_ref_ = false;
+    bool reference_out_ = false;
     bool phase_locked_ = false;
     int aborts_out_ = 0;
     std::vector<channel_state> channels_;

@@ -42,6 +42,11 @@ struct instrument_setup {
     int channels = 2;
     output_load load = output_load::high_z;
     reference_clock reference = reference_clock::internal;
+    /// Drive the 10 MHz reference output (to clock a second generator or the
+    /// camera). Siglent switches it (ROSC 10MOUT,ON); the Keysight 33500B
+    /// rear-panel 10 MHz Out and the Rigol DG1000Z [10MHz In/Out] connector
+    /// have no command for it (see drivers/README.md).
+    bool reference_output = false;
 };
 
 /// Published limits of one model (datasheets; see drivers/README.md for the

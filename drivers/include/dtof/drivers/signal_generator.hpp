@@ -34,6 +34,8 @@ struct generator_options {
     output_load load = output_load::high_z;
     /// The 10 MHz timebase (default: the instrument's own).
     reference_clock reference = reference_clock::internal;
+    /// Drive the 10 MHz reference output where the instrument switches it.
+    bool reference_output = false;
     /// Send *RST and *CLS before the setup (off: keep the front-panel state
     /// except what the setup sets).
     bool reset = true;
