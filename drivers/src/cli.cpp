@@ -155,7 +155,7 @@ bool generator_model(std::string s) {
         if (!word_start) continue;
         if ((s.compare(i, 3, "335") == 0 || s.compare(i, 3, "336") == 0) && digits(i, 5))
             return true;
-        if (s.compare(i, 3, "dg1") == 0 && digits(i + 2, 3) && i + 5 < s.size() && s[i + 5] == 'z')
+        if (s.compare(i, 3, "dg1") == 0 && digits(i + 2, 4) && i + 6 < s.size() && s[i + 6] == 'z')
             return true;
         if (s.compare(i, 3, "sdg") == 0) return true;
     }

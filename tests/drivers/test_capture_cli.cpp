@@ -222,6 +222,9 @@ TEST_CASE("dtof devices: only signal generators are generators") {
           r::generator);
     CHECK(classify_device(device(0x1AB1, 0x04CE, "DS1000Z Series", "DS1ZA153401099", true)) ==
           r::instrument);
+    // Found by its product string alone (another product id, same model family).
+    CHECK(classify_device(device(0x1AB1, 0x9999, "DG1022Z", "", true)) == r::generator);
+    CHECK(classify_device(device(0x1AB1, 0x9999, "DG4162", "", true)) == r::instrument);
     CHECK(classify_device(device(0x0957, 0x2807, "33522B", "MY57800256", true)) == r::generator);
     CHECK(classify_device(device(0x0957, 0x1A07, "34461A", "MY53200000", true)) == r::instrument);
     CHECK(classify_device(device(0xF4EC, 0x1102, "SDG1062X", "SDG1XDDC801438", true)) ==

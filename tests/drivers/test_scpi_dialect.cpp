@@ -1,8 +1,14 @@
 // SCPI strings of one full two-channel configuration per dialect, written out
 // by hand from the vendors' manuals:
-//   Keysight Trueform (33500B/33600A) Operating and Service Guide, SCPI reference;
-//   RIGOL DG1000Z Programming Guide PGB09103-1110;
-//   Siglent SDG Programming Guide PG02_E05C.
+//   Keysight Trueform (33500B/33600A) Operating and Service Guide, SCPI
+//     reference: *RST, *CLS, UNIT:ANGLe, [SOURce[1|2]:]FREQuency:COUPle,
+//     VOLTage:COUPle, TRACk, BURSt:STATe, SWEep:STATe, AM|FM|PM|FSKey:STATe,
+//     VOLTage:UNIT, OUTPut[1|2]:LOAD {<ohms>|INFinity}, ROSCillator:SOURce[:AUTO];
+//   RIGOL DG1000Z Programming Guide PGB09103-1110: :COUPling[:STATe],
+//     [:SOURce<n>]:BURSt[:STATe], :SWEep:STATe, :MOD[:STATe], :VOLTage:UNIT,
+//     :OUTPut<n>:LOAD, :SYSTem:ROSCillator:SOURce;
+//   Siglent SDG Programming Guide PG02_E05C: COUPling, <ch>:BTWV, <ch>:SWWV,
+//     <ch>:MDWV STATE,OFF, <ch>:OUTPut LOAD,<HZ|50>, ROSCillator, MODE.
 // The configuration: T = 1.5 ms, f_g = 30 MHz (k = 45000) at 2 Vpp, 0.5 V
 // offset, psi = 0; f_h = 45001 / T = 30000666.666... Hz at 1 Vpp, psi = pi/2.
 #include <doctest/doctest.h>
