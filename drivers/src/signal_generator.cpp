@@ -27,7 +27,7 @@ signal_generator::signal_generator(scpi_port& port, generator_options options)
     : port_(&port), opt_(options) {
     id_ = parse_idn(port_->query("*IDN?"));
     dialect_ = dialect_for(id_);
-    limits_ = limits_for(id_, dialect_->family());
+    init_limits();
     setup();
 }
 
@@ -35,8 +35,16 @@ signal_generator::signal_generator(scpi_port& port, std::unique_ptr<scpi_dialect
                                    generator_options options)
     : port_(&port), dialect_(std::move(dialect)), opt_(options) {
     id_ = parse_idn(port_->query("*IDN?"));
-    limits_ = limits_for(id_, dialect_->family());
+    init_limits();
     setup();
+}
+
+void signal_generator::init_limits() {
+    limits_ = limits_for(id_, dialect_->family());
+    if (opt_.max_sine_hz > 0) {
+        limits_.max_sine_hz = opt_.max_sine_hz;
+        limits_.model += " (limit set by generator_options)";
+    }
 }
 
 std::string signal_generator::describe() const {

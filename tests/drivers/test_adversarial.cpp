@@ -312,3 +312,16 @@ TEST_CASE("Siglent: the 10 MHz reference output is switched on when asked") {
     CHECK(r.emu.reference_output());
     CHECK(index_of(r.emu.commands(), "ROSC 10MOUT,ON") >= 0);
 }
+
+TEST_CASE("an unknown model gets the family's lowest limit unless the options set one") {
+    emulator_behaviour b;
+    b.model = "33599Z"; // not in the table
+    rig r(generator_family::keysight_trueform, b);
+    signal_generator gen(r.tmc);
+    CHECK(gen.limits().max_sine_hz == 20e6);
+    CHECK(contains(gen.limits().model, "unknown"));
+    generator_options o;
+    o.max_sine_hz = 60e6;
+    signal_generator mine(r.tmc, o);
+    CHECK(mine.limits().max_sine_hz == 60e6);
+}

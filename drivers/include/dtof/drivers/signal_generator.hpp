@@ -36,6 +36,10 @@ struct generator_options {
     reference_clock reference = reference_clock::internal;
     /// Drive the 10 MHz reference output where the instrument switches it.
     bool reference_output = false;
+    /// Highest sine frequency accepted [Hz]; 0: the model's (limits_for).
+    /// For a model the table does not know, which otherwise gets the
+    /// family's lowest limit.
+    double max_sine_hz = 0.0;
     /// Send *RST and *CLS before the setup (off: keep the front-panel state
     /// except what the setup sets).
     bool reset = true;
@@ -91,6 +95,7 @@ class signal_generator {
     std::string ask(const std::string& query);
 
   private:
+    void init_limits();
     void setup();
     void verify(const channel_program& p, double exposure_s);
     void run_checks(const std::vector<state_check>& checks, const std::string& context);
