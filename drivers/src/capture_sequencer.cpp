@@ -297,6 +297,13 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
     m.camera = cfg.camera_intrinsics;
     if (layout == "dual_sensor") m.registration = cfg.registration.value_or(affine2{});
     if (all_intensity) cap.intensity = raw_planes{planes, height, width, std::move(intensity)};
+    // The sensor's noise as the (first) camera describes it: documented keys only.
+    const sensor_noise noise = first->noise();
+    m.read_noise_e = noise.read_noise_e;
+    m.adc_step_e = noise.adc_step_e;
+    m.dark_current_e_per_s = noise.dark_current_e_per_s;
+    m.full_well_e = noise.full_well_e;
+    m.noise_free = noise.noise_free;
     return out;
 }
 

@@ -401,8 +401,19 @@ int run_capture(const capture_options& opt, std::ostream& out, std::ostream& err
             if (!render)
                 throw usage_error("--camera sim: this build has no simulator; pass a renderer");
 #endif
-            for (int s = 0; s < sensors; ++s)
-                cameras.push_back(std::make_unique<simulated_camera>(render, width, height, s));
+            sensor_noise noise;
+#if DTOF_DRIVERS_HAVE_SIM
+            if (!opt.renderer) {
+                const auto& sensor = preset.sensor;
+                noise = {sensor.read_noise_e, sensor.gain_e_per_dn, sensor.dark_current_e_per_s,
+                         sensor.capacity_e(), !opt.noise};
+            }
+#endif
+            for (int s = 0; s < sensors; ++s) {
+                auto cam = std::make_unique<simulated_camera>(render, width, height, s);
+                cam->set_noise(noise);
+                cameras.push_back(std::move(cam));
+            }
         } else if (replay_camera_spec) {
             const std::filesystem::path dir = opt.camera.substr(7);
             for (int s = 0; s < sensors; ++s)

@@ -79,6 +79,11 @@ TEST_CASE("dtof capture: emulated generator, simulated camera, folder read back"
     CHECK(cap.meta.subframes[2].phase_rad == doctest::Approx(dtof::pi / 2));
     CHECK(cap.meta.subframes[2].start_s == doctest::Approx(6e-3));
     CHECK(cap.meta.camera.has_value());
+    // the simulated sensor's noise, in the documented keys (pmd19k: 30 e- read noise,
+    // 25 e- per code, full well 1e5 e-)
+    CHECK(cap.meta.read_noise_e == std::optional<double>(30.0));
+    CHECK(cap.meta.adc_step_e == std::optional<double>(25.0));
+    CHECK(cap.meta.full_well_e.has_value());
 
     SUBCASE("and replayed into a new capture with the same planes") {
         capture_options r;
@@ -88,6 +93,7 @@ TEST_CASE("dtof capture: emulated generator, simulated camera, folder read back"
         REQUIRE(run_capture(r, o2, e2) == 0);
         const auto again = dtof::io::read_capture(r.out);
         CHECK(again.raw.electrons == cap.raw.electrons);
+        CHECK(again.meta.read_noise_e == cap.meta.read_noise_e); // the replay keeps the noise
         CHECK(again.meta.subframes.size() == 3);
     }
 }

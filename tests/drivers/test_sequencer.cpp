@@ -255,3 +255,21 @@ TEST_CASE("a device lost mid-capture: an error, and no folder") {
     CHECK(b.emus[0]->phase_syncs() >= 1); // it was lost after the first exposure began
     CHECK(tmp.entries() == 0);
 }
+
+TEST_CASE("the capture records the camera's noise description, and nothing it does not know") {
+    bench b(1, 1);
+    const auto subframes = default_subframes(plan, "sequential");
+    const auto unknown = acquire(plan, subframes, "sequential", simulated_clock(plan), b.rig);
+    CHECK_FALSE(unknown.cap.meta.read_noise_e.has_value());
+    CHECK_FALSE(unknown.cap.meta.full_well_e.has_value());
+    CHECK_FALSE(unknown.cap.meta.noise_free);
+
+    b.cams[0]->set_noise({30.0, 25.0, 2000.0, 1e5, false});
+    const auto known = acquire(plan, subframes, "sequential", simulated_clock(plan), b.rig);
+    const auto& m = known.cap.meta;
+    CHECK(m.read_noise_e == std::optional<double>(30.0));
+    CHECK(m.adc_step_e == std::optional<double>(25.0));
+    CHECK(m.dark_current_e_per_s == std::optional<double>(2000.0));
+    CHECK(m.full_well_e == std::optional<double>(1e5));
+    CHECK_FALSE(m.noise_free);
+}

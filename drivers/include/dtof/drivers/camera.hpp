@@ -7,6 +7,7 @@
 // that on the capture's common time axis, capture_sequencer.hpp).
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,16 @@ struct frame {
     double exposure_s = 0.0;         ///< T [s]
     double start_s = 0.0;            ///< exposure start after this exposure's phase sync [s]
     std::uint64_t sequence = 0;      ///< frames delivered since start()
+};
+
+/// What a camera knows of its sensor's noise, written into the capture's
+/// meta.json (capture-format.md, "Noise"); an absent value is unknown, never 0.
+struct sensor_noise {
+    std::optional<double> read_noise_e;         ///< per bucket, standard deviation [electrons]
+    std::optional<double> adc_step_e;           ///< electrons per ADC code
+    std::optional<double> dark_current_e_per_s; ///< per bucket [electrons per second]
+    std::optional<double> full_well_e;          ///< bucket capacity [electrons]
+    bool noise_free = false;                    ///< frames are exact expectations (simulation)
 };
 
 /// What the generator drives during one exposure, and when it should start.
@@ -46,6 +57,8 @@ class camera {
     virtual int height() const = 0;
     /// Which sensor of a dual-sensor rig this camera is (0 or 1).
     virtual int sensor() const { return 0; }
+    /// The sensor's noise as far as the camera knows it (nothing by default).
+    virtual sensor_noise noise() const { return {}; }
     virtual void open() = 0;
     virtual void set_exposure(double seconds) = 0;
     virtual void start() = 0;

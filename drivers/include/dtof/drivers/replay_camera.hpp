@@ -22,6 +22,11 @@ class replay_camera : public camera {
     std::string describe() const override;
     int width() const override { return cap_.meta.width; }
     int height() const override { return cap_.meta.height; }
+    /// The noise the replayed capture's meta.json records.
+    sensor_noise noise() const override {
+        const auto& m = cap_.meta;
+        return {m.read_noise_e, m.adc_step_e, m.dark_current_e_per_s, m.full_well_e, m.noise_free};
+    }
     int sensor() const override { return sensor_; }
     void open() override {}
     void set_exposure(double seconds) override;

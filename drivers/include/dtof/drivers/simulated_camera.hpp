@@ -42,6 +42,9 @@ class simulated_camera : public camera {
     int width() const override { return width_; }
     int height() const override { return height_; }
     int sensor() const override { return sensor_; }
+    sensor_noise noise() const override { return noise_; }
+    /// The noise of the simulated sensor, for the capture's meta.json.
+    void set_noise(const sensor_noise& n) { noise_ = n; }
     void open() override {}
     void set_exposure(double seconds) override;
     void start() override;
@@ -57,6 +60,7 @@ class simulated_camera : public camera {
     bool triggered_ = false;
     exposure_request pending_{};
     std::uint64_t sequence_ = 0;
+    sensor_noise noise_{};
 };
 
 } // namespace dtof::drivers
