@@ -52,9 +52,10 @@ void print_report(std::ostream& out, const capture& cap, const reconstruction& r
     if (r.noise.source == noise_source::estimated) {
         std::snprintf(buf, sizeof buf,
                       " from the data (no intensity planes): var = %.3g x magnitude + %.3g e^2, "
-                      "%zu samples, worst bin off by %.0f %%",
-                      r.noise.shot_gain, r.noise.floor_e2, r.noise.samples,
-                      100 * r.noise.worst_bin_misfit);
+                      "%zu samples in %d bins (worst off the line by %.0f %%; %d textured bins "
+                      "set aside)",
+                      r.noise.shot_gain, r.noise.floor_e2, r.noise.samples, r.noise.bins,
+                      100 * r.noise.worst_bin_misfit, r.noise.textured_bins);
         out << buf;
     } else if (r.noise.source == noise_source::intensity) {
         std::snprintf(buf, sizeof buf, " (A + B planes, floor %.3g e^2)", r.noise.floor_e2);

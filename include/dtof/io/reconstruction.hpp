@@ -80,6 +80,7 @@ inline nlohmann::json describe(const reconstruction& r, const reconstruct_option
     if (r.noise.source == noise_source::estimated || r.noise.source == noise_source::unknown)
         j["noise"]["estimate"] = {{"samples", r.noise.samples},
                                   {"bins", r.noise.bins},
+                                  {"textured_bins_set_aside", r.noise.textured_bins},
                                   {"worst_bin_misfit", r.noise.worst_bin_misfit}};
     j["sigma_maps"] = {
         {"files", {"velocity_sigma.npy", "depth_sigma.npy"}},

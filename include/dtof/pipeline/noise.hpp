@@ -20,7 +20,9 @@
 // variance 1.25 var. The samples are sorted into bins of equal count by the
 // signal level P at the pixel they see, each bin's variance is taken robustly
 // from the smallest 90 % of e^2 (edges and texture are outliers, not noise), and
-// var = gain * P + floor is fitted to the bins by weighted least squares.
+// var = gain * P + floor is fitted to the bins by weighted least squares (bins
+// far above the line, textured surfaces, set aside and the line fitted again),
+// with the floor no lower than the read and ADC noise the capture documents.
 // P = sqrt(2 mean_j D_j^2) over the homodyne subframes (psi = 0 and pi/2 give
 // hypot(m0, m90)), corrected once for its own noise bias.
 #include <algorithm>
@@ -63,9 +65,11 @@ struct noise_model {
     noise_source source = noise_source::unknown;
     double shot_gain = 0.0; ///< [electrons^2 per unit of level]
     double floor_e2 = 0.0;  ///< [electrons^2]
-    /// Of the estimate: samples used, bins, and the largest relative misfit of a bin.
+    /// Of the estimate: samples used, bins fitted, bins set aside as textured (far
+    /// above the line), and the largest relative misfit of a fitted bin.
     std::size_t samples = 0;
     int bins = 0;
+    int textured_bins = 0;
     double worst_bin_misfit = 0.0;
     std::string method;
     double variance(double level) const { return shot_gain * std::max(level, 0.0) + floor_e2; }
@@ -157,9 +161,12 @@ inline void collect_residuals(const any_layout& layout, const capture_meta& m,
         }
 }
 
-/// Weighted least squares of var = a level + b over bins, a, b >= 0.
-inline void fit_line(const std::vector<double>& x, const std::vector<double>& v,
-                     const std::vector<double>& weight, double& a, double& b) {
+/// Weighted least squares of var = a level + b over bins, a >= 0, b >= min_b (the
+/// floor the capture documents: read and ADC noise are there whatever the data say).
+inline void fit_line(const std::vector<double>& x, std::vector<double> v,
+                     const std::vector<double>& weight, double min_b, double& a, double& b) {
+    for (double& y : v)
+        y -= min_b;
     auto solve = [&](bool with_slope, bool with_offset) {
         double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
         for (std::size_t k = 0; k < x.size(); ++k) {
@@ -184,6 +191,7 @@ inline void fit_line(const std::vector<double>& x, const std::vector<double>& v,
     solve(true, true);
     if (b < 0) solve(true, false);
     if (a < 0) solve(false, true);
+    b = std::max(b, 0.0) + min_b;
 }
 
 } // namespace detail
@@ -241,16 +249,29 @@ inline noise_model estimate_noise(const any_layout& layout, const capture_meta& 
     }
     if (x.size() < 2) return model;
     double a = 0, b = 0;
-    detail::fit_line(x, v, weight, a, b);
+    const double floor = documented_floor_e2(m);
+    detail::fit_line(x, v, weight, floor, a, b);
+    // Texture and edges only add to a bin's variance: a bin far above the line (a
+    // textured surface, where most samples sit near an edge) is set aside and the
+    // line fitted again to the rest.
+    std::vector<double> xs, vs, ws;
+    for (std::size_t k = 0; k < x.size(); ++k)
+        if (v[k] <= 1.5 * (a * x[k] + b)) {
+            xs.push_back(x[k]);
+            vs.push_back(v[k]);
+            ws.push_back(weight[k]);
+        }
+    if (xs.size() >= 2 && xs.size() < x.size()) detail::fit_line(xs, vs, ws, floor, a, b);
     if (!(a >= 0) || !(b >= 0) || !(a > 0 || b > 0)) return model;
     model.source = noise_source::estimated;
     model.shot_gain = a;
     model.floor_e2 = b;
-    model.bins = static_cast<int>(x.size());
-    for (std::size_t k = 0; k < x.size(); ++k) {
-        const double fit = a * x[k] + b;
+    model.bins = static_cast<int>(xs.size() >= 2 ? xs.size() : x.size());
+    model.textured_bins = static_cast<int>(x.size()) - model.bins;
+    for (std::size_t k = 0; k < xs.size(); ++k) {
+        const double fit = a * xs[k] + b;
         model.worst_bin_misfit =
-            std::max(model.worst_bin_misfit, std::fabs(v[k] - fit) / std::max(fit, v[k]));
+            std::max(model.worst_bin_misfit, std::fabs(vs[k] - fit) / std::max(fit, vs[k]));
     }
     return model;
 }
