@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -36,7 +37,8 @@ struct setup {
 /// A plate approaching at 2 m/s in front of a static wall, bright enough that
 /// the per-pixel velocity sigma is a few m/s (2e7 electrons per exposure from
 /// white at 1 m; a 16-bit ADC over a 4e7-electron well keeps quantisation small).
-setup bright_target(const std::string& layout) {
+setup bright_target(const std::string& layout, bool simultaneous = false,
+                    plan_kind kind = plan_kind::quadrature) {
     auto p = pmd19k();
     p.camera.width = W;
     p.camera.height = H;
@@ -47,11 +49,12 @@ setup bright_target(const std::string& layout) {
     const auto plan = make_plan(p.frequency_hz, p.exposure_s);
     meta_request r;
     r.plan = plan;
-    r.subframes = plan_kind::quadrature;
+    r.subframes = kind;
     r.layout = layout;
     r.width = W;
     r.height = H;
     r.camera = p.camera.intrinsics;
+    r.timing.simultaneous = simultaneous;
     return {{p.camera, p.sensor, p.light}, make_meta(r), make_scene("target")};
 }
 
@@ -69,8 +72,14 @@ struct run_result {
     noise_source source{};
 };
 
-run_result run(const std::string& layout, bool with_intensity, std::uint64_t seed) {
-    const auto s = bright_target(layout);
+/// What the capture keeps of a real camera's output.
+enum class keeps { intensity, noise_keys_only, nothing };
+
+run_result run(const std::string& layout, keeps kept, std::uint64_t seed, bool simultaneous = false,
+               plan_kind kind = plan_kind::quadrature,
+               estimator_kind expected_estimator = estimator_kind::fit) {
+    const bool with_intensity = kept == keeps::intensity;
+    const auto s = bright_target(layout, simultaneous, kind);
     const any_layout lay = layout_of(s.meta);
     render_options quiet;
     quiet.noise = false;
@@ -84,10 +93,15 @@ run_result run(const std::string& layout, bool with_intensity, std::uint64_t see
         measured.cap.intensity = raw_planes{};
         measured.cap.meta.intensity.reset();
     }
+    if (kept == keeps::nothing) { // no A + B and no noise description at all
+        measured.cap.meta.read_noise_e.reset();
+        measured.cap.meta.adc_step_e.reset();
+        measured.cap.meta.dark_current_e_per_s.reset();
+    }
     reconstruct_options o;
     o.threads = 2;
     const reconstruction rec = dtof::reconstruct(measured.cap, o);
-    REQUIRE(rec.used == estimator_kind::fit); // staggered subframes: only the fit is exact
+    REQUIRE(rec.used == expected_estimator);
     run_result out;
     out.source = rec.noise.source;
 
@@ -174,21 +188,24 @@ run_result run(const std::string& layout, bool with_intensity, std::uint64_t see
 } // namespace
 
 TEST_CASE("noisy captures of every layout, with and without intensity planes, against the truth") {
+    // staggered subframes: only the model fit is exact
     for (const std::string layout : {"sequential", "checkerboard", "dual_sensor"})
-        for (bool with_intensity : {true, false}) {
+        for (keeps kept : {keeps::intensity, keeps::noise_keys_only, keeps::nothing}) {
+            const bool with_intensity = kept == keeps::intensity;
             CAPTURE(layout);
-            CAPTURE(with_intensity);
-            INFO("");
-            const auto r = run(layout, with_intensity, 11);
-            MESSAGE(layout << std::string(with_intensity ? " with intensity" : " without intensity")
-                           << ": valid " << 100 * r.valid_fraction << " %, std(z) velocity "
-                           << r.z_std << " depth " << r.depth_z_std
-                           << ", |z| > 4: " << 100 * r.beyond_4 << " %; plate RMSE " << r.plate.rmse
-                           << " / CRLB " << r.plate.crlb << " = " << r.plate.rmse / r.plate.crlb
-                           << " (" << r.plate.pixels << " px), wall " << r.wall.rmse << " / "
-                           << r.wall.crlb << " = " << r.wall.rmse / r.wall.crlb << " ("
-                           << r.wall.pixels << " px); depth std(z) plate " << r.plate.depth_z2
-                           << " wall " << r.wall.depth_z2);
+            CAPTURE(int(kept));
+            const auto r = run(layout, kept, 11);
+            MESSAGE(
+                layout << std::string(with_intensity           ? " with intensity"
+                                      : kept == keeps::nothing ? " without intensity or noise keys"
+                                                               : " without intensity")
+                       << ": valid " << 100 * r.valid_fraction << " %, std(z) velocity " << r.z_std
+                       << " depth " << r.depth_z_std << ", |z| > 4: " << 100 * r.beyond_4
+                       << " %; plate RMSE " << r.plate.rmse << " / CRLB " << r.plate.crlb << " = "
+                       << r.plate.rmse / r.plate.crlb << " (" << r.plate.pixels << " px), wall "
+                       << r.wall.rmse << " / " << r.wall.crlb << " = " << r.wall.rmse / r.wall.crlb
+                       << " (" << r.wall.pixels << " px); depth std(z) plate " << r.plate.depth_z2
+                       << " wall " << r.wall.depth_z2);
             CHECK(r.source == (with_intensity ? noise_source::intensity : noise_source::estimated));
             CHECK(r.valid_fraction >= 0.99);
             CHECK(r.z_std >= 0.9);
@@ -230,11 +247,17 @@ TEST_CASE("a camera's capture: uint16 digital numbers, no intensity, through the
         REQUIRE(code <= 65535.0);
         dn.push_back(static_cast<std::uint16_t>(code));
     }
+    // a clipped 3 x 3 patch in the second plane: the ADC's top code
+    const std::size_t plane = std::size_t(W) * H;
+    for (int y = 30; y < 33; ++y)
+        for (int x = 40; x < 43; ++x)
+            dn[plane + std::size_t(y) * W + x] = 65535;
     const auto dir = std::filesystem::temp_directory_path() / "dtof_test_pipeline_dn";
     std::filesystem::remove_all(dir);
     io::write_capture_dn(dir, m, sim.cap.raw.planes, dn);
     const capture cap = io::read_capture(dir);
     CHECK(cap.intensity.electrons.empty());
+    CHECK(cap.raw_dn == dn);
     reconstruct_options o;
     o.threads = 2;
     const auto rec = dtof::reconstruct(cap, o);
@@ -246,6 +269,8 @@ TEST_CASE("a camera's capture: uint16 digital numbers, no intensity, through the
     CHECK(c.valid_fraction() >= 0.99);
     CHECK(c.velocity.z_std >= 0.9);
     CHECK(c.velocity.z_std <= 1.1);
+    CHECK(rec.counts[std::size_t(pixel_reason::saturated)] == 9);
+    CHECK(rec.reason[std::size_t(31) * W + 41] == pixel_reason::saturated);
     std::filesystem::remove_all(dir);
 }
 
@@ -300,6 +325,10 @@ TEST_CASE("noise fields: bad values are errors naming the key, a noise-free capt
         }
     }
     auto bad = doc;
+    bad["saturation_dn"] = 70000;
+    CHECK_THROWS_WITH_AS(io::parse_capture_meta(bad, p), doctest::Contains("\"saturation_dn\""),
+                         io_error);
+    bad = doc;
     bad["noise_free"] = "yes";
     CHECK_THROWS_WITH_AS(io::parse_capture_meta(bad, p), doctest::Contains("\"noise_free\""),
                          io_error);
@@ -325,4 +354,53 @@ TEST_CASE("noise fields: bad values are errors naming the key, a noise-free capt
     CHECK(rec.noise.source == noise_source::exact);
     REQUIRE(!rec.not_applied.empty());
     CHECK(rec.not_applied[0].find("min_snr") != std::string::npos);
+}
+
+TEST_CASE("simultaneous captures: the closed forms in the SIMD kernels, against the truth") {
+    // dual sensor with both pairs exposed at t = 0: quadrature (4 subframes) and the
+    // exact ratio (3 subframes), each with and without the intensity planes
+    for (plan_kind kind : {plan_kind::quadrature, plan_kind::three})
+        for (keeps kept : {keeps::intensity, keeps::nothing}) {
+            CAPTURE(int(kind));
+            CAPTURE(int(kept));
+            const auto expected =
+                kind == plan_kind::quadrature ? estimator_kind::quadrature : estimator_kind::ratio;
+            const auto r = run("dual_sensor", kept, 21, true, kind, expected);
+            MESSAGE(
+                to_string(expected)
+                << std::string(kept == keeps::intensity ? " with intensity" : " without intensity")
+                << ": valid " << 100 * r.valid_fraction << " %, std(z) velocity " << r.z_std
+                << ", |z| > 4: " << 100 * r.beyond_4 << " %; wall RMSE / CRLB "
+                << r.wall.rmse / r.wall.crlb << ", plate " << r.plate.rmse / r.plate.crlb
+                << "; wall std(z) depth " << r.wall.depth_z2);
+            CHECK(r.z_std >= 0.9);
+            CHECK(r.z_std <= 1.1);
+            CHECK(r.beyond_4 < 0.005);
+            CHECK(r.wall.rmse / r.wall.crlb >= 0.9);
+            CHECK(r.wall.rmse / r.wall.crlb <= 1.15);
+            CHECK(r.wall.depth_z2 >= 0.9);
+            CHECK(r.wall.depth_z2 <= 1.1);
+            if (kind == plan_kind::quadrature) CHECK(r.valid_fraction >= 0.99);
+        }
+}
+
+TEST_CASE("bad planes: mismatched intensity is an error, a non-finite A + B sample is no_data") {
+    const auto s = bright_target("sequential");
+    render_options noisy;
+    noisy.supersampling = 1;
+    auto sim = render(s.sc, s.dev, s.meta, sequential{}, noisy);
+    reconstruct_options o;
+    o.threads = 2;
+    capture short_intensity = sim.cap;
+    short_intensity.intensity.planes = 1;
+    short_intensity.intensity.electrons.resize(std::size_t(W) * H);
+    CHECK_THROWS_WITH_AS(dtof::reconstruct(short_intensity, o), doctest::Contains("intensity"),
+                         domain_error);
+    const std::size_t i = std::size_t(20) * W + 30;
+    sim.cap.intensity.electrons[std::size_t(W) * H + i] = std::numeric_limits<float>::quiet_NaN();
+    const auto rec = dtof::reconstruct(sim.cap, o);
+    CHECK(rec.reason[i] == pixel_reason::no_data);
+    CHECK(rec.counts[std::size_t(pixel_reason::no_data)] == 1);
+    CHECK(std::isnan(rec.velocity_mps[i]));
+    CHECK(std::isnan(rec.velocity_sigma_mps[i]));
 }

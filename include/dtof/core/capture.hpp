@@ -59,6 +59,8 @@ struct capture_meta {
     std::string raw = "raw.npy";
     std::optional<double> gain_e_per_dn; ///< uint16 raw: electrons = gain * (dn - offset)
     std::optional<double> offset_dn;
+    /// uint16 raw: a sample at or above this code is saturated (unset: 65535).
+    std::optional<int> saturation_dn;
     /// Optional A + B per plane [electrons] (same shape as raw): lets a
     /// reconstruction detect saturated buckets and judge the shot noise.
     std::optional<std::string> intensity;
@@ -98,6 +100,10 @@ struct capture {
     capture_meta meta;
     raw_planes raw;
     raw_planes intensity;
+    /// The digital numbers `raw` was read from (a uint16 raw file; empty
+    /// otherwise), electrons = gain_e_per_dn (dn - offset_dn): kept so that a
+    /// reconstruction can see samples at the ADC's top code without A + B.
+    std::vector<std::uint16_t> raw_dn;
 };
 
 } // namespace dtof

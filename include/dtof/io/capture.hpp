@@ -195,12 +195,13 @@ inline capture load_capture(const fs::path& dir, problem_list& p, bool load_data
     if (raw->dtype == npy_dtype::f4) {
         c.raw = planes_of(*raw, read_npy<float>(raw_path).data);
     } else {
-        const auto dn = read_npy<std::uint16_t>(raw_path).data;
+        auto dn = read_npy<std::uint16_t>(raw_path).data;
         std::vector<float> e(dn.size());
         const double gain = *m.gain_e_per_dn, offset = *m.offset_dn;
         for (std::size_t i = 0; i < dn.size(); ++i)
             e[i] = static_cast<float>(gain * (static_cast<double>(dn[i]) - offset));
         c.raw = planes_of(*raw, std::move(e));
+        c.raw_dn = std::move(dn);
     }
     if (intensity) {
         c.intensity = planes_of(*intensity, read_npy<float>(dir / *m.intensity).data);

@@ -495,6 +495,10 @@ inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& 
     if (const auto g = f.number("gain_e_per_dn", false, fields::sign::positive, "electrons per DN"))
         m.gain_e_per_dn = *g;
     if (const auto o = f.number("offset_dn", false, fields::sign::any, "DN")) m.offset_dn = *o;
+    if (const auto c = f.integer("saturation_dn", false, 1, 65535,
+                                 "an integer code from 1 to 65535 (a uint16 sample at or above it "
+                                 "is saturated)"))
+        m.saturation_dn = static_cast<int>(*c);
     if (const auto in = f.string("intensity", false, "a file name, e.g. \"intensity.npy\"")) {
         if (!detail::is_inside_folder(*in))
             problems.add("intensity",
@@ -641,6 +645,7 @@ inline nlohmann::json capture_meta_to_json(const capture_meta& m,
     doc["raw"] = m.raw;
     if (m.gain_e_per_dn) doc["gain_e_per_dn"] = *m.gain_e_per_dn;
     if (m.offset_dn) doc["offset_dn"] = *m.offset_dn;
+    if (m.saturation_dn) doc["saturation_dn"] = *m.saturation_dn;
     if (m.intensity) doc["intensity"] = *m.intensity;
     if (m.full_well_e) doc["full_well_e"] = *m.full_well_e;
     if (m.read_noise_e) doc["read_noise_e"] = *m.read_noise_e;

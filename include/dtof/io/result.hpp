@@ -135,7 +135,8 @@ struct result_folder {
 };
 
 /// Reads a result folder: result.json, the three maps (float32, one common
-/// [height, width]) and a check that the three PNGs exist.
+/// [height, width]), the sigma maps and reason.npy where present, and a check
+/// that the three PNGs exist.
 inline result_folder read_result(const std::filesystem::path& dir) {
     result_folder r;
     problem_list p((dir / result_file).string(), false);
@@ -151,6 +152,13 @@ inline result_folder read_result(const std::filesystem::path& dir) {
     r.maps.velocity_mps = v.data;
     r.maps.depth_m = read_npy<float>(dir / "depth.npy", v.shape).data;
     r.maps.amplitude = read_npy<float>(dir / "amplitude.npy", v.shape).data;
+    // optional: the sigma maps and the reason codes
+    if (std::filesystem::exists(dir / "velocity_sigma.npy"))
+        r.maps.velocity_sigma_mps = read_npy<float>(dir / "velocity_sigma.npy", v.shape).data;
+    if (std::filesystem::exists(dir / "depth_sigma.npy"))
+        r.maps.depth_sigma_m = read_npy<float>(dir / "depth_sigma.npy", v.shape).data;
+    if (std::filesystem::exists(dir / "reason.npy"))
+        r.maps.reason = read_npy<std::uint8_t>(dir / "reason.npy", v.shape).data;
     for (const char* png : {"velocity.png", "depth.png", "amplitude.png"})
         if (!std::filesystem::is_regular_file(dir / png))
             throw io_error((dir / png).string() +

@@ -29,6 +29,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -87,6 +88,21 @@ inline double documented_floor_e2(const capture_meta& m) {
 /// homodyne subframes valid there (all subframes if none is homodyne); NaN
 /// where none is valid. `values[j]` / `valid[j]` are demultiplexed subframe j
 /// (empty for subframes not demultiplexed).
+/// Whether the homodyne subframes' phases balance, |sum_j exp(2 i psi_j)| below a
+/// tenth of their count (psi = 0 and pi/2, or four phases): only then is
+/// sqrt(2 mean D^2) the magnitude at every depth, a proxy of the pixel's light.
+inline bool homodyne_phases_balance(const capture_meta& m) {
+    double c = 0, s = 0;
+    int n = 0;
+    for (const auto& sf : m.subframes)
+        if (std::fabs(sf.sensor_frequency_hz - m.illumination_hz) <= 1e-9 * m.illumination_hz) {
+            c += std::cos(2 * sf.phase_rad);
+            s += std::sin(2 * sf.phase_rad);
+            ++n;
+        }
+    return n >= 2 && std::hypot(c, s) < 0.1 * n;
+}
+
 inline std::vector<float> signal_level(const capture_meta& m,
                                        const std::vector<std::vector<float>>& values,
                                        const std::vector<std::vector<std::uint8_t>>& valid) {
@@ -217,10 +233,10 @@ inline noise_model estimate_noise(const any_layout& layout, const capture_meta& 
     const int bins = static_cast<int>(std::clamp<std::size_t>(samples.size() / 2000, 4, 32));
     // A variance from the mean of the smallest 90 % of e^2 (edges and texture are the
     // largest; a median would fail on quantised data, where many e are exactly 0): for a
-    // Gaussian that mean is P(chi2_3 < q) / 0.9 = 0.62300 var(e), q the 90 % point of
+    // Gaussian that mean is P(chi2_3 < q) / 0.9 = 0.623015 var(e), q the 90 % point of
     // chi2_1; e = x - mean of 4 has var(e) = 1.25 var(x).
     constexpr double kept = 0.9;
-    constexpr double trimmed_chi2_1 = 0.623004;
+    constexpr double trimmed_chi2_1 = 0.623015;
     std::vector<double> x, v, weight;
     std::vector<double> e2;
     for (int b = 0; b < bins; ++b) {
@@ -266,12 +282,15 @@ inline noise_model estimate_noise(const any_layout& layout, const capture_meta& 
     model.source = noise_source::estimated;
     model.shot_gain = a;
     model.floor_e2 = b;
-    model.bins = static_cast<int>(xs.size() >= 2 ? xs.size() : x.size());
+    const bool refitted = xs.size() >= 2;
+    const auto& fx = refitted ? xs : x;
+    const auto& fv = refitted ? vs : v;
+    model.bins = static_cast<int>(fx.size());
     model.textured_bins = static_cast<int>(x.size()) - model.bins;
-    for (std::size_t k = 0; k < xs.size(); ++k) {
-        const double fit = a * xs[k] + b;
+    for (std::size_t k = 0; k < fx.size(); ++k) {
+        const double fit = a * fx[k] + b;
         model.worst_bin_misfit =
-            std::max(model.worst_bin_misfit, std::fabs(vs[k] - fit) / std::max(fit, vs[k]));
+            std::max(model.worst_bin_misfit, std::fabs(fv[k] - fit) / std::max(fit, fv[k]));
     }
     return model;
 }

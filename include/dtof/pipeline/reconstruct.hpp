@@ -201,6 +201,14 @@ inline double seconds_since(std::chrono::steady_clock::time_point t) {
 
 } // namespace detail
 
+// The body differs with DTOF_HAVE_KERNELS_DISPATCH: an inline namespace per variant
+// makes translation units that disagree fail to link instead of breaking the ODR.
+#if defined(DTOF_HAVE_KERNELS_DISPATCH)
+inline namespace with_dispatched_kernels {
+#else
+inline namespace with_header_only_kernels {
+#endif
+
 /// Reconstructs a capture. Throws dtof::error (layout_error, plan_error,
 /// domain_error, align_error) when the capture cannot be used as asked.
 inline reconstruction reconstruct(const capture& cap, const reconstruct_options& options = {}) {
@@ -209,6 +217,22 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     const capture_meta& meta = cap.meta;
     const any_layout layout = layout_of(meta);
     layout.validate(meta, cap.raw.planes);
+    const std::size_t raw_size = static_cast<std::size_t>(cap.raw.planes) *
+                                 static_cast<std::size_t>(cap.raw.height) *
+                                 static_cast<std::size_t>(cap.raw.width);
+    if (cap.raw.electrons.size() != raw_size)
+        throw domain_error("the raw planes hold " + std::to_string(cap.raw.electrons.size()) +
+                           " samples for " + std::to_string(cap.raw.planes) + " x " +
+                           std::to_string(cap.raw.height) + " x " + std::to_string(cap.raw.width));
+    if (!cap.intensity.electrons.empty() &&
+        (cap.intensity.planes != cap.raw.planes || cap.intensity.height != cap.raw.height ||
+         cap.intensity.width != cap.raw.width || cap.intensity.electrons.size() != raw_size))
+        throw domain_error("the intensity planes (\"intensity\", A + B) are " +
+                           std::to_string(cap.intensity.planes) + " x " +
+                           std::to_string(cap.intensity.height) + " x " +
+                           std::to_string(cap.intensity.width) + " but the raw planes " +
+                           std::to_string(cap.raw.planes) + " x " + std::to_string(cap.raw.height) +
+                           " x " + std::to_string(cap.raw.width));
     const plan_roles roles = find_roles(meta);
     if (!roles.plan) throw domain_error(roles.plan_problem);
     if (!(options.min_snr >= 0) || !(options.max_speed_mps > 0))
@@ -295,13 +319,21 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     const std::size_t nsub = meta.subframes.size();
     std::vector<detail::subframe_image> values(nsub), sums(nsub), saturation(nsub);
     raw_planes saturation_raw;
-    if (have_intensity && meta.full_well_e) {
-        // flag each raw sample whose fuller bucket, (A + B + |A - B|) / 2, reached the well
+    const bool have_dn = cap.raw_dn.size() == cap.raw.electrons.size() && !cap.raw_dn.empty();
+    if ((have_intensity && meta.full_well_e) || have_dn) {
+        // flag each raw sample whose fuller bucket, (A + B + |A - B|) / 2, reached the
+        // well, or whose digital number is at the ADC's top code
         saturation_raw = cap.raw;
-        const double limit = *meta.full_well_e * (1.0 - detail::saturation_margin);
+        const double limit = meta.full_well_e
+                                 ? *meta.full_well_e * (1.0 - detail::saturation_margin)
+                                 : std::numeric_limits<double>::infinity();
+        const int top = meta.saturation_dn.value_or(65535);
         for (std::size_t i = 0; i < saturation_raw.electrons.size(); ++i) {
-            const double d = cap.raw.electrons[i], s = cap.intensity.electrons[i];
-            saturation_raw.electrons[i] = 0.5 * (s + std::fabs(d)) >= limit ? 1.0f : 0.0f;
+            const bool full =
+                have_intensity &&
+                0.5 * (cap.intensity.electrons[i] + std::fabs(cap.raw.electrons[i])) >= limit;
+            const bool clipped = have_dn && cap.raw_dn[i] >= top;
+            saturation_raw.electrons[i] = full || clipped ? 1.0f : 0.0f;
         }
     }
     for (int j : used) {
@@ -334,7 +366,8 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
             ok[static_cast<std::size_t>(j)] = values[static_cast<std::size_t>(j)].valid;
         }
         level = signal_level(meta, v, ok);
-        out.noise = estimate_noise(layout, meta, cap.raw, used, level);
+        if (homodyne_phases_balance(meta))
+            out.noise = estimate_noise(layout, meta, cap.raw, used, level);
         if (out.noise.source == noise_source::estimated) {
             // the level's own noise inflates it: E[P^2] = P_true^2 + 2 var; correct once, refit
             auto debias = [&](std::vector<float>& lv) {
@@ -355,10 +388,14 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         }
         if (out.noise.source == noise_source::unknown)
             out.not_applied.push_back(
-                "min_snr and the sigma maps: the capture has no intensity planes and too few "
-                "usable samples (" +
-                std::to_string(out.noise.samples) +
-                ") to estimate its noise; only an exactly zero denominator is low_signal");
+                "min_snr and the sigma maps: the capture has no intensity planes, and " +
+                (homodyne_phases_balance(meta)
+                     ? "too few usable samples (" + std::to_string(out.noise.samples) +
+                           ") to estimate its noise"
+                     : std::string("its homodyne phases do not balance (psi = 0 and pi/2, or four "
+                                   "phases), so the data give no per-pixel light level to "
+                                   "estimate the noise from")) +
+                "; only an exactly zero denominator is low_signal");
     }
     if (out.noise.source == noise_source::exact)
         out.not_applied.push_back("min_snr: the capture is noise-free, so only an exactly zero "
@@ -413,6 +450,10 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         fo.max_speed_mps = options.max_speed_mps;
         // measurements are divided by each pixel's sigma, so unit noise fits them all
         fo.noise_sigma = have_noise ? 1.0 : 0.0;
+        if (out.noise.source == noise_source::unknown)
+            out.not_applied.push_back(
+                "the fit's noise test: without a noise model it accepts only solutions that "
+                "explain the data exactly, so noisy pixels come out not_converged");
         fitter.emplace(model, std::move(windows), t_ref, fo);
     }
 
@@ -488,8 +529,12 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     }
 
     auto solve_pixel = [&](std::size_t i, std::vector<double>& y, std::vector<double>& var) {
-        for (int j : used)
-            if (!values[static_cast<std::size_t>(j)].valid[i]) return pixel_reason::no_data;
+        for (int j : used) {
+            const auto u = static_cast<std::size_t>(j);
+            // a sample, or its A + B, not finite there
+            if (!values[u].valid[i] || (have_intensity && !sums[u].valid[i]))
+                return pixel_reason::no_data;
+        }
         for (int j : used) {
             const auto& s = saturation[static_cast<std::size_t>(j)];
             if (!s.empty() && !(s.value[i] == 0.0f)) return pixel_reason::saturated;
@@ -498,6 +543,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
             const auto u = static_cast<std::size_t>(used[k]);
             y[k] = values[u].value[i];
             var[k] = variance(u, i);
+            if (!std::isfinite(var[k])) return pixel_reason::no_data;
         }
         auto at = [&](int role) {
             for (std::size_t k = 0; k < used.size(); ++k)
@@ -630,4 +676,5 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     return out;
 }
 
+} // inline namespace
 } // namespace dtof
