@@ -164,6 +164,18 @@ TEST_CASE("simulate, info and reconstruct: a complete result folder and the erro
     CHECK(e["valid_fraction"].get<double>() > 0.9);
     CHECK(folder.info["estimator"]["used"] == "quadrature");
     CHECK(folder.info["pixels"]["invalid"].contains("saturated"));
+    // reason.npy holds one code per pixel, and its counts are result.json's
+    REQUIRE(folder.maps.reason.size() == folder.maps.velocity_mps.size());
+    REQUIRE(folder.maps.velocity_sigma_mps.size() == folder.maps.velocity_mps.size());
+    std::size_t ok = 0, saturated = 0;
+    for (std::size_t i = 0; i < folder.maps.reason.size(); ++i) {
+        ok += folder.maps.reason[i] == 0;
+        saturated += folder.maps.reason[i] == 2;
+        CHECK((folder.maps.reason[i] == 0) == std::isfinite(folder.maps.velocity_mps[i]));
+    }
+    CHECK(ok == folder.info["pixels"]["valid"].get<std::size_t>());
+    CHECK(saturated == folder.info["pixels"]["invalid"]["saturated"].get<std::size_t>());
+    CHECK(folder.info["noise"]["source"] == "exact"); // the small capture is noise-free
 
     // a folder that is not a result folder is not overwritten, and is left as it was
     const fs::path other = work_dir() / "precious";
@@ -179,6 +191,7 @@ TEST_CASE("simulate, info and reconstruct: a complete result folder and the erro
                  " --estimator fit --quiet");
     CHECK(r.status == 0);
     CHECK(r.out.empty());
+    CHECK(r.err.empty()); // --quiet: no progress either
     CHECK(dtof::io::read_result(res).info["estimator"]["used"] == "fit");
     // an existing capture is not replaced without --overwrite
     r = run_tool("simulate --scene wall --preset pmd19k --out " + quoted(cap.string()));
