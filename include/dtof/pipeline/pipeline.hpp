@@ -4,6 +4,7 @@
 // (find_package(dtof COMPONENTS kernels)) for the run-time dispatched SIMD
 // kernels, else the header-only kernels run.
 #include "compare.hpp"
+#include "estimator.hpp"
 #include "noise.hpp"
 #include "options.hpp"
 #include "reconstruct.hpp"

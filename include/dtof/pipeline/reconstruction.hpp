@@ -8,8 +8,8 @@
 
 #include "../core/plan.hpp"
 #include "../core/reason.hpp"
+#include "estimator.hpp"
 #include "noise.hpp"
-#include "options.hpp"
 
 namespace dtof {
 
