@@ -185,7 +185,12 @@ inline capture load_capture(const fs::path& dir, problem_list& p, bool load_data
     std::optional<npy_header> intensity;
     if (m.intensity) {
         intensity = check_planes_file(dir, *m.intensity, "intensity", m, p, false);
-        if (intensity && raw && intensity->shape != raw->shape)
+        std::error_code ec;
+        if (intensity && raw && fs::equivalent(dir / m.raw, dir / *m.intensity, ec))
+            p.add("intensity", detail::json_quoted(*m.intensity) + " is the same file as " + m.raw +
+                                   " (a link): the intensity planes need a file of "
+                                   "their own");
+        else if (intensity && raw && intensity->shape != raw->shape)
             p.report((dir / *m.intensity).string() + ": shape " + format_shape(intensity->shape) +
                      " differs from " + m.raw + "'s " + format_shape(raw->shape));
     }
@@ -378,8 +383,6 @@ inline void write_capture(const std::filesystem::path& dir, const capture& cap,
                            " planes, raw has " + std::to_string(cap.raw.planes));
     }
     if (truth) detail::check_truth(where, *truth, m);
-    if (m.intensity && *m.intensity == m.raw)
-        throw io_error(where + ": \"intensity\" and \"raw\" name the same file");
 
     write_folder_atomically(
         dir,

@@ -8,16 +8,21 @@
 // (validation). Unknown keys are not problems: the top-level ones are handed
 // back in `extra` so that a rewrite can keep them; unknown keys inside nested
 // objects are ignored.
+#include <algorithm>
+#include <array>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <optional>
 #include <set>
 #include <string>
 #include <string_view>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -59,10 +64,73 @@ class problem_list {
 
 namespace detail {
 
+/// Arrays and objects nested deeper than this are refused (meta.json needs 3
+/// levels); it bounds every recursion over a parsed document, nlohmann's
+/// copy and dump included.
+inline constexpr std::size_t max_json_depth = 64;
+
+/// A scalar as compact JSON; invalid UTF-8 is replaced, never thrown on.
+inline std::string dump_scalar(const nlohmann::json& v) {
+    return v.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+/// Compact JSON of `v` until `out` is longer than `budget`. Each level writes
+/// a bracket before descending, so the recursion is at most `budget` deep
+/// whatever the nesting of `v`.
+inline void brief_into(const nlohmann::json& v, std::string& out, std::size_t budget) {
+    if (out.size() > budget) return;
+    if (v.is_array()) {
+        out += '[';
+        bool first = true;
+        for (const auto& e : v) {
+            if (out.size() > budget) return;
+            if (!first) out += ',';
+            first = false;
+            brief_into(e, out, budget);
+        }
+        out += ']';
+    } else if (v.is_object()) {
+        out += '{';
+        bool first = true;
+        for (const auto& [k, e] : v.items()) {
+            if (out.size() > budget) return;
+            if (!first) out += ',';
+            first = false;
+            out += dump_scalar(nlohmann::json(k)) + ':';
+            brief_into(e, out, budget);
+        }
+        out += '}';
+    } else {
+        out += dump_scalar(v);
+    }
+}
+
+/// The start of `v` as compact JSON, for messages: at most 48 characters.
 inline std::string brief(const nlohmann::json& v) {
-    std::string s = v.dump();
+    std::string s;
+    brief_into(v, s, 48);
     if (s.size() > 48) s = s.substr(0, 45) + "...";
     return s;
+}
+
+/// A string as a JSON literal (quoted, control characters escaped), shortened for messages.
+inline std::string json_quoted(const std::string& s) {
+    return brief(nlohmann::json(s));
+}
+
+/// Whether the arrays and objects of `v` nest deeper than `limit` (iterative:
+/// safe on any document).
+inline bool nested_deeper_than(const nlohmann::json& v, std::size_t limit) {
+    std::vector<std::pair<const nlohmann::json*, std::size_t>> todo{{&v, 0}};
+    while (!todo.empty()) {
+        const auto [j, depth] = todo.back();
+        todo.pop_back();
+        if (!j->is_structured()) continue;
+        if (depth + 1 > limit) return true;
+        for (const auto& e : *j)
+            todo.push_back({&e, depth + 1});
+    }
+    return false;
 }
 
 inline const char* json_kind(const nlohmann::json& v) {
@@ -94,6 +162,88 @@ struct nonfinite_literal {
     int line = 1;
 };
 
+/// A JSON string literal starting at s[i] (the opening quote): its text
+/// (escapes not decoded beyond the escaped character itself) and the index of
+/// the closing quote (s.size() if the text ends first).
+inline std::size_t skip_json_string(std::string_view s, std::size_t i, std::string* text) {
+    std::size_t j = i + 1;
+    for (; j < s.size() && s[j] != '"'; ++j) {
+        if (s[j] == '\\' && j + 1 < s.size()) ++j;
+        if (text) *text += s[j];
+    }
+    return j;
+}
+
+/// Whether the string that closes at s[j] is an object key (a ':' follows).
+inline bool followed_by_colon(std::string_view s, std::size_t j) {
+    std::size_t k = j + 1;
+    while (k < s.size() && std::isspace(static_cast<unsigned char>(s[k])))
+        ++k;
+    return k < s.size() && s[k] == ':';
+}
+
+/// Where JSON text nests arrays and objects deeper than `limit`.
+struct deep_nesting {
+    std::string key; ///< the top-level key whose value is too deep; empty for the document
+    int line = 1;
+};
+
+/// Scans JSON text (before it is parsed, so that nothing recurses over it)
+/// for nesting deeper than `limit`.
+inline std::optional<deep_nesting> find_deep_nesting(std::string_view s, std::size_t limit) {
+    std::vector<bool> stack; // true: an object
+    std::string top_key;
+    int line = 1;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        const char c = s[i];
+        if (c == '\n') {
+            ++line;
+        } else if (c == '"') {
+            std::string str;
+            const bool top = stack.size() == 1 && stack.back();
+            const std::size_t j = skip_json_string(s, i, top ? &str : nullptr);
+            if (top && followed_by_colon(s, j)) top_key = std::move(str);
+            i = j;
+        } else if (c == '{' || c == '[') {
+            stack.push_back(c == '{');
+            if (stack.size() > limit) return deep_nesting{stack.size() > 1 ? top_key : "", line};
+        } else if (c == '}' || c == ']') {
+            if (!stack.empty()) stack.pop_back();
+        }
+    }
+    return std::nullopt;
+}
+
+/// For a decimal number token that std::from_chars finds out of range: true
+/// if it is too large for a double, false if it is too close to zero (it
+/// then reads as 0 or a subnormal, as in every JSON reader).
+inline bool decimal_overflows(std::string_view tok) {
+    const auto digit = [&](std::size_t k) {
+        return k < tok.size() && std::isdigit(static_cast<unsigned char>(tok[k])) != 0;
+    };
+    std::size_t k = !tok.empty() && tok[0] == '-' ? 1 : 0;
+    // The decimal exponent of the first significant digit, plus one.
+    long long lead = 0;
+    while (k < tok.size() && tok[k] == '0')
+        ++k;
+    for (; digit(k); ++k)
+        ++lead;
+    if (lead == 0 && k < tok.size() && tok[k] == '.')
+        for (++k; k < tok.size() && tok[k] == '0'; ++k)
+            --lead;
+    long long ex = 0;
+    if (const auto e = tok.find_first_of("eE"); e != std::string_view::npos) {
+        std::size_t q = e + 1;
+        const bool negative = q < tok.size() && tok[q] == '-';
+        if (q < tok.size() && (tok[q] == '+' || tok[q] == '-')) ++q;
+        // Saturate: beyond 10^9 the answer no longer depends on the digits.
+        for (; digit(q); ++q)
+            if (ex < 1'000'000'000) ex = ex * 10 + (tok[q] - '0');
+        if (negative) ex = -ex;
+    }
+    return lead + ex > 0;
+}
+
 /// Scans JSON text for NaN / Infinity literals (which Python's json.dump
 /// writes by default) and numbers that overflow a double, so that the error
 /// names the key instead of a byte offset.
@@ -124,16 +274,9 @@ inline std::optional<nonfinite_literal> find_nonfinite_literal(std::string_view 
             ++line;
         } else if (c == '"') {
             std::string str;
-            std::size_t j = i + 1;
-            for (; j < s.size() && s[j] != '"'; ++j) {
-                if (s[j] == '\\' && j + 1 < s.size()) ++j;
-                str += s[j];
-            }
-            std::size_t k = j + 1;
-            while (k < s.size() && std::isspace(static_cast<unsigned char>(s[k])))
-                ++k;
-            if (k < s.size() && s[k] == ':' && !stack.empty() && stack.back().object)
-                stack.back().key = str;
+            const bool in_object = !stack.empty() && stack.back().object;
+            const std::size_t j = skip_json_string(s, i, in_object ? &str : nullptr);
+            if (in_object && followed_by_colon(s, j)) stack.back().key = std::move(str);
             i = j;
         } else if (c == '{' || c == '[') {
             stack.push_back({c == '{', "", 0});
@@ -158,25 +301,8 @@ inline std::optional<nonfinite_literal> find_nonfinite_literal(std::string_view 
             const std::string_view tok = s.substr(i, j - i);
             double v = 0;
             const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
-            if (r.ec == std::errc::result_out_of_range) {
-                // Overflow, not underflow: the decimal exponent of the first digit is positive.
-                std::size_t k = tok[0] == '-' ? 1 : 0;
-                while (k < tok.size() && tok[k] == '0')
-                    ++k;
-                long magnitude = 0;
-                while (k < tok.size() && std::isdigit(static_cast<unsigned char>(tok[k]))) {
-                    ++magnitude;
-                    ++k;
-                }
-                const auto e = tok.find_first_of("eE");
-                if (e != std::string_view::npos) {
-                    long ex = 0;
-                    std::from_chars(tok.data() + e + 1 + (tok[e + 1] == '+'),
-                                    tok.data() + tok.size(), ex);
-                    magnitude += ex;
-                }
-                if (magnitude > 0) return nonfinite_literal{path(), std::string(tok), line};
-            }
+            if (r.ec == std::errc::result_out_of_range && decimal_overflows(tok))
+                return nonfinite_literal{path(), std::string(tok), line};
             i = j - 1;
         }
     }
@@ -310,14 +436,33 @@ inline std::optional<std::vector<harmonic>> parse_harmonics(const fields& f, std
     return out;
 }
 
-/// A path inside the capture folder: relative, without "..".
+/// A path inside the capture folder: relative, without "..", without NUL
+/// (which the file system would take as the end of the name).
 inline bool is_inside_folder(const std::string& name) {
-    if (name.empty()) return false;
+    if (name.empty() || name.find('\0') != std::string::npos) return false;
     const std::filesystem::path p(name);
     if (p.is_absolute() || p.has_root_name() || p.has_root_directory()) return false;
     for (const auto& part : p)
         if (part == "..") return false;
     return p.has_filename();
+}
+
+/// Why `name` cannot name a file of the capture folder, if it cannot.
+inline std::optional<std::string> file_name_problem(const std::string& name) {
+    if (name.find('\0') != std::string::npos)
+        return "must not contain a NUL character (the file system would read the name up to "
+               "it), got " +
+               json_quoted(name);
+    if (!is_inside_folder(name))
+        return "must name a file inside the capture folder, got " + json_quoted(name);
+    return std::nullopt;
+}
+
+/// Whether two names inside the capture folder name the same file ("raw.npy",
+/// "./raw.npy" do, and so do "sub/raw.npy" and "sub//raw.npy").
+inline bool same_file_name(const std::string& a, const std::string& b) {
+    return std::filesystem::path(a).lexically_normal() ==
+           std::filesystem::path(b).lexically_normal();
 }
 
 inline bool is_builtin_layout(const std::string& layout) {
@@ -362,11 +507,17 @@ inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& 
                              detail::json_kind(doc));
         return m;
     }
+    if (detail::nested_deeper_than(doc, detail::max_json_depth)) {
+        problems.add("", "nests arrays and objects deeper than " +
+                             std::to_string(detail::max_json_depth) +
+                             " levels; this reader refuses it");
+        return m;
+    }
     const fields f(problems, doc, "");
 
     if (const auto fmt = f.string("format", true, "the string \"dtof-capture\""))
         if (*fmt != capture_format_name)
-            problems.add("format", "must be \"dtof-capture\", got \"" + *fmt + "\"");
+            problems.add("format", "must be \"dtof-capture\", got " + detail::json_quoted(*fmt));
     if (const auto* v = f.get("version", true, "the integer 1")) {
         if (!v->is_number_integer())
             problems.add("version", std::string("must be the integer 1, got ") +
@@ -438,7 +589,8 @@ inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& 
                         s.pixels = pixel_set::odd;
                     else
                         problems.add(base + ".pixels",
-                                     "must be \"all\", \"even\" or \"odd\", got \"" + *px + "\"");
+                                     "must be \"all\", \"even\" or \"odd\", got " +
+                                         detail::json_quoted(*px));
                 }
                 if (auto x = fs.integer("sensor", false, 0, 1, "0 or 1"))
                     s.sensor = static_cast<int>(*x);
@@ -487,18 +639,39 @@ inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& 
     }
 
     if (const auto raw = f.string("raw", true, "the raw file name, e.g. \"raw.npy\"")) {
-        if (!detail::is_inside_folder(*raw))
-            problems.add("raw", "must name a file inside the capture folder, got \"" + *raw + "\"");
+        if (auto bad = detail::file_name_problem(*raw))
+            problems.add("raw", *bad);
         else
             m.raw = *raw;
     }
     if (const auto g = f.number("gain_e_per_dn", false, fields::sign::positive, "electrons per DN"))
         m.gain_e_per_dn = *g;
     if (const auto o = f.number("offset_dn", false, fields::sign::any, "DN")) m.offset_dn = *o;
+    if (m.gain_e_per_dn && m.offset_dn) {
+        // electrons = gain * (dn - offset) for every uint16 dn must fit a float32.
+        const double gain = *m.gain_e_per_dn, offset = *m.offset_dn;
+        const double worst = gain * std::max(std::fabs(offset), std::fabs(65535.0 - offset));
+        if (!(worst <= static_cast<double>(std::numeric_limits<float>::max()))) {
+            // Blame the offset unless the gain alone overflows.
+            const double flt_max = std::numeric_limits<float>::max();
+            const bool blame_offset = gain * 65535.0 <= flt_max;
+            char buf[256];
+            std::snprintf(buf, sizeof buf,
+                          "is %.6g: with \"%s\" %.6g, electrons = gain_e_per_dn * (dn - "
+                          "offset_dn) reach %.3g for a uint16 dn, beyond the float32 range (%.3g)",
+                          blame_offset ? offset : gain,
+                          blame_offset ? "gain_e_per_dn" : "offset_dn",
+                          blame_offset ? gain : offset, worst, flt_max);
+            problems.add(blame_offset ? "offset_dn" : "gain_e_per_dn", buf);
+        }
+    }
     if (const auto in = f.string("intensity", false, "a file name, e.g. \"intensity.npy\"")) {
-        if (!detail::is_inside_folder(*in))
-            problems.add("intensity",
-                         "must name a file inside the capture folder, got \"" + *in + "\"");
+        if (auto bad = detail::file_name_problem(*in))
+            problems.add("intensity", *bad);
+        else if (!m.raw.empty() && detail::same_file_name(*in, m.raw))
+            problems.add("intensity", "names the same file as \"raw\" (" +
+                                          detail::json_quoted(*in) +
+                                          "): the intensity planes need a file of their own");
         else
             m.intensity = *in;
     }
@@ -549,22 +722,29 @@ inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& 
                                                    "\" (only \"dual_sensor\" has sensor 1)");
         }
         // In a built-in layout, no two subframes measure the same pixel of a plane.
+        // One pass: per plane, the first subframe of each pixel set.
         if (builtin && m.subframes.size() == subs->size()) {
-            for (std::size_t j = 0; j < m.subframes.size(); ++j)
-                for (std::size_t i = 0; i < j; ++i) {
-                    const auto &a = m.subframes[i], &b = m.subframes[j];
-                    if (a.plane != b.plane) continue;
-                    if (a.pixels == pixel_set::all || b.pixels == pixel_set::all ||
-                        a.pixels == b.pixels) {
-                        problems.add("subframes[" + std::to_string(j) + "].plane",
-                                     std::to_string(b.plane) +
-                                         " is already measured by subframes[" + std::to_string(i) +
-                                         "] (layout \"" + m.layout + "\": one subframe per plane" +
-                                         (m.layout == "checkerboard" ? " and pixel parity" : "") +
-                                         ")");
-                        break;
-                    }
-                }
+            constexpr std::size_t none = std::numeric_limits<std::size_t>::max();
+            std::unordered_map<int, std::array<std::size_t, 3>> first; // all, even, odd
+            const auto slot = [](pixel_set p) {
+                return p == pixel_set::all ? 0u : p == pixel_set::even ? 1u : 2u;
+            };
+            for (std::size_t j = 0; j < m.subframes.size(); ++j) {
+                const subframe& b = m.subframes[j];
+                auto [it, fresh] = first.try_emplace(b.plane);
+                if (fresh) it->second = {none, none, none};
+                auto& seen = it->second;
+                const std::size_t i = b.pixels == pixel_set::all
+                                          ? std::min({seen[0], seen[1], seen[2]})
+                                          : std::min(seen[0], seen[slot(b.pixels)]);
+                if (i != none)
+                    problems.add("subframes[" + std::to_string(j) + "].plane",
+                                 std::to_string(b.plane) + " is already measured by subframes[" +
+                                     std::to_string(i) + "] (layout \"" + m.layout +
+                                     "\": one subframe per plane" +
+                                     (m.layout == "checkerboard" ? " and pixel parity" : "") + ")");
+                if (seen[slot(b.pixels)] == none) seen[slot(b.pixels)] = j;
+            }
         }
     }
 
@@ -576,10 +756,17 @@ inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& 
     return m;
 }
 
-/// Parses meta.json text: NaN / Infinity literals and overflowing numbers are
-/// reported with their key, other syntax errors with their position.
+/// Parses meta.json text: nesting deeper than max_json_depth, NaN / Infinity
+/// literals and overflowing numbers are reported with their key, other syntax
+/// errors with their position.
 inline std::optional<nlohmann::json> parse_meta_text(const std::string& text,
                                                      problem_list& problems) {
+    if (const auto deep = detail::find_deep_nesting(text, detail::max_json_depth)) {
+        problems.add(deep->key, "nests arrays and objects deeper than " +
+                                    std::to_string(detail::max_json_depth) + " levels (line " +
+                                    std::to_string(deep->line) + "); this reader refuses it");
+        return std::nullopt;
+    }
     if (const auto bad = detail::find_nonfinite_literal(text)) {
         problems.add(bad->key, "is " + bad->token + " (line " + std::to_string(bad->line) +
                                    "): every number must be finite, and strict JSON has no "

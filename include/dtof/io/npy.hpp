@@ -115,6 +115,14 @@ inline std::string format_shape(std::span<const std::size_t> shape) {
     return s + ")";
 }
 
+/// As format_shape, every extent as its number (a file's shape has no wildcard).
+inline std::string format_extents(std::span<const std::size_t> shape) {
+    std::string s = "(";
+    for (std::size_t i = 0; i < shape.size(); ++i)
+        s += (i ? ", " : "") + std::to_string(shape[i]);
+    return s + (shape.size() == 1 ? ",)" : ")");
+}
+
 struct npy_header {
     int major_version = 1;
     int minor_version = 0;
@@ -360,11 +368,13 @@ inline npy_header parse_npy_header(std::string_view head, const std::string& nam
     h.fortran_order = *f.fortran_order;
     h.shape = *f.shape;
     h.data_offset = prefix + hlen;
+    // Every extent counts, also beside a zero one: (0, 2**64 - 1) is as
+    // implausible as (2**64 - 1, 0), though both hold no element.
     std::size_t n = 1;
     for (auto e : h.shape) {
         if (e != 0 && n > std::numeric_limits<std::size_t>::max() / npy_item_size(h.dtype) / e)
-            npy_fail(name, "shape " + format_shape(h.shape) + " is too large");
-        n *= e;
+            npy_fail(name, "shape " + format_extents(h.shape) + " is too large");
+        if (e != 0) n *= e;
     }
     if (h.fortran_order) {
         // Fortran order only changes the bytes when two axes are longer than 1.
