@@ -378,29 +378,72 @@ instrument_identity parse_idn(std::string_view response) {
     return id;
 }
 
+namespace {
+
+[[noreturn]] void not_a_number(std::string_view t, const std::string& why) {
+    std::string shown(t.substr(0, 64));
+    if (t.size() > 64) shown += "...";
+    throw instrument_error("expected a number from the instrument, got '" + shown + "' (" + why +
+                           ")");
+}
+
+bool is_digit(char c) {
+    return c >= '0' && c <= '9';
+}
+
+} // namespace
+
 readback_value parse_scpi_number(std::string_view text) {
-    std::string_view t = trim(text);
-    // Strip a unit suffix ("HZ", "V", "S", "Vpp"): letters after the number,
-    // but not the exponent marker of "1.5E+07".
-    std::size_t end = t.size();
-    while (end > 0 && std::isalpha(static_cast<unsigned char>(t[end - 1])))
-        --end;
-    std::string num(t.substr(0, end));
-    if (!num.empty() && (num.back() == 'E' || num.back() == 'e')) num.pop_back();
-    if (num.empty())
-        throw instrument_error("expected a number from the instrument, got '" + std::string(t) +
-                               "'");
-    char* stop = nullptr;
-    const double v = std::strtod(num.c_str(), &stop);
-    if (stop == num.c_str() || *stop != '\0' || !std::isfinite(v))
-        throw instrument_error("expected a number from the instrument, got '" + std::string(t) +
-                               "'");
-    // Resolution: half a unit of the last mantissa digit, scaled by the exponent.
-    const auto e_pos = num.find_first_of("eE");
-    const std::string mant = num.substr(0, e_pos);
-    const int exponent = e_pos == std::string::npos ? 0 : std::atoi(num.c_str() + e_pos + 1);
-    const auto dot = mant.find('.');
-    const int decimals = dot == std::string::npos ? 0 : static_cast<int>(mant.size() - dot - 1);
+    // IEEE 488.2 <NRf> (7.7.2: NR1 "30000000", NR2 "30000666.6667", NR3
+    // "+3.000067E+07") and the unit suffix Siglent appends ("HZ", "V", "S",
+    // "Vrms"). Nothing else: no hex, no "INF"/"NAN", no spaces inside.
+    const std::string_view t = trim(text);
+    std::size_t i = 0;
+    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+    int digits = 0, decimals = 0;
+    bool nonzero = false;
+    for (; i < t.size() && is_digit(t[i]); ++i, ++digits)
+        nonzero = nonzero || t[i] != '0';
+    if (i < t.size() && t[i] == '.')
+        for (++i; i < t.size() && is_digit(t[i]); ++i, ++digits, ++decimals)
+            nonzero = nonzero || t[i] != '0';
+    const std::size_t mant_end = i;
+    if (digits == 0) not_a_number(t, "no digits");
+    if (digits > max_scpi_digits)
+        not_a_number(t, std::to_string(digits) + " digits, more than an instrument prints (" +
+                            std::to_string(max_scpi_digits) + ")");
+    int exponent = 0;
+    if (i < t.size() && (t[i] == 'E' || t[i] == 'e') && i + 1 < t.size() &&
+        (is_digit(t[i + 1]) ||
+         ((t[i + 1] == '+' || t[i + 1] == '-') && i + 2 < t.size() && is_digit(t[i + 2])))) {
+        ++i;
+        const bool negative = t[i] == '-';
+        if (t[i] == '+' || t[i] == '-') ++i;
+        int e = 0, e_digits = 0;
+        for (; i < t.size() && is_digit(t[i]); ++i, ++e_digits)
+            if (e_digits < 4) e = e * 10 + (t[i] - '0');
+        if (e_digits > 3 || e > max_scpi_exponent)
+            not_a_number(t, "exponent out of range (at most " + std::to_string(max_scpi_exponent) +
+                                " in magnitude)");
+        exponent = negative ? -e : e;
+    }
+    const std::string_view unit = t.substr(i);
+    static constexpr std::string_view units[] = {"HZ", "V", "VPP", "VRMS", "S", "DEG", "OHM"};
+    if (!unit.empty() && std::none_of(std::begin(units), std::end(units),
+                                      [&](std::string_view u) { return upper(unit) == u; }))
+        not_a_number(t, "'" + std::string(unit.substr(0, 16)) +
+                            "' is neither an exponent nor a unit (HZ, V, VPP, VRMS, S, DEG, OHM)");
+    // A zero printed with a larger exponent than its digits need would claim
+    // a resolution coarser than zero's own digits ("0E5" = 0 +- 50000).
+    if (!nonzero && exponent - decimals > 0)
+        not_a_number(t, "a zero with exponent " + std::to_string(exponent) +
+                            " (instruments print zero with exponent 0)");
+    std::string num(t.substr(0, mant_end));
+    num += "e" + std::to_string(exponent);
+    const double v = std::strtod(num.c_str(), nullptr);
+    if (!std::isfinite(v)) not_a_number(t, "beyond the range of a double");
+    // Resolution: half a unit of the last mantissa digit, scaled by the
+    // exponent (both bounded, so this cannot overflow).
     return {v, 0.5 * std::pow(10.0, exponent - decimals)};
 }
 

@@ -21,6 +21,12 @@ std::string num(double v, int decimals = 6) {
     return format_scpi_number(v, decimals);
 }
 
+/// The coarsest read-back accepted as a check: a frequency to 10 ppm (every
+/// supported model prints 7 or more significant digits), a phase to half a
+/// degree (Siglent prints whole degrees).
+constexpr double max_frequency_resolution = 1e-5;
+constexpr double max_phase_resolution_deg = 0.5;
+
 } // namespace
 
 signal_generator::signal_generator(scpi_port& port, generator_options options)
@@ -183,7 +189,13 @@ void signal_generator::verify(const channel_program& p, double exposure_s) {
     const double allowed =
         std::max(opt_.orthogonality_tolerance * n, r.frequency_hz.resolution * exposure_s);
     std::vector<std::string> bad;
-    if (!(err_periods <= allowed))
+    // A read-back printed so coarsely that its resolution would hide any error
+    // ("3E+07" = 30 MHz +- 5 MHz) cannot confirm the setting.
+    if (!(r.frequency_hz.resolution <= max_frequency_resolution * p.sine.frequency_hz))
+        bad.push_back("frequency reads back as " + num(r.frequency_hz.value) + " Hz +- " +
+                      num(r.frequency_hz.resolution) +
+                      " Hz: printed too coarsely to check the setting");
+    else if (!(err_periods <= allowed))
         bad.push_back("frequency reads back as " + num(r.frequency_hz.value) + " Hz, set " +
                       num(p.sine.frequency_hz) +
                       " Hz: " + num(r.frequency_hz.value * exposure_s, 9) +
@@ -194,7 +206,11 @@ void signal_generator::verify(const channel_program& p, double exposure_s) {
     // The instrument keeps the phase to its resolution: half a step is exact.
     const double phi_allowed = std::max({opt_.phase_tolerance_deg, r.phase_deg.resolution,
                                          0.5 * limits_.phase_resolution_deg * (1 + 1e-9)});
-    if (!(dphi <= phi_allowed))
+    if (!(r.phase_deg.resolution <= max_phase_resolution_deg))
+        bad.push_back("phase reads back as " + num(r.phase_deg.value) + " deg +- " +
+                      num(r.phase_deg.resolution) +
+                      " deg: printed too coarsely to check the setting");
+    else if (!(dphi <= phi_allowed))
         bad.push_back("phase reads back as " + num(r.phase_deg.value) + " deg, set " +
                       num(want_deg) + " deg");
     for (const auto& c : dialect_->channel_checks(p.channel, p.sine, opt_.load))

@@ -130,7 +130,8 @@ std::string usbtmc_device::read_raw() {
     std::string out;
     const std::size_t mps = packet_size();
     const std::size_t trailer_max = trailer_limit();
-    const usbtmc::decode_rules rules{trailer_max, true, quirks_.check_reserved_attributes};
+    const usbtmc::decode_rules rules{trailer_max, true, quirks_.check_reserved_attributes,
+                                     quirks_.check_reserved_bytes};
     // Sum of the TransferSize fields (the message length for firmware whose
     // TransferSize undercounts the bytes of its own transfer).
     std::size_t declared = 0;

@@ -88,6 +88,14 @@ dev_dep_response decode_dev_dep_msg_in(std::span<const std::uint8_t> t, std::uin
              "byte 2 is " + std::to_string(t[2]) +
                  ", expected ~bTag = " + std::to_string(static_cast<std::uint8_t>(~t[1])),
              t);
+    if (rules.check_reserved_bytes)
+        for (const std::size_t i :
+             {std::size_t{3}, std::size_t{9}, std::size_t{10}, std::size_t{11}})
+            if (t[i] != 0)
+                fail(k::reserved_bytes,
+                     "header byte " + std::to_string(i) + " is " + std::to_string(t[i]) +
+                         ": bytes 3 and 9-11 are reserved and must be 0",
+                     t);
     dev_dep_response m;
     m.btag = t[1];
     m.transfer_size = get_u32le(&t[4]);
@@ -132,6 +140,12 @@ bulk_out_header decode_bulk_out_header(std::span<const std::uint8_t> t) {
                            "USBTMC Bulk-OUT: bTag " + std::to_string(t[1]) + " / inverse " +
                                std::to_string(t[2]) +
                                " (bTag must be 1..255 and byte 2 its complement)");
+    const bool out_message = t[0] == dev_dep_msg_out || t[0] == vendor_specific_out;
+    for (const std::size_t i : {std::size_t{3}, std::size_t{9}, std::size_t{10}, std::size_t{11}})
+        if (t[i] != 0 && (i != 9 || out_message))
+            throw usbtmc_error(k::reserved_bytes,
+                               "USBTMC Bulk-OUT: header byte " + std::to_string(i) + " is " +
+                                   std::to_string(t[i]) + " but is reserved and must be 0");
     bulk_out_header h;
     h.msg_id = t[0];
     h.btag = t[1];

@@ -1,6 +1,7 @@
 # dtof::drivers tests. No test touches real hardware; every wait is bounded
 # (emulated instruments answer at once, timeouts are milliseconds).
 set(_sources test_usbtmc_header.cpp test_usbtmc_device.cpp test_published_traces.cpp test_adversarial.cpp
+             test_hostile_input.cpp
              test_scpi_dialect.cpp test_generator.cpp
              test_usb.cpp test_cameras.cpp)
 set(_libs dtof::drivers)

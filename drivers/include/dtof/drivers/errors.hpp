@@ -74,6 +74,7 @@ class usbtmc_error : public driver_error {
         overlong_payload,        ///< more bytes than TransferSize plus alignment
         missing_eom,             ///< the message never ended (EOM) within its size bound
         reserved_attributes,     ///< bmTransferAttributes has reserved bits set
+        reserved_bytes,          ///< a reserved header byte (3, 9, 10, 11) is not 0
         request_failed,          ///< a class control request returned a failure status
         still_pending,           ///< a CHECK_*_STATUS loop stayed PENDING past its bound
         message_too_long,        ///< a message to send or receive exceeds the configured limit

@@ -90,8 +90,18 @@ struct readback_value {
     double resolution = 0.0;
 };
 
-/// Parses "+3.000066666666667E+07", "3.000067E+07" or "30000666.666667HZ"
-/// (a unit suffix is ignored); throws instrument_error on anything else.
+/// Mantissa digits and exponent magnitude a read-back may have: instruments
+/// print at most 17 digits and exponents up to 37 (9.9E+37, the SCPI infinity).
+inline constexpr int max_scpi_digits = 24;
+inline constexpr int max_scpi_exponent = 99;
+
+/// Parses an IEEE 488.2 decimal number as instruments print it:
+/// "+3.000066666666667E+07", "3.000067E+07", "30000666.666667HZ" (a unit
+/// suffix HZ, V, VPP, VRMS, S, DEG or OHM is ignored, in any case). Throws
+/// instrument_error on anything else: hex, INF/NAN, other suffixes, more
+/// than max_scpi_digits digits, an exponent beyond max_scpi_exponent, or a
+/// zero printed with a positive exponent ("0E5", which would claim a
+/// resolution of 50000).
 readback_value parse_scpi_number(std::string_view text);
 
 /// Fixed-point with at most `decimals` digits after the point, trailing

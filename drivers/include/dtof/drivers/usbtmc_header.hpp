@@ -92,6 +92,7 @@ struct decode_rules {
     std::size_t trailing_bytes_allowed = 3; ///< alignment bytes after the payload
     bool allow_short = false;               ///< payload continues in header-less transfers
     bool check_reserved_attributes = true;  ///< bits 2-7 of bmTransferAttributes must be 0
+    bool check_reserved_bytes = true;       ///< header bytes 3 and 9-11 must be 0 (Table 9)
 };
 
 /// Validates one Bulk-IN transfer against the request (bTag, size); throws
@@ -111,7 +112,8 @@ struct bulk_out_header {
     std::uint8_t term_char = 0;
 };
 
-/// Checks bTag / ~bTag and the reserved byte; throws usbtmc_error.
+/// Checks bTag / ~bTag and the reserved bytes (3, and 10-11; 9 is TermChar in
+/// a REQUEST_DEV_DEP_MSG_IN and reserved in a DEV_DEP_MSG_OUT); throws usbtmc_error.
 bulk_out_header decode_bulk_out_header(std::span<const std::uint8_t> transfer);
 
 /// What an instrument sends back: header (MsgID 2) + payload + alignment.

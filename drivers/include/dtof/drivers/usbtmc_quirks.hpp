@@ -32,6 +32,8 @@ struct usbtmc_quirks {
     bool transfer_size_undercounts = false;
     /// Reject responses with reserved bmTransferAttributes bits set.
     bool check_reserved_attributes = true;
+    /// Reject responses whose reserved header bytes (3, 9, 10, 11) are not 0.
+    bool check_reserved_bytes = true;
 };
 
 struct usbtmc_quirk_entry {
