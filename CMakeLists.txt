@@ -9,6 +9,7 @@ option(DTOF_BUILD_EXAMPLES "Build the examples" ${DTOF_IS_TOP})
 option(DTOF_BUILD_APPS "Build the dtof command-line tool" ${DTOF_IS_TOP})
 option(DTOF_BUILD_DRIVERS "Build the hardware driver library (libusb)" ${DTOF_IS_TOP})
 option(DTOF_BUILD_BENCH "Build the Google Benchmark programs" OFF)
+option(DTOF_BUILD_FUZZERS "Build the libFuzzer targets (tests/fuzz; needs Clang)" OFF)
 option(DTOF_INSTALL "Generate the install rules" ${DTOF_IS_TOP})
 
 include(GNUInstallDirs)

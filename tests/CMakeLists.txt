@@ -17,7 +17,7 @@ function(dtof_add_test name)
   endif()
 endfunction()
 
-set(DTOF_TEST_AREAS "core;estimate;pipeline;calibrate;denoise;align;compile_fail;consumer;io;sim;layout;kernels;drivers;cli;examples"
+set(DTOF_TEST_AREAS "core;estimate;pipeline;calibrate;denoise;align;compile_fail;consumer;io;sim;layout;kernels;drivers;cli;examples;fuzz"
     CACHE STRING "Test folders to build (all by default)")
 foreach(area IN LISTS DTOF_TEST_AREAS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
