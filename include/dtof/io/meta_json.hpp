@@ -490,7 +490,8 @@ inline const std::set<std::string>& known_meta_keys() {
                                             "read_noise_e",
                                             "adc_step_e",
                                             "dark_current_e_per_s",
-                                            "noise_free"};
+                                            "noise_free",
+                                            "saturation_dn"};
     return keys;
 }
 
