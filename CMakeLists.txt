@@ -4,13 +4,25 @@ project(dtof VERSION 0.1.0 DESCRIPTION "Doppler time-of-flight imaging" LANGUAGE
 # Top-level build or a subproject (add_subdirectory): tests and tools only by default at top level.
 string(COMPARE EQUAL "${CMAKE_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}" DTOF_IS_TOP)
 
+option(DTOF_BUILD_IO "Build dtof::io: npy, capture and result folders, PNG (nlohmann-json, stb)" ON)
 option(DTOF_BUILD_TESTS "Build the test suite" ${DTOF_IS_TOP})
 option(DTOF_BUILD_EXAMPLES "Build the examples" ${DTOF_IS_TOP})
-option(DTOF_BUILD_APPS "Build the dtof command-line tool" ${DTOF_IS_TOP})
+option(DTOF_BUILD_APPS "Build the dtof command-line tool (needs DTOF_BUILD_IO, CLI11)" ${DTOF_IS_TOP})
 option(DTOF_BUILD_DRIVERS "Build the hardware driver library (libusb)" ${DTOF_IS_TOP})
 option(DTOF_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 option(DTOF_BUILD_FUZZERS "Build the libFuzzer targets (tests/fuzz; needs Clang)" OFF)
 option(DTOF_INSTALL "Generate the install rules" ${DTOF_IS_TOP})
+
+# dtof_require(<found> <what> <Debian package> <option>): a part that was asked
+# for and cannot be built stops the configuration, saying what is missing and
+# the two ways out; nothing asked for disappears silently.
+function(dtof_require found what package option)
+  if(NOT ${found})
+    message(FATAL_ERROR "dtof: ${option} is ON but ${what} was not found. Install the Debian "
+                        "package ${package} (scripts/install-deps installs every dependency), "
+                        "or configure with -D${option}=OFF.")
+  endif()
+endfunction()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -35,18 +47,22 @@ find_package(Threads REQUIRED)
 target_link_libraries(dtof INTERFACE Eigen3::Eigen xsimd Threads::Threads)
 
 # I/O (npy, capture folders, PNG): header-only, adds nlohmann-json and stb.
-find_package(nlohmann_json 3.10 QUIET)
-find_path(DTOF_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb)
-if(nlohmann_json_FOUND AND DTOF_STB_INCLUDE_DIR)
+set(DTOF_HAVE_IO OFF)
+if(DTOF_BUILD_IO)
+  find_package(nlohmann_json 3.10 QUIET)
+  dtof_require(nlohmann_json_FOUND "nlohmann-json 3.10 (nlohmann_jsonConfig.cmake)" nlohmann-json3-dev DTOF_BUILD_IO)
+  find_path(DTOF_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb)
+  dtof_require(DTOF_STB_INCLUDE_DIR "stb (stb_image_write.h)" libstb-dev DTOF_BUILD_IO)
   add_library(dtof_io INTERFACE)
   add_library(dtof::io ALIAS dtof_io)
   set_target_properties(dtof_io PROPERTIES EXPORT_NAME io)
   target_link_libraries(dtof_io INTERFACE dtof nlohmann_json::nlohmann_json)
   target_include_directories(dtof_io SYSTEM INTERFACE $<BUILD_INTERFACE:${DTOF_STB_INCLUDE_DIR}>)
   set(DTOF_HAVE_IO ON)
-else()
-  message(STATUS "dtof: nlohmann-json or stb not found; dtof::io and the tools are not built")
-  set(DTOF_HAVE_IO OFF)
+endif()
+if(DTOF_BUILD_APPS AND NOT DTOF_BUILD_IO)
+  message(FATAL_ERROR "dtof: DTOF_BUILD_APPS needs DTOF_BUILD_IO (the tool reads and writes "
+                      "capture folders); configure with -DDTOF_BUILD_APPS=OFF or -DDTOF_BUILD_IO=ON.")
 endif()
 
 if(DTOF_IS_TOP)
@@ -58,16 +74,16 @@ if(DTOF_BUILD_TESTS)
 endif()
 
 add_subdirectory(src/kernels)
-if(DTOF_BUILD_DRIVERS AND EXISTS ${PROJECT_SOURCE_DIR}/drivers/CMakeLists.txt)
+if(DTOF_BUILD_DRIVERS)
   add_subdirectory(drivers)
 endif()
-if(DTOF_BUILD_APPS AND DTOF_HAVE_IO AND EXISTS ${PROJECT_SOURCE_DIR}/apps/CMakeLists.txt)
+if(DTOF_BUILD_APPS)
   add_subdirectory(apps)
 endif()
 if(DTOF_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
-if(DTOF_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+if(DTOF_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 if(DTOF_BUILD_TESTS)

@@ -1,4 +1,5 @@
-find_package(benchmark 1.5 REQUIRED)
+find_package(benchmark 1.5 QUIET)
+dtof_require(benchmark_FOUND "Google Benchmark 1.5" libbenchmark-dev DTOF_BUILD_BENCH)
 
 add_executable(dtof_bench_kernels bench_kernels.cpp)
 target_link_libraries(dtof_bench_kernels PRIVATE dtof::dtof dtof::kernels_dispatch benchmark::benchmark)

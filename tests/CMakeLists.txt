@@ -1,4 +1,5 @@
-find_package(doctest 2.4 REQUIRED)
+find_package(doctest 2.4 QUIET)
+dtof_require(doctest_FOUND "doctest 2.4" doctest-dev DTOF_BUILD_TESTS)
 
 add_library(dtof_doctest_main STATIC doctest_main.cpp)
 target_link_libraries(dtof_doctest_main PUBLIC doctest::doctest)
@@ -17,10 +18,12 @@ function(dtof_add_test name)
   endif()
 endfunction()
 
-set(DTOF_TEST_AREAS "core;estimate;pipeline;calibrate;denoise;align;compile_fail;consumer;io;sim;layout;kernels;drivers;cli;examples;fuzz"
+set(DTOF_TEST_AREAS "core;estimate;pipeline;calibrate;denoise;align;compile_fail;consumer;io;sim;layout;kernels;drivers;cli;fuzz"
     CACHE STRING "Test folders to build (all by default)")
 foreach(area IN LISTS DTOF_TEST_AREAS)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
-    add_subdirectory(${area})
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    message(FATAL_ERROR "dtof: DTOF_TEST_AREAS names \"${area}\", which is not a folder of tests/ "
+                        "(the areas are the folders of tests/ that hold a CMakeLists.txt)")
   endif()
+  add_subdirectory(${area})
 endforeach()

@@ -1,24 +1,17 @@
 #pragma once
-// Umbrella header of the dtof core: frequency plans, signal models, the exact
-// correlation and forward model, and the estimators. Needs Eigen and xsimd
-// only. I/O (dtof/io/...) and the simulator (dtof/sim/...) are included
-// separately.
-#include "core/capture.hpp"
-#include "core/constants.hpp"
-#include "core/correlation.hpp"
-#include "core/error.hpp"
-#include "core/orthogonality.hpp"
-#include "core/plan.hpp"
-#include "core/reason.hpp"
-#include "core/signal.hpp"
-#include "core/units.hpp"
-#include "estimate/crlb.hpp"
-#include "estimate/fit.hpp"
-#include "estimate/phase.hpp"
-#include "estimate/pixel_model.hpp"
-#include "estimate/quadrature.hpp"
-#include "estimate/ratio.hpp"
-#include "estimate/uncertainty.hpp"
-#include "estimate/velocity3d.hpp"
-#include "model/forward.hpp"
-#include "model/paper.hpp"
+// Every header-only module of dtof (target dtof::dtof: Eigen, xsimd and
+// threads only). Convenient, and the most expensive include of the library
+// (docs/architecture.md, "What an include costs"): a translation unit that
+// needs one module includes that module's bundle, e.g. <dtof/estimate/estimate.hpp>.
+// The I/O layer (<dtof/io/io.hpp>, target dtof::io) adds nlohmann-json and stb
+// and is included on its own.
+#include "align/align.hpp"
+#include "calibrate/calibrate.hpp"
+#include "core/core.hpp"
+#include "denoise/denoise.hpp"
+#include "estimate/estimate.hpp"
+#include "kernels/kernels.hpp"
+#include "layout/layout.hpp"
+#include "model/model.hpp"
+#include "pipeline/pipeline.hpp"
+#include "sim/sim.hpp"

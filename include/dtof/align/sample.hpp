@@ -1,34 +1,11 @@
 #pragma once
-// Bilinear sampling of an image at a real-valued position, with a strict
-// notion of "no data": a position outside the frame's pixels' footprints,
-// [-1/2, w - 1/2] x [-1/2, h - 1/2], or one whose interpolation would use a
-// non-finite pixel with a non-zero weight, gives NaN. Within the outer half
-// pixel the border pixel's value is used (its own footprint); beyond it, a
-// pixel is never invented from the border or from an invalid neighbour.
+// Interpolation for the alignment stage: bicubic inside the flow, bilinear
+// (core/sample.hpp) for warps, and a clamped variant for smooth fields.
 #include <cmath>
-#include <limits>
 
-#include "../core/view.hpp"
+#include "../core/sample.hpp"
 
 namespace dtof {
-
-/// image(x, y) interpolated bilinearly; NaN where there is no source (see above).
-inline float sample_bilinear(image_view<const float> image, double x, double y) {
-    constexpr float nan = std::numeric_limits<float>::quiet_NaN();
-    if (!(x >= -0.5) || !(y >= -0.5) || x > image.width - 0.5 || y > image.height - 0.5) return nan;
-    x = std::fmin(std::fmax(x, 0.0), image.width - 1.0);
-    y = std::fmin(std::fmax(y, 0.0), image.height - 1.0);
-    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-    const double fx = x - x0, fy = y - y0;
-    // a neighbour with zero weight is not read: a position on the last row or
-    // column stays inside the frame
-    const int x1 = fx > 0.0 ? x0 + 1 : x0, y1 = fy > 0.0 ? y0 + 1 : y0;
-    const double v00 = image(x0, y0), v10 = image(x1, y0), v01 = image(x0, y1), v11 = image(x1, y1);
-    const double top = fx > 0.0 ? (1.0 - fx) * v00 + fx * v10 : v00;
-    const double bottom = fx > 0.0 ? (1.0 - fx) * v01 + fx * v11 : v01;
-    const double v = fy > 0.0 ? (1.0 - fy) * top + fy * bottom : top;
-    return std::isfinite(v) ? static_cast<float>(v) : nan;
-}
 
 /// Catmull-Rom (Keys, a = -1/2) bicubic interpolation where the 4 x 4
 /// neighbourhood is inside the frame and finite, bilinear otherwise (same

@@ -27,11 +27,8 @@ constexpr double quadrature_ratio(double h0, double h90, double m0, double m90) 
 
 /// The noise-free quadrature ratio at y = dw T / 2 and midpoint phase phi.
 inline double quadrature_ratio_model(const frequency_plan& plan, double y, double phi) {
-    auto S = [](double N, double z) { // sin(pi N + z) / (pi N + z) for integer N, exactly reduced
-        const double x = pi * N + z;
-        const double s = std::fmod(std::fabs(N), 2.0) == 1.0 ? -std::sin(z) : std::sin(z);
-        return x == 0.0 ? 1.0 : s / x;
-    };
+    // S_N(z) = sin(pi N + z) / (pi N + z) for integer N, zero crossings exact
+    auto S = [](double N, double z) { return detail::window_gain(N, z, 1.0); };
     const double q = static_cast<double>(plan.l - plan.k);
     const std::complex<double> e(std::cos(phi), std::sin(phi));
     const double sign = std::fmod(std::fabs(q), 2.0) == 1.0 ? -1.0 : 1.0;

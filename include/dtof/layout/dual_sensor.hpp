@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "../core/sample.hpp"
 #include "checks.hpp"
 #include "concept.hpp"
 
@@ -95,38 +96,18 @@ struct dual_sensor {
         for (int y = 0; y < m.height; ++y)
             for (int x = 0; x < m.width; ++x) {
                 const auto [u, v] = to_sensor1.apply(x, y);
-                const double value = bilinear(in, u, v);
+                const double value = sample_bilinear(in, u, v, sample_border::centres);
                 const bool ok = std::isfinite(value);
                 out(x, y) = ok ? static_cast<float>(value) : nan;
                 valid(x, y) = ok ? 1 : 0;
                 if (scale_wanted) {
-                    // the weights (1 - fx, fx) x (1 - fy, fy) of bilinear()
+                    // the weights (1 - fx, fx) x (1 - fy, fy) of sample_bilinear()
                     const double fx = u - std::floor(u), fy = v - std::floor(v);
                     const double sx = (1 - fx) * (1 - fx) + fx * fx;
                     const double sy = (1 - fy) * (1 - fy) + fy * fy;
                     noise_scale(x, y) = ok ? static_cast<float>(sx * sy) : nan;
                 }
             }
-    }
-
-    /// Bilinear sample at (u, v) in pixel coordinates, NaN outside [0, w-1] x [0, h-1].
-    /// A preimage within 1e-9 pixel of the border counts as on it (rounding of the
-    /// inverse map must not lose the border row).
-    static double bilinear(image_view<const float> in, double u, double v) {
-        constexpr double slack = 1e-9;
-        const double w1 = in.width - 1, h1 = in.height - 1;
-        if (!(u >= -slack && v >= -slack && u <= w1 + slack && v <= h1 + slack))
-            return std::numeric_limits<double>::quiet_NaN();
-        u = u < 0 ? 0 : (u > w1 ? w1 : u);
-        v = v < 0 ? 0 : (v > h1 ? h1 : v);
-        int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(std::floor(v));
-        if (x0 >= in.width - 1) x0 = in.width > 1 ? in.width - 2 : 0;
-        if (y0 >= in.height - 1) y0 = in.height > 1 ? in.height - 2 : 0;
-        const double fx = u - x0, fy = v - y0;
-        const int x1 = in.width > 1 ? x0 + 1 : x0, y1 = in.height > 1 ? y0 + 1 : y0;
-        const double top = (1.0 - fx) * in(x0, y0) + fx * in(x1, y0);
-        const double bottom = (1.0 - fx) * in(x0, y1) + fx * in(x1, y1);
-        return (1.0 - fy) * top + fy * bottom;
     }
 };
 

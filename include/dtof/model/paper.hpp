@@ -9,6 +9,7 @@
 
 #include "../core/constants.hpp"
 #include "../core/plan.hpp"
+#include "../estimate/ratio.hpp"
 
 namespace dtof::paper {
 
@@ -35,7 +36,7 @@ inline double heterodyne_eq14(const frequency_plan& plan, double amplitude, doub
 /// Velocity [m/s] from a ratio by the paper's linear formula, with dtof's
 /// round-trip factor and sign: dw = -r D, v = c dw / (2 w_g).
 constexpr double linear_velocity(const frequency_plan& plan, double ratio) {
-    return plan.velocity_of_shift(-ratio * plan.beat_rad_s());
+    return linear_velocity_of_ratio(plan, ratio);
 }
 
 } // namespace dtof::paper

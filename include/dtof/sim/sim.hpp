@@ -1,8 +1,8 @@
 #pragma once
 // The simulator: scenes with analytic geometry and motion, a pinhole camera,
 // a two-bucket sensor with noise, and the renderer that produces captures
-// through any sensor layout policy. Core dependencies only; sim/write.hpp
-// adds the capture-folder writer (dtof::io).
+// through any sensor layout policy. Core dependencies only.
+// Not included here: write.hpp (the capture-folder writer; needs dtof::io).
 #include "albedo.hpp"
 #include "camera.hpp"
 #include "geometry.hpp"
