@@ -61,7 +61,14 @@ add_subdirectory(src/kernels)
 if(DTOF_BUILD_DRIVERS AND EXISTS ${PROJECT_SOURCE_DIR}/drivers/CMakeLists.txt)
   add_subdirectory(drivers)
 endif()
-if(DTOF_BUILD_APPS AND DTOF_HAVE_IO AND EXISTS ${PROJECT_SOURCE_DIR}/apps/CMakeLists.txt)
+if(DTOF_BUILD_APPS AND EXISTS ${PROJECT_SOURCE_DIR}/apps/CMakeLists.txt)
+  if(NOT DTOF_HAVE_IO)
+    message(FATAL_ERROR
+      "dtof: DTOF_BUILD_APPS is ON but dtof::io is missing (nlohmann-json 3.10 or later and "
+      "stb_image_write.h); the dtof tool reads and writes capture folders with it.\n"
+      "Install them (Debian packages nlohmann-json3-dev and libstb-dev), or configure with "
+      "-DDTOF_BUILD_APPS=OFF to build without the tool.")
+  endif()
   add_subdirectory(apps)
 endif()
 if(DTOF_BUILD_EXAMPLES)

@@ -1,9 +1,20 @@
 # The dtof command-line tool: argument parsing, reading, one call of the
 # library's pipeline (dtof/pipeline), writing and printing.
+
+# dtof devices and dtof capture (hardware.hpp), without the argument parsing:
+# a library of their own, so the tests run them in process.
+if(TARGET dtof::drivers AND TARGET dtof::sim_camera)
+  add_library(dtof_tool_hardware STATIC src/cmd_devices.cpp src/cmd_capture.cpp)
+  target_include_directories(dtof_tool_hardware PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(dtof_tool_hardware PUBLIC dtof::drivers dtof::sim_camera dtof::io)
+endif()
+
 find_package(CLI11 2.1 CONFIG QUIET)
 if(NOT CLI11_FOUND)
-  message(STATUS "dtof: CLI11 not found (libcli11-dev); the dtof tool is not built")
-  return()
+  message(FATAL_ERROR
+    "dtof: DTOF_BUILD_APPS is ON but CLI11 2.1 or later was not found; the dtof tool needs it.\n"
+    "Install it (Debian package libcli11-dev), or configure with -DDTOF_BUILD_APPS=OFF "
+    "to build without the tool.")
 endif()
 
 # The executable is called dtof; its target has another name because the
@@ -22,8 +33,8 @@ endif()
 target_compile_definitions(dtof_tool PRIVATE DTOF_VERSION="${PROJECT_VERSION}")
 
 # Hardware subcommands (dtof devices, dtof capture) when the driver library is built.
-if(TARGET dtof::drivers AND EXISTS ${PROJECT_SOURCE_DIR}/drivers/include/dtof/drivers/cli.hpp)
-  target_link_libraries(dtof_tool PRIVATE dtof::drivers)
+if(TARGET dtof_tool_hardware)
+  target_link_libraries(dtof_tool PRIVATE dtof_tool_hardware)
   target_compile_definitions(dtof_tool PRIVATE DTOF_TOOL_HAVE_DRIVERS=1)
 endif()
 

@@ -1,6 +1,21 @@
 # dtof::drivers: the compiled hardware library (libusb-1.0, found with pkg-config).
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+# It depends on the core (dtof::dtof) and libusb only: no dtof::io, no simulator.
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(LIBUSB QUIET IMPORTED_TARGET libusb-1.0)
+endif()
+if(NOT PKG_CONFIG_FOUND OR NOT LIBUSB_FOUND)
+  if(NOT PKG_CONFIG_FOUND)
+    set(_dtof_missing "pkg-config (Debian package pkg-config), which finds libusb-1.0,")
+  else()
+    set(_dtof_missing "libusb-1.0 (Debian package libusb-1.0-0-dev)")
+  endif()
+  message(FATAL_ERROR
+    "dtof: DTOF_BUILD_DRIVERS is ON but ${_dtof_missing} was not found.\n"
+    "The driver library (dtof::drivers) and the `dtof devices` / `dtof capture` commands need it.\n"
+    "Install it (apt-get install libusb-1.0-0-dev pkg-config), or configure with "
+    "-DDTOF_BUILD_DRIVERS=OFF to build without the driver library.")
+endif()
 
 set(DTOF_DRIVERS_SOURCES
   src/usb_error_text.cpp
@@ -13,11 +28,10 @@ set(DTOF_DRIVERS_SOURCES
   src/scpi_dialect.cpp
   src/signal_generator.cpp
   src/emulated_generator.cpp
+  src/device_role.cpp
   src/usb_camera.cpp
   src/replay_camera.cpp
-  src/simulated_camera.cpp
   src/capture_sequencer.cpp
-  src/cli.cpp
 )
 
 # The sources are compiled once, position-independent, and linked into the
@@ -35,10 +49,6 @@ endfunction()
 
 dtof_drivers_usage(dtof_drivers_objects PUBLIC)
 target_link_libraries(dtof_drivers_objects PUBLIC dtof::dtof PRIVATE PkgConfig::LIBUSB)
-if(DTOF_HAVE_IO)
-  target_link_libraries(dtof_drivers_objects PRIVATE dtof::io)
-  target_compile_definitions(dtof_drivers_objects PRIVATE DTOF_DRIVERS_HAVE_IO=1)
-endif()
 
 add_library(dtof_drivers $<TARGET_OBJECTS:dtof_drivers_objects>)
 add_library(dtof::drivers ALIAS dtof_drivers)
@@ -46,25 +56,22 @@ set_target_properties(dtof_drivers PROPERTIES EXPORT_NAME drivers VERSION ${PROJ
                                               SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 dtof_drivers_usage(dtof_drivers PUBLIC)
 target_link_libraries(dtof_drivers PUBLIC dtof::dtof PRIVATE PkgConfig::LIBUSB)
-if(DTOF_HAVE_IO)
-  target_link_libraries(dtof_drivers PRIVATE dtof::io)
-endif()
 
 if(DTOF_BUILD_TESTS)
   add_library(dtof_drivers_shared SHARED $<TARGET_OBJECTS:dtof_drivers_objects>)
   dtof_drivers_usage(dtof_drivers_shared PUBLIC)
   target_link_libraries(dtof_drivers_shared PUBLIC dtof::dtof PRIVATE PkgConfig::LIBUSB)
-  if(DTOF_HAVE_IO)
-    target_link_libraries(dtof_drivers_shared PRIVATE dtof::io)
-  endif()
 endif()
 
+# dtof::sim_camera: the simulated camera and its connection to the simulator.
+add_subdirectory(sim)
+
 if(DTOF_INSTALL)
-  install(TARGETS dtof_drivers EXPORT dtofDriversTargets
+  install(TARGETS dtof_drivers dtof_sim_camera EXPORT dtofDriversTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(DIRECTORY include/dtof/drivers DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dtof)
+  install(DIRECTORY include/dtof/drivers sim/include/dtof/drivers DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/dtof)
   install(EXPORT dtofDriversTargets NAMESPACE dtof:: DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/dtof
           FILE dtofDriversTargets.cmake)
 endif()

@@ -3,6 +3,7 @@
 // hardware). Exit status: 0 success, 1 bad data, 2 bad usage; every failure
 // prints one line on stderr.
 #include <cstdint>
+#include <cstdio>
 #include <iostream>
 #include <map>
 #include <string>
@@ -12,11 +13,12 @@
 
 #include "commands.hpp"
 #include "dtof/core/error.hpp"
+#include "dtof/core/quantity.hpp"
 #include "dtof/sim/presets.hpp"
 #include "dtof/sim/scenes.hpp"
 
 #ifdef DTOF_TOOL_HAVE_DRIVERS
-#include "dtof/drivers/cli.hpp"
+#include "hardware.hpp"
 #endif
 
 #ifndef DTOF_VERSION
@@ -25,10 +27,22 @@
 
 namespace {
 
-const std::map<std::string, double> frequency_units{
-    {"hz", 1.0}, {"khz", 1e3}, {"mhz", 1e6}, {"ghz", 1e9}};
-const std::map<std::string, double> time_units{
-    {"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}, {"ns", 1e-9}};
+/// An option's value as a quantity in `unit` (dtof/core/quantity.hpp),
+/// handed on to CLI11 as the number in the bare unit.
+CLI::Validator as_quantity(const dtof::quantity_unit& unit) {
+    return CLI::Validator(
+        [&unit](std::string& value) {
+            try {
+                char buf[32];
+                std::snprintf(buf, sizeof buf, "%.17g", dtof::parse_quantity(value, unit));
+                value = buf;
+            } catch (const dtof::error& e) {
+                return std::string(e.what());
+            }
+            return std::string();
+        },
+        "NUMBER [UNIT]", "quantity");
+}
 
 } // namespace
 
@@ -48,12 +62,10 @@ int main(int argc, char** argv) {
         ->add_option("--frequency", design.frequency_hz,
                      "illumination frequency [Hz; units Hz, kHz, MHz]")
         ->required()
-        ->transform(CLI::AsNumberWithUnit(frequency_units, CLI::AsNumberWithUnit::CASE_INSENSITIVE,
-                                          "UNIT"));
+        ->transform(as_quantity(dtof::frequency_unit));
     cmd_design->add_option("--exposure", design.exposure_s, "exposure time T [s; units s, ms, us]")
         ->required()
-        ->transform(
-            CLI::AsNumberWithUnit(time_units, CLI::AsNumberWithUnit::CASE_INSENSITIVE, "UNIT"));
+        ->transform(as_quantity(dtof::time_unit));
     cmd_design->add_option("--offset", design.offset, "heterodyne offset l - k (default 1)");
     cmd_design->add_option("--electrons", design.electrons,
                            "electrons per bucket for the precision estimate (default 1e5)");
@@ -88,8 +100,7 @@ int main(int argc, char** argv) {
     auto* opt_spacing = cmd_sim
                             ->add_option("--spacing", spacing,
                                          "time between exposure slots [s; default the preset's]")
-                            ->transform(CLI::AsNumberWithUnit(
-                                time_units, CLI::AsNumberWithUnit::CASE_INSENSITIVE, "UNIT"));
+                            ->transform(as_quantity(dtof::time_unit));
     cmd_sim->add_flag("--simultaneous", sim.simultaneous,
                       "every subframe starts at t = 0 (an idealised multi-sensor rig)");
     cmd_sim->add_option("--exposure-error", sim.exposure_error,
@@ -101,12 +112,10 @@ int main(int argc, char** argv) {
     auto* opt_freq = cmd_sim
                          ->add_option("--frequency", frequency,
                                       "illumination frequency [Hz; default the preset's]")
-                         ->transform(CLI::AsNumberWithUnit(
-                             frequency_units, CLI::AsNumberWithUnit::CASE_INSENSITIVE, "UNIT"));
+                         ->transform(as_quantity(dtof::frequency_unit));
     auto* opt_exp =
         cmd_sim->add_option("--exposure", exposure, "exposure time [s; default the preset's]")
-            ->transform(
-                CLI::AsNumberWithUnit(time_units, CLI::AsNumberWithUnit::CASE_INSENSITIVE, "UNIT"));
+            ->transform(as_quantity(dtof::time_unit));
     cmd_sim->add_option("--light-electrons", sim.light_electrons,
                         "light level: A + B electrons per exposure from a white surface at 1 m "
                         "(default the preset's light)");
@@ -155,7 +164,7 @@ int main(int argc, char** argv) {
     // -----------------------------------------------------------
     auto* cmd_devices =
         app.add_subcommand("devices", "list the supported signal generators and cameras on USB");
-    dtof::drivers::capture_options cap;
+    capture_args cap;
     std::string cap_noise = "on", cap_out;
     auto* cmd_capture = app.add_subcommand(
         "capture", "capture from a generator and a camera into a capture folder");
@@ -218,13 +227,13 @@ int main(int argc, char** argv) {
 #ifdef DTOF_TOOL_HAVE_DRIVERS
         if (cmd_devices->parsed()) {
             where += " devices";
-            return dtof::drivers::run_devices(std::cout, std::cerr);
+            return run_devices(std::cout, std::cerr);
         }
         if (cmd_capture->parsed()) {
             where += " capture";
             cap.noise = cap_noise == "on";
             cap.out = cap_out;
-            return dtof::drivers::run_capture(cap, std::cout, std::cerr);
+            return run_capture(cap, std::cout, std::cerr);
         }
 #endif
     } catch (const usage_error& e) {

@@ -10,12 +10,6 @@
 
 #include "dtof/drivers/errors.hpp"
 
-#if DTOF_DRIVERS_HAVE_IO
-#include <nlohmann/json.hpp>
-
-#include <dtof/io/capture.hpp>
-#endif
-
 namespace dtof::drivers {
 
 namespace {
@@ -305,27 +299,6 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
     m.full_well_e = noise.full_well_e;
     m.noise_free = noise.noise_free;
     return out;
-}
-
-void write_acquired(const std::filesystem::path& dir, const acquired_capture& a, bool overwrite) {
-#if DTOF_DRIVERS_HAVE_IO
-    nlohmann::json acq;
-    acq["phase_origin"] = "each exposure follows its own phase sync by tau_s; start_s places it on "
-                          "the common time axis in whole exposures";
-    acq["tau_s"] = a.log.tau_s;
-    acq["generators"] = a.log.generators;
-    acq["cameras"] = a.log.cameras;
-    acq["host_sync_s"] = a.log.host_sync_s;
-    acq["host_start_s"] = a.log.host_start_s;
-    nlohmann::json extra = nlohmann::json::object();
-    extra["acquisition"] = acq;
-    dtof::io::write_capture(dir, a.cap, nullptr, overwrite, extra);
-#else
-    (void)a;
-    (void)overwrite;
-    throw driver_error(dir.string() +
-                       ": this build of dtof::drivers has no capture writer (dtof::io)");
-#endif
 }
 
 } // namespace dtof::drivers

@@ -5,13 +5,10 @@
 
 #include "dtof/drivers/errors.hpp"
 
-#if DTOF_DRIVERS_HAVE_IO
-#include <dtof/io/capture.hpp>
-#endif
-
 namespace dtof::drivers {
 
-replay_camera::replay_camera(capture cap, int sensor) : cap_(std::move(cap)), sensor_(sensor) {
+replay_camera::replay_camera(capture cap, int sensor, std::filesystem::path source)
+    : cap_(std::move(cap)), sensor_(sensor), source_(std::move(source)) {
     std::set<int> planes;
     for (const auto& s : cap_.meta.subframes)
         if (s.sensor == sensor_) planes.insert(s.plane);
@@ -30,18 +27,6 @@ replay_camera::replay_camera(capture cap, int sensor) : cap_(std::move(cap)), se
         throw camera_error(camera_error::kind::end_of_stream,
                            "replay camera: the capture has no plane measured by sensor " +
                                std::to_string(sensor_));
-}
-
-replay_camera replay_camera::from_folder(const std::filesystem::path& dir, int sensor) {
-#if DTOF_DRIVERS_HAVE_IO
-    replay_camera c(dtof::io::read_capture(dir), sensor);
-    c.source_ = dir;
-    return c;
-#else
-    (void)sensor;
-    throw driver_error("replay camera: " + dir.string() +
-                       ": this build of dtof::drivers has no capture reader (dtof::io)");
-#endif
 }
 
 std::string replay_camera::describe() const {

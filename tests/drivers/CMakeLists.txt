@@ -3,14 +3,22 @@
 set(_sources test_usbtmc_header.cpp test_usbtmc_device.cpp test_published_traces.cpp test_adversarial.cpp
              test_hostile_input.cpp
              test_scpi_dialect.cpp test_generator.cpp
-             test_usb.cpp test_cameras.cpp)
-set(_libs dtof::drivers)
+             test_usb.cpp test_device_role.cpp test_cameras.cpp)
+set(_libs dtof::drivers dtof::sim_camera)
 if(DTOF_HAVE_IO)
-  list(APPEND _sources test_sequencer.cpp test_capture_cli.cpp)
+  # The sequencer's capture, written as a folder by the caller (capture_folder.hpp, dtof::io).
+  list(APPEND _sources test_sequencer.cpp)
   list(APPEND _libs dtof::io)
 endif()
 dtof_add_test(dtof_test_drivers SOURCES ${_sources} LIBS ${_libs} LABELS drivers)
 set_tests_properties(dtof_test_drivers PROPERTIES TIMEOUT 120)
+
+# `dtof devices` and `dtof capture` in process (apps/src/hardware.hpp).
+if(TARGET dtof_tool_hardware)
+  dtof_add_test(dtof_test_drivers_capture SOURCES test_capture_cli.cpp LIBS dtof_tool_hardware
+                LABELS drivers)
+  set_tests_properties(dtof_test_drivers_capture PROPERTIES TIMEOUT 120)
+endif()
 
 # The same library built shared: it links, loads and works.
 if(TARGET dtof_drivers_shared)

@@ -1,16 +1,16 @@
-// The command-line entry points and the end-to-end path through the
-// simulator: `dtof devices` on a machine without instruments, plan parsing,
+// The entry points of `dtof devices` and `dtof capture` (apps/src/hardware.hpp)
+// and the end-to-end path through the simulator: `dtof devices` on a machine without instruments, plan parsing,
 // `dtof capture` with the emulated generator and the simulated camera (and
 // its replay), usage errors, a device lost mid-capture leaving no folder,
 // and a noise-free capture equal to the simulator's direct rendering.
 #include <doctest/doctest.h>
 
 #include <dtof/drivers/capture_sequencer.hpp>
-#include <dtof/drivers/cli.hpp>
 #include <dtof/drivers/emulated_generator.hpp>
 #include <dtof/drivers/sim_renderer.hpp>
 #include <dtof/drivers/usbtmc_device.hpp>
 #include <dtof/io/capture.hpp>
+#include <dtof/layout/sequential.hpp>
 #include <dtof/sim/plans.hpp>
 #include <dtof/sim/presets.hpp>
 #include <dtof/sim/scenes.hpp>
@@ -19,9 +19,14 @@
 #include <filesystem>
 #include <sstream>
 
+#include "hardware.hpp"
 #include "temp_folder.hpp"
 
 using namespace dtof::drivers;
+using dtof::tool::capture_args;
+using dtof::tool::parse_plan_text;
+using dtof::tool::run_capture;
+using dtof::tool::run_devices;
 using dtof::drivers::test::temp_folder;
 
 namespace {
@@ -29,8 +34,8 @@ bool contains(const std::string& s, const std::string& part) {
     return s.find(part) != std::string::npos;
 }
 
-capture_options small_sim(const std::filesystem::path& out) {
-    capture_options o;
+capture_args small_sim(const std::filesystem::path& out) {
+    capture_args o;
     o.out = out;
     o.preset = "pmd19k";
     o.scene = "wall";
@@ -86,7 +91,7 @@ TEST_CASE("dtof capture: emulated generator, simulated camera, folder read back"
     CHECK(cap.meta.full_well_e.has_value());
 
     SUBCASE("and replayed into a new capture with the same planes") {
-        capture_options r;
+        capture_args r;
         r.camera = "replay:" + dir.string();
         r.out = tmp.path / "c2";
         std::ostringstream o2, e2;
@@ -116,7 +121,7 @@ TEST_CASE("dtof capture: checkerboard and dual sensor through the simulator") {
 TEST_CASE("dtof capture: usage errors return 2, device errors 1, and leave no folder") {
     temp_folder tmp;
     std::ostringstream out, err;
-    capture_options no_out;
+    capture_args no_out;
     CHECK(run_capture(no_out, out, err) == 2);
     auto bad_layout = small_sim(tmp.path / "x");
     bad_layout.layout = "rows";
@@ -195,58 +200,4 @@ TEST_CASE("noise-free: the driver path equals the simulator's direct rendering")
     MESSAGE("largest |driver - direct| = " << worst << " e of " << scale << " e");
     CHECK(scale > 100.0);
     CHECK(worst <= 1e-5 * scale);
-}
-
-namespace {
-usb_device_info device(std::uint16_t vid, std::uint16_t pid, std::string product,
-                       std::string serial, bool usbtmc) {
-    usb_device_info d;
-    d.bus = 1;
-    d.address = 4;
-    d.port_path = "1-2.3";
-    d.vendor_id = vid;
-    d.product_id = pid;
-    d.product = std::move(product);
-    d.serial_number = std::move(serial);
-    if (usbtmc) {
-        usb_interface_info i;
-        i.interface_class = usbtmc_interface_class;
-        i.interface_subclass = usbtmc_interface_subclass;
-        d.interfaces.push_back(i);
-    }
-    return d;
-}
-} // namespace
-
-// Ids and strings as the devices report them: the DG1000Z is 1AB1:0642
-// (pyvisa resource strings such as USB0::0x1AB1::0x0642::DG1ZA...::INSTR);
-// a DS1000Z scope is 1AB1:04CE with product "DS1000Z Series" (its Linux
-// dmesg in Teuniz/DSRemote issue #12); the rest are hand-written.
-TEST_CASE("dtof devices: only signal generators are generators") {
-    using r = device_role;
-    CHECK(classify_device(device(0x1AB1, 0x0642, "DG1000Z Series", "DG1ZA201301244", true)) ==
-          r::generator);
-    CHECK(classify_device(device(0x1AB1, 0x04CE, "DS1000Z Series", "DS1ZA153401099", true)) ==
-          r::instrument);
-    // Found by its product string alone (another product id, same model family).
-    CHECK(classify_device(device(0x1AB1, 0x9999, "DG1022Z", "", true)) == r::generator);
-    CHECK(classify_device(device(0x1AB1, 0x9999, "DG4162", "", true)) == r::instrument);
-    CHECK(classify_device(device(0x0957, 0x2807, "33522B", "MY57800256", true)) == r::generator);
-    CHECK(classify_device(device(0x0957, 0x1A07, "34461A", "MY53200000", true)) == r::instrument);
-    CHECK(classify_device(device(0xF4EC, 0x1102, "SDG1062X", "SDG1XDDC801438", true)) ==
-          r::generator);
-    CHECK(classify_device(device(0xF4EC, 0xEE38, "SDS1104X-E", "SDSMMEBQ4R0000", true)) ==
-          r::instrument);
-    CHECK(classify_device(device(0x1234, 0x5678, "Some Meter", "X", true)) == r::instrument);
-    CHECK(classify_device(device(0x1C28, 0xC012, "CamBoard", "0005", false)) == r::camera);
-    CHECK(classify_device(device(0x046D, 0xC52B, "Receiver", "", false)) == r::other);
-}
-
-TEST_CASE("a device is selected by serial number, bus path or bus.address") {
-    const auto d = device(0x1AB1, 0x0642, "DG1000Z Series", "DG1ZA201301244", true);
-    CHECK(device_selected(d, "DG1ZA201301244"));
-    CHECK(device_selected(d, "1-2.3"));
-    CHECK(device_selected(d, "1.4"));
-    CHECK_FALSE(device_selected(d, "DG1ZA2013012"));
-    CHECK_FALSE(device_selected(d, ""));
 }

@@ -7,6 +7,7 @@
 
 #include <dtof/core/constants.hpp>
 #include <dtof/core/error.hpp>
+#include <dtof/drivers/capture_folder.hpp>
 #include <dtof/drivers/capture_sequencer.hpp>
 #include <dtof/drivers/emulated_generator.hpp>
 #include <dtof/drivers/errors.hpp>
@@ -15,7 +16,11 @@
 #include <dtof/io/capture.hpp>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
+#include <string>
 
 #include "temp_folder.hpp"
 
@@ -272,4 +277,47 @@ TEST_CASE("the capture records the camera's noise description, and nothing it do
     CHECK(m.dark_current_e_per_s == std::optional<double>(2000.0));
     CHECK(m.full_well_e == std::optional<double>(1e5));
     CHECK_FALSE(m.noise_free);
+}
+
+namespace {
+std::string file_bytes(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+} // namespace
+
+TEST_CASE("write_acquired writes the folder the sequencer wrote itself, byte for byte") {
+    bench b(1, 1);
+    b.cams[0]->set_noise({30.0, 25.0, 2000.0, 1e5, false});
+    const auto a = acquire(plan, default_subframes(plan, "sequential"), "sequential",
+                           simulated_clock(plan), b.rig);
+    dtof::drivers::test::temp_folder tmp;
+    write_acquired(tmp.path / "now", a);
+    // What the sequencer's own writer (before the capture left it in memory)
+    // put into the folder: the capture, and the log under "acquisition".
+    nlohmann::json acq;
+    acq["phase_origin"] = "each exposure follows its own phase sync by tau_s; start_s places it on "
+                          "the common time axis in whole exposures";
+    acq["tau_s"] = a.log.tau_s;
+    acq["generators"] = a.log.generators;
+    acq["cameras"] = a.log.cameras;
+    acq["host_sync_s"] = a.log.host_sync_s;
+    acq["host_start_s"] = a.log.host_start_s;
+    nlohmann::json extra = nlohmann::json::object();
+    extra["acquisition"] = acq;
+    dtof::io::write_capture(tmp.path / "before", a.cap, nullptr, false, extra);
+    std::size_t files = 0;
+    for (const auto& e : std::filesystem::directory_iterator(tmp.path / "before")) {
+        CAPTURE(e.path().filename().string());
+        const auto now = tmp.path / "now" / e.path().filename();
+        REQUIRE(std::filesystem::exists(now));
+        CHECK(file_bytes(now) == file_bytes(e.path()));
+        ++files;
+    }
+    CHECK(files >= 3); // meta.json, raw.npy, intensity.npy
+    CHECK(static_cast<std::size_t>(std::distance(std::filesystem::directory_iterator(tmp.path / "now"),
+                                                 std::filesystem::directory_iterator())) == files);
+    const auto meta = nlohmann::json::parse(file_bytes(tmp.path / "now" / "meta.json"));
+    CHECK(meta.at("read_noise_e") == 30.0);
+    CHECK(meta.at("acquisition").at("tau_s") == a.log.tau_s);
 }

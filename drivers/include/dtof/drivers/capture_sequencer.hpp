@@ -2,8 +2,9 @@
 // The capture sequencer: for a frequency plan, a list of subframes and a
 // layout, it programs the generator(s) per exposure, syncs the phase, waits
 // a bounded settle time, triggers the camera(s), reads the frames and
-// assembles a dtof::capture, written as a capture folder only once complete
-// (any error leaves no folder behind).
+// assembles a dtof::capture in memory with a log of how it was taken; the
+// caller writes it (capture_folder.hpp writes it as a capture folder with
+// dtof::io, only once complete).
 //
 // Exposures. Subframes sharing a plane are one exposure (checkerboard: the
 // even and odd sites are modulated at once through two sensor inputs); in
@@ -26,7 +27,6 @@
 // "acquisition".
 #include <chrono>
 #include <cstddef>
-#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -104,10 +104,5 @@ std::vector<subframe> default_subframes(const frequency_plan& plan, const std::s
 acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>& subframes,
                          const std::string& layout, const sequencer_config& config,
                          capture_rig& rig);
-
-/// Writes the capture folder atomically (dtof::io); throws driver_error when
-/// this build has no dtof::io, dtof::io_error for a folder it cannot write.
-void write_acquired(const std::filesystem::path& dir, const acquired_capture& acquired,
-                    bool overwrite = false);
 
 } // namespace dtof::drivers

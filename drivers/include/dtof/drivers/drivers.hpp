@@ -1,15 +1,16 @@
 #pragma once
-// Everything of dtof::drivers except sim_renderer.hpp (which compiles the simulator).
+// Everything of dtof::drivers. Not included: capture_folder.hpp (header-only,
+// needs dtof::io) and the headers of dtof::sim_camera (simulated_camera.hpp,
+// sim_renderer.hpp).
 #include "camera.hpp"
 #include "capture_sequencer.hpp"
-#include "cli.hpp"
+#include "device_role.hpp"
 #include "emulated_generator.hpp"
 #include "errors.hpp"
 #include "replay_camera.hpp"
 #include "scpi_dialect.hpp"
 #include "scpi_port.hpp"
 #include "signal_generator.hpp"
-#include "simulated_camera.hpp"
 #include "transport.hpp"
 #include "usb_camera.hpp"
 #include "usb_context.hpp"

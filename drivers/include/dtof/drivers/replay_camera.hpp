@@ -14,10 +14,10 @@ namespace dtof::drivers {
 
 class replay_camera : public camera {
   public:
-    /// Plays `cap` (copied); `sensor` selects the planes of a dual-sensor capture.
-    explicit replay_camera(capture cap, int sensor = 0);
-    /// Reads the capture folder `dir` (needs dtof::io; throws driver_error otherwise).
-    static replay_camera from_folder(const std::filesystem::path& dir, int sensor = 0);
+    /// Plays `cap` (moved in); `sensor` selects the planes of a dual-sensor
+    /// capture; `source`, when given, is the folder it was read from (the
+    /// caller reads it, e.g. with dtof::io::read_capture), named by describe().
+    explicit replay_camera(capture cap, int sensor = 0, std::filesystem::path source = {});
 
     std::string describe() const override;
     int width() const override { return cap_.meta.width; }
@@ -41,13 +41,13 @@ class replay_camera : public camera {
   private:
     capture cap_;
     int sensor_;
+    std::filesystem::path source_;
     std::vector<int> planes_;
     std::size_t next_ = 0;
     double exposure_s_ = 0.0;
     bool started_ = false;
     bool triggered_ = false;
     exposure_request pending_{};
-    std::filesystem::path source_;
 };
 
 } // namespace dtof::drivers

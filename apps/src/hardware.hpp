@@ -1,5 +1,6 @@
 #pragma once
-// The driver side of the `dtof` command-line tool, as library functions:
+// The hardware subcommands of the dtof tool, on the driver library
+// (dtof::drivers) and the simulated camera (dtof::sim_camera):
 //   dtof devices   -> run_devices
 //   dtof capture   -> run_capture
 // Exit status: 0 success, 1 bad data or device, 2 bad usage.
@@ -12,32 +13,11 @@
 
 #include <dtof/core/capture.hpp>
 #include <dtof/core/plan.hpp>
+#include <dtof/drivers/capture_sequencer.hpp>
+#include <dtof/drivers/emulated_generator.hpp>
+#include <dtof/drivers/simulated_camera.hpp>
 
-#include "capture_sequencer.hpp"
-#include "emulated_generator.hpp"
-#include "simulated_camera.hpp"
-#include "usb_context.hpp"
-
-namespace dtof::drivers {
-
-/// What a USB device is to dtof.
-enum class device_role {
-    generator,  ///< a supported signal generator (Keysight 335xx/336xx, Rigol DG1000Z, Siglent SDG)
-    instrument, ///< another USBTMC instrument or test-equipment vendor device (scope, meter...)
-    camera,     ///< a PMD camera (vendor 1C28)
-    other,
-};
-
-/// The role of a device from its ids and descriptor strings: a generator by
-/// its product id (Rigol DG1000Z 1AB1:0642) or by a generator model in its
-/// product string or serial number (335.., 336.., DG1..Z, SDG..); a
-/// USBTMC interface or a Keysight/Rigol/Siglent vendor id alone makes only
-/// an instrument (oscilloscopes and meters of the same vendors).
-device_role classify_device(const usb_device_info& d);
-
-/// True when `selector` names the device: its serial number, its bus path
-/// ("1-2.3") or "bus.address" ("1.4").
-bool device_selected(const usb_device_info& d, const std::string& selector);
+namespace dtof::tool {
 
 /// Lists the USB devices that are supported generators, other instruments
 /// (marked as not usable as generators) or cameras (PMD 1C28), with serial
@@ -46,7 +26,7 @@ bool device_selected(const usb_device_info& d, const std::string& selector);
 /// is found.
 int run_devices(std::ostream& out, std::ostream& err);
 
-struct capture_options {
+struct capture_args {
     /// "emulated" or "emulated:keysight|rigol|siglent"; "usb" (every supported
     /// generator found, in bus order); "usb:VID:PID" (hexadecimal, e.g.
     /// usb:0957:2807); or serial numbers / bus paths, one per generator
@@ -56,8 +36,8 @@ struct capture_options {
     /// parse_camera_descriptor; two descriptors separated by ';' for
     /// dual_sensor, told apart by serial=SERIAL or path=BUS-PATH keys).
     std::string camera = "sim";
-    /// "F,T[,offset]": illumination frequency (Hz, kHz, MHz suffixes), exposure
-    /// (s, ms, us), heterodyne offset l - k (default 1): "30MHz,1.5ms".
+    /// "F,T[,offset]": illumination frequency (Hz, kHz, MHz, GHz), exposure
+    /// (s, ms, us, ns), heterodyne offset l - k (default 1): "30MHz,1.5ms".
     std::string plan = "30MHz,1.5ms";
     std::string layout = "sequential";
     std::filesystem::path out;
@@ -72,11 +52,11 @@ struct capture_options {
     /// Sequencer settings; unset: defaults chosen for the rig (a simulated or
     /// replayed camera runs on a simulated clock with 2 T between exposures
     /// and no settle time, like the simulator's presets).
-    std::optional<sequencer_config> sequencer;
+    std::optional<drivers::sequencer_config> sequencer;
     /// --camera sim: a renderer to use instead of the built-in simulator.
-    exposure_renderer renderer;
+    drivers::exposure_renderer renderer;
     /// --generator emulated: faults to inject (tests, demonstrations).
-    emulator_faults faults;
+    drivers::emulator_faults faults;
 };
 
 /// Parses "30MHz,1.5ms[,offset]" into a plan (make_plan); throws dtof::plan_error
@@ -84,6 +64,6 @@ struct capture_options {
 frequency_plan parse_plan_text(const std::string& text);
 
 /// Runs a capture and writes its folder; messages go to `out`, errors to `err`.
-int run_capture(const capture_options& options, std::ostream& out, std::ostream& err);
+int run_capture(const capture_args& args, std::ostream& out, std::ostream& err);
 
-} // namespace dtof::drivers
+} // namespace dtof::tool

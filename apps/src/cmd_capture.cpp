@@ -1,56 +1,40 @@
-#include "dtof/drivers/cli.hpp"
-
+// dtof capture: a generator and a camera (emulated, simulated, replayed or on
+// USB) driven by the capture sequencer (dtof::drivers), its capture written
+// as a capture folder (dtof::io).
 #include <algorithm>
 #include <cctype>
-#include <cmath>
-#include <cstdio>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <ostream>
+#include <string>
+#include <vector>
 
 #include <dtof/core/error.hpp>
-
-#include "dtof/drivers/errors.hpp"
-#include "dtof/drivers/replay_camera.hpp"
-#include "dtof/drivers/signal_generator.hpp"
-#include "dtof/drivers/usb_camera.hpp"
-#include "dtof/drivers/usb_context.hpp"
-#include "dtof/drivers/usb_transport.hpp"
-#include "dtof/drivers/usbtmc_device.hpp"
-
-#if __has_include(<dtof/sim/render.hpp>) && __has_include(<dtof/sim/presets.hpp>) && \
-    __has_include(<dtof/sim/scenes.hpp>)
+#include <dtof/core/quantity.hpp>
+#include <dtof/drivers/capture_folder.hpp>
+#include <dtof/drivers/device_role.hpp>
+#include <dtof/drivers/errors.hpp>
+#include <dtof/drivers/replay_camera.hpp>
+#include <dtof/drivers/signal_generator.hpp>
+#include <dtof/drivers/sim_renderer.hpp>
+#include <dtof/drivers/usb_camera.hpp>
+#include <dtof/drivers/usb_context.hpp>
+#include <dtof/drivers/usb_transport.hpp>
+#include <dtof/drivers/usbtmc_device.hpp>
+#include <dtof/io/capture.hpp>
 #include <dtof/sim/presets.hpp>
 #include <dtof/sim/scenes.hpp>
 
-#include "dtof/drivers/sim_renderer.hpp"
-#define DTOF_DRIVERS_HAVE_SIM 1
-#else
-#define DTOF_DRIVERS_HAVE_SIM 0
-#endif
+#include "commands.hpp"
+#include "hardware.hpp"
 
-namespace dtof::drivers {
+namespace dtof::tool {
+
+using namespace dtof::drivers;
 
 namespace {
-
-/// Bad command-line usage (exit status 2).
-struct usage_error : driver_error {
-    using driver_error::driver_error;
-};
-
-constexpr std::uint16_t vid_keysight = 0x0957, vid_rigol = 0x1AB1, vid_siglent = 0xF4EC,
-                        vid_siglent2 = 0xF4ED, vid_pmd = 0x1C28;
-
-bool generator_vendor(std::uint16_t v) {
-    return v == vid_keysight || v == vid_rigol || v == vid_siglent || v == vid_siglent2;
-}
-
-std::string lower(std::string s) {
-    for (auto& c : s)
-        c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
 
 std::string trim(const std::string& s) {
     std::size_t a = 0, b = s.size();
@@ -59,26 +43,6 @@ std::string trim(const std::string& s) {
     while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1])))
         --b;
     return s.substr(a, b - a);
-}
-
-/// "30MHz" -> 3e7 with the scale of the unit; `units` maps lower-case suffixes.
-double quantity(const std::string& text, const std::vector<std::pair<std::string, double>>& units,
-                const char* what) {
-    const std::string t = trim(text);
-    char* end = nullptr;
-    const double v = std::strtod(t.c_str(), &end);
-    if (end == t.c_str() || !std::isfinite(v))
-        throw dtof::domain_error(std::string("plan: the ") + what + " \"" + t +
-                                 "\" is not a number");
-    const std::string unit = lower(trim(std::string(end)));
-    if (unit.empty()) return v;
-    for (const auto& [u, scale] : units)
-        if (u == unit) return v * scale;
-    std::string known;
-    for (const auto& [u, scale] : units)
-        known += (known.empty() ? "" : ", ") + u;
-    throw dtof::domain_error(std::string("plan: unknown unit \"") + unit + "\" for the " + what +
-                             "; use " + known);
 }
 
 bool is_generator(const usb_device_info& d) {
@@ -141,110 +105,7 @@ generator_family family_of(const std::string& name) {
     throw usage_error("--generator emulated:" + name + ": expected keysight, rigol or siglent");
 }
 
-bool generator_model(std::string s) {
-    s = lower(s);
-    // Keysight/Agilent Trueform 335xxB / 336xxA, Rigol DG1000Z, Siglent SDG.
-    for (std::size_t i = 0; i + 5 <= s.size(); ++i) {
-        const auto digits = [&](std::size_t at, std::size_t n) {
-            for (std::size_t k = 0; k < n; ++k)
-                if (at + k >= s.size() || !std::isdigit(static_cast<unsigned char>(s[at + k])))
-                    return false;
-            return true;
-        };
-        const bool word_start = i == 0 || !std::isalnum(static_cast<unsigned char>(s[i - 1]));
-        if (!word_start) continue;
-        if ((s.compare(i, 3, "335") == 0 || s.compare(i, 3, "336") == 0) && digits(i, 5))
-            return true;
-        if (s.compare(i, 3, "dg1") == 0 && digits(i + 2, 4) && i + 6 < s.size() && s[i + 6] == 'z')
-            return true;
-        if (s.compare(i, 3, "sdg") == 0) return true;
-    }
-    return false;
-}
-
 } // namespace
-
-device_role classify_device(const usb_device_info& d) {
-    if (d.vendor_id == vid_pmd) return device_role::camera;
-    const bool usbtmc = d.find_interface(usbtmc_interface_class, usbtmc_interface_subclass);
-    if (!usbtmc && !generator_vendor(d.vendor_id)) return device_role::other;
-    if (d.vendor_id == vid_rigol && d.product_id == 0x0642)
-        return device_role::generator; // DG1000Z
-    if (generator_model(d.product) || generator_model(d.serial_number))
-        return device_role::generator;
-    return device_role::instrument;
-}
-
-bool device_selected(const usb_device_info& d, const std::string& selector) {
-    if (selector.empty()) return false;
-    if (!d.serial_number.empty() && d.serial_number == selector) return true;
-    if (!d.port_path.empty() && d.port_path == selector) return true;
-    return selector == std::to_string(d.bus) + "." + std::to_string(d.address);
-}
-
-int run_devices(std::ostream& out, std::ostream& err) {
-    (void)err;
-    std::vector<usb_device_info> all;
-    try {
-        usb_context ctx;
-        all = ctx.enumerate({}, true);
-    } catch (const driver_error& e) {
-        out << "No USB devices can be listed: " << e.what() << "\n";
-        return 0;
-    }
-    int shown = 0;
-    bool permission = false;
-    for (const auto& d : all) {
-        std::string kind;
-        const auto role = classify_device(d);
-        if (role == device_role::generator)
-            kind = "generator ";
-        else if (role == device_role::instrument)
-            kind = "instrument";
-        else if (role == device_role::camera)
-            kind = "camera    ";
-        else
-            continue;
-        ++shown;
-        out << kind << "  " << d.id();
-        if (!d.manufacturer.empty() || !d.product.empty())
-            out << "  " << d.manufacturer << (d.manufacturer.empty() ? "" : " ") << d.product;
-        if (!d.serial_number.empty()) out << "  serial " << d.serial_number;
-        if (!d.port_path.empty()) out << "  path " << d.port_path;
-        if (const auto* i = d.find_interface(usbtmc_interface_class, usbtmc_interface_subclass))
-            out << "  [USBTMC interface " << int(i->number)
-                << (i->interface_protocol == 1 ? ", USB488" : "") << "]";
-        if (role == device_role::instrument) out << "  [not a supported signal generator]";
-        if (role == device_role::camera)
-            out << "  [PMD; its protocol is not public: use --camera usb:DESCRIPTOR with a known "
-                   "stream "
-                   "format]";
-        out << "\n";
-        if (!d.strings_note.empty()) {
-            out << "    " << d.strings_note << "\n";
-            permission = permission || d.strings_note.find("permission") != std::string::npos;
-        }
-    }
-    if (shown == 0) {
-        out << "No supported signal generator or camera found: ";
-        if (all.empty()) {
-            std::error_code ec;
-            if (!std::filesystem::exists("/dev/bus/usb", ec))
-                out << "no USB bus is visible (/dev/bus/usb is missing; inside a container, pass "
-                       "the "
-                       "bus through, e.g. --device /dev/bus/usb).\n";
-            else
-                out << "no USB devices are connected, or none can be seen (check the cable and "
-                       "the permissions on /dev/bus/usb).\n";
-        } else {
-            out << all.size() << " USB device(s) present, none with a USBTMC interface or a known "
-                << "vendor id (Keysight 0957, Rigol 1ab1, Siglent f4ec/f4ed, PMD 1c28).\n";
-        }
-    } else if (permission) {
-        out << "Some devices could not be opened: add the udev rule shown above and replug them.\n";
-    }
-    return 0;
-}
 
 frequency_plan parse_plan_text(const std::string& text) {
     std::vector<std::string> parts;
@@ -257,9 +118,8 @@ frequency_plan parse_plan_text(const std::string& text) {
     if (parts.size() < 2 || parts.size() > 3)
         throw dtof::domain_error("plan \"" + text +
                                  "\": expected F,T[,offset], e.g. 30MHz,1.5ms or 30e6,1.5e-3,1");
-    const double f = quantity(parts[0], {{"hz", 1.0}, {"khz", 1e3}, {"mhz", 1e6}, {"ghz", 1e9}},
-                              "illumination frequency");
-    const double t = quantity(parts[1], {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}}, "exposure");
+    const double f = parse_quantity(parts[0], frequency_unit, "plan: the illumination frequency");
+    const double t = parse_quantity(parts[1], time_unit, "plan: the exposure");
     long long offset = 1;
     if (parts.size() == 3) {
         char* end = nullptr;
@@ -270,7 +130,7 @@ frequency_plan parse_plan_text(const std::string& text) {
     return make_plan(f, t, offset);
 }
 
-int run_capture(const capture_options& opt, std::ostream& out, std::ostream& err) {
+int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
     try {
         frequency_plan plan;
         try {
@@ -377,7 +237,6 @@ int run_capture(const capture_options& opt, std::ostream& out, std::ostream& err
         if (sim_camera) {
             exposure_renderer render = opt.renderer;
             int width = 0, height = 0;
-#if DTOF_DRIVERS_HAVE_SIM
             const auto preset = sim::preset(opt.preset);
             width = preset.camera.width;
             height = preset.camera.height;
@@ -395,20 +254,12 @@ int run_capture(const capture_options& opt, std::ostream& out, std::ostream& err
                 render = simulator_renderer(std::move(s));
             }
             if (!cfg.camera_intrinsics) cfg.camera_intrinsics = preset.camera.intrinsics;
-#else
-            width = 160;
-            height = 120;
-            if (!render)
-                throw usage_error("--camera sim: this build has no simulator; pass a renderer");
-#endif
             sensor_noise noise;
-#if DTOF_DRIVERS_HAVE_SIM
             if (!opt.renderer) {
                 const auto& sensor = preset.sensor;
                 noise = {sensor.read_noise_e, sensor.gain_e_per_dn, sensor.dark_current_e_per_s,
                          sensor.capacity_e(), !opt.noise};
             }
-#endif
             for (int s = 0; s < sensors; ++s) {
                 auto cam = std::make_unique<simulated_camera>(render, width, height, s);
                 cam->set_noise(noise);
@@ -416,9 +267,9 @@ int run_capture(const capture_options& opt, std::ostream& out, std::ostream& err
             }
         } else if (replay_camera_spec) {
             const std::filesystem::path dir = opt.camera.substr(7);
+            const capture recorded = dtof::io::read_capture(dir);
             for (int s = 0; s < sensors; ++s)
-                cameras.push_back(
-                    std::make_unique<replay_camera>(replay_camera::from_folder(dir, s)));
+                cameras.push_back(std::make_unique<replay_camera>(recorded, s, dir));
         } else {
             const std::string specs = opt.camera.substr(4);
             std::vector<usb_camera_descriptor> ds;
@@ -471,4 +322,4 @@ int run_capture(const capture_options& opt, std::ostream& out, std::ostream& err
     }
 }
 
-} // namespace dtof::drivers
+} // namespace dtof::tool

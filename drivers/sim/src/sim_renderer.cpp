@@ -1,40 +1,19 @@
-#pragma once
-// Connects the simulated camera to the simulator (dtof/sim): every exposure
-// is rendered by dtof::sim::render for the exposure's subframes alone, on
-// the capture's time axis (the scene moves between exposures), and the
-// plane of the camera's sensor is returned. Header-only: only code that
-// includes it compiles the simulator (run_capture does, for --camera sim,
-// when the simulator's headers are present).
+#include "dtof/drivers/sim_renderer.hpp"
+
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <optional>
-#include <string>
 #include <utility>
-#include <vector>
 
 #include <dtof/layout/checkerboard.hpp>
 #include <dtof/layout/dual_sensor.hpp>
 #include <dtof/layout/sequential.hpp>
-#include <dtof/sim/render.hpp>
 
-#include "errors.hpp"
-#include "simulated_camera.hpp"
+#include "dtof/drivers/errors.hpp"
 
 namespace dtof::drivers {
 
-struct simulator_setup {
-    sim::scene scene;
-    sim::device device;
-    double illumination_hz = 0.0;
-    std::string layout = "sequential";
-    sim::render_options options; ///< options.seed is advanced by one per exposure
-    std::vector<harmonic> illumination_harmonics{{1.0, 0.0}};
-    std::vector<harmonic> sensor_harmonics{{1.0, 0.0}};
-    std::optional<affine2> registration; ///< dual_sensor (identity if unset)
-};
-
-inline exposure_renderer simulator_renderer(simulator_setup setup) {
+exposure_renderer simulator_renderer(simulator_setup setup) {
     auto state = std::make_shared<std::pair<simulator_setup, std::uint64_t>>(std::move(setup), 0);
     return [state](std::span<const subframe> subframes, double exposure_s, int sensor) {
         const simulator_setup& s = state->first;

@@ -11,7 +11,7 @@
 
 #include <dtof/core/capture.hpp>
 
-#include "camera.hpp"
+#include <dtof/drivers/camera.hpp>
 
 namespace dtof::drivers {
 

@@ -1,0 +1,35 @@
+#pragma once
+// Connects the simulated camera to the simulator (dtof/sim): every exposure
+// is rendered by dtof::sim::render for the exposure's subframes alone, on
+// the capture's time axis (the scene moves between exposures), and the
+// plane of the camera's sensor is returned. Part of dtof::sim_camera (with
+// simulated_camera.hpp), so that dtof::drivers does not depend on the
+// simulator.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <dtof/sim/render.hpp>
+
+#include "simulated_camera.hpp"
+
+namespace dtof::drivers {
+
+struct simulator_setup {
+    sim::scene scene;
+    sim::device device;
+    double illumination_hz = 0.0;
+    std::string layout = "sequential";
+    sim::render_options options; ///< options.seed is advanced by one per exposure
+    std::vector<harmonic> illumination_harmonics{{1.0, 0.0}};
+    std::vector<harmonic> sensor_harmonics{{1.0, 0.0}};
+    std::optional<affine2> registration; ///< dual_sensor (identity if unset)
+};
+
+/// A renderer that renders every exposure with dtof::sim::render for the
+/// exposure's subframes alone (sequential, checkerboard or dual_sensor;
+/// throws camera_error for another layout) and returns the plane of the
+/// camera's sensor.
+exposure_renderer simulator_renderer(simulator_setup setup);
+
+} // namespace dtof::drivers
