@@ -255,19 +255,25 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
         for (int s : group_sensors) {
             camera* c = rig.cameras[static_cast<std::size_t>(s)];
             const frame f = c->read_frame(cfg.frame_timeout);
-            if (f.width != width || f.height != height || f.difference_e.size() != plane_size)
+            if (f.width() != width || f.height() != height ||
+                f.difference_e.pixels.size() != plane_size)
                 throw camera_error(camera_error::kind::bad_frame,
-                                   c->describe() + ": delivered a " + std::to_string(f.width) +
-                                       " x " + std::to_string(f.height) + " frame, expected " +
+                                   c->describe() + ": delivered a " + std::to_string(f.width()) +
+                                       " x " + std::to_string(f.height()) + " frame, expected " +
                                        std::to_string(width) + " x " + std::to_string(height));
-            all_intensity = all_intensity && f.intensity_e.size() == plane_size;
+            // A camera without A + B (or with a plane of another size) leaves the
+            // capture without intensity planes.
+            const bool with_intensity = f.intensity_e.width == width && f.intensity_e.height == height &&
+                                   f.intensity_e.pixels.size() == plane_size;
+            all_intensity = all_intensity && with_intensity;
             for (int j : g) {
                 auto& m = measured[static_cast<std::size_t>(j)];
                 if (m.sensor != s) continue;
                 m.start_s = shift + f.start_s;
-                std::copy(f.difference_e.begin(), f.difference_e.end(), cap.raw.plane(m.plane));
-                if (f.intensity_e.size() == plane_size)
-                    std::copy(f.intensity_e.begin(), f.intensity_e.end(),
+                std::copy(f.difference_e.pixels.begin(), f.difference_e.pixels.end(),
+                          cap.raw.plane(m.plane));
+                if (with_intensity)
+                    std::copy(f.intensity_e.pixels.begin(), f.intensity_e.pixels.end(),
                               intensity.begin() +
                                   static_cast<std::ptrdiff_t>(plane_size * m.plane));
             }

@@ -71,11 +71,13 @@ frame replay_camera::read_frame(std::chrono::milliseconds) {
     const int p = planes_[next_];
     const std::size_t n = static_cast<std::size_t>(cap_.meta.width) * cap_.meta.height;
     frame f;
-    f.width = cap_.meta.width;
-    f.height = cap_.meta.height;
-    f.difference_e.assign(cap_.raw.plane(p), cap_.raw.plane(p) + n);
-    if (!cap_.intensity.electrons.empty() && p < cap_.intensity.planes)
-        f.intensity_e.assign(cap_.intensity.plane(p), cap_.intensity.plane(p) + n);
+    f.difference_e = image_buffer<float>(cap_.meta.width, cap_.meta.height);
+    std::copy(cap_.raw.plane(p), cap_.raw.plane(p) + n, f.difference_e.pixels.begin());
+    if (!cap_.intensity.electrons.empty() && p < cap_.intensity.planes) {
+        f.intensity_e = image_buffer<float>(cap_.meta.width, cap_.meta.height);
+        std::copy(cap_.intensity.plane(p), cap_.intensity.plane(p) + n,
+                  f.intensity_e.pixels.begin());
+    }
     f.exposure_s = exposure_s_;
     f.start_s = pending_.planned_start_s;
     f.sequence = next_;

@@ -164,17 +164,15 @@ frame decode_raw_frame(std::span<const std::uint8_t> bytes, const usb_camera_des
                                    "the descriptor's magic is wrong");
         }
     frame f;
-    f.width = d.width;
-    f.height = d.height;
-    const std::size_t n = static_cast<std::size_t>(d.width) * static_cast<std::size_t>(d.height);
-    f.difference_e.resize(n);
+    f.difference_e = image_buffer<float>(d.width, d.height);
+    const std::size_t n = f.difference_e.pixels.size();
     const std::uint8_t* p = bytes.data() + d.header_bytes;
     for (std::size_t i = 0; i < n; ++i) {
         const std::uint16_t u = static_cast<std::uint16_t>(p[2 * i] | (p[2 * i + 1] << 8));
         const double dn = d.format == pixel_format::u16le
                               ? static_cast<double>(u)
                               : static_cast<double>(static_cast<std::int16_t>(u));
-        f.difference_e[i] = static_cast<float>(d.gain_e_per_dn * (dn - d.offset_dn));
+        f.difference_e.pixels[i] = static_cast<float>(d.gain_e_per_dn * (dn - d.offset_dn));
     }
     return f;
 }

@@ -78,20 +78,22 @@ TEST_CASE("raw frames: header skipped, little-endian pixels, exact size") {
     const bytes signed_frame = {0xAA, 0xBB, 0xCC, 0xDD, 0x01, 0x00,
                                 0xFF, 0xFF, 0x00, 0x80, 0xFF, 0x7F};
     const auto f = decode_raw_frame(signed_frame, d);
-    REQUIRE(f.difference_e.size() == 4);
-    CHECK(f.difference_e[0] == 2.0f);
-    CHECK(f.difference_e[1] == -2.0f);
-    CHECK(f.difference_e[2] == -65536.0f);
-    CHECK(f.difference_e[3] == 65534.0f);
+    REQUIRE(f.difference_e.pixels.size() == 4);
+    CHECK(f.width() == 2);
+    CHECK(f.height() == 2);
+    CHECK(f.difference_e.pixels[0] == 2.0f);
+    CHECK(f.difference_e.pixels[1] == -2.0f);
+    CHECK(f.difference_e.pixels[2] == -65536.0f);
+    CHECK(f.difference_e.pixels[3] == 65534.0f);
 
     d.format = pixel_format::u16le;
     d.gain_e_per_dn = 1.0;
     d.offset_dn = 32768.0;
     const auto u = decode_raw_frame(signed_frame, d);
-    CHECK(u.difference_e[0] == -32767.0f);
-    CHECK(u.difference_e[1] == 32767.0f);
-    CHECK(u.difference_e[2] == 0.0f);
-    CHECK(u.difference_e[3] == -1.0f);
+    CHECK(u.difference_e.pixels[0] == -32767.0f);
+    CHECK(u.difference_e.pixels[1] == 32767.0f);
+    CHECK(u.difference_e.pixels[2] == 0.0f);
+    CHECK(u.difference_e.pixels[3] == -1.0f);
 
     using k = camera_error::kind;
     CHECK(camera_reason([&] {
@@ -138,10 +140,13 @@ TEST_CASE("the replay camera plays its sensor's planes in order, then stops") {
     r.planned_start_s = 0.25;
     s0.trigger(r);
     auto a = s0.read_frame(std::chrono::milliseconds(1));
-    CHECK(a.difference_e == std::vector<float>{10, 11});
+    CHECK(a.difference_e.pixels == std::vector<float>{10, 11});
+    CHECK(a.width() == 2);
+    CHECK(a.height() == 1);
     CHECK(a.start_s == 0.25);
     s0.trigger(r);
-    CHECK(s0.read_frame(std::chrono::milliseconds(1)).difference_e == std::vector<float>{30, 31});
+    CHECK(s0.read_frame(std::chrono::milliseconds(1)).difference_e.pixels ==
+          std::vector<float>{30, 31});
     s0.trigger(r);
     CHECK(camera_reason([&] { s0.read_frame(std::chrono::milliseconds(1)); }) ==
           camera_error::kind::end_of_stream);
@@ -157,7 +162,7 @@ TEST_CASE("the simulated camera composes checkerboard sites from per-subframe re
     auto render = compose_subframes(
         [](const dtof::subframe& s, double) {
             rendered_plane p;
-            p.difference_e.assign(6, static_cast<float>(s.phase_rad));
+            p.difference_e = dtof::image_buffer<float>(3, 2, static_cast<float>(s.phase_rad));
             return p;
         },
         3, 2);
@@ -175,10 +180,11 @@ TEST_CASE("the simulated camera composes checkerboard sites from per-subframe re
     cam.trigger(r);
     const auto f = cam.read_frame(std::chrono::milliseconds(1));
     // (x + y) % 2 == 0 is even: row 0 = e o e, row 1 = o e o.
-    CHECK(f.difference_e == std::vector<float>{1, 2, 1, 2, 1, 2});
+    CHECK(f.difference_e.pixels == std::vector<float>{1, 2, 1, 2, 1, 2});
+    CHECK(f.difference_e(1, 0) == 2.0f);
     CHECK(f.start_s == 0.5);
     CHECK(f.exposure_s == 1e-3);
-    CHECK(f.intensity_e.empty());
+    CHECK_FALSE(f.has_intensity());
     // A camera for sensor 1 finds nothing of this exposure.
     simulated_camera other(render, 3, 2, 1);
     other.set_exposure(1e-3);
@@ -193,7 +199,7 @@ TEST_CASE("a misaligned stream is recognised by the header magic") {
         "vid=0x1c28,pid=0xc012,width=2,height=1,header=4,format=u16le,magic=0x5AA5");
     REQUIRE(d.magic == bytes{0x5A, 0xA5});
     const bytes good = {0x5A, 0xA5, 0x00, 0x00, 0x01, 0x00, 0x02, 0x00};
-    CHECK(decode_raw_frame(good, d).difference_e == std::vector<float>{1.0f, 2.0f});
+    CHECK(decode_raw_frame(good, d).difference_e.pixels == std::vector<float>{1.0f, 2.0f});
     // The same bytes two positions late: the frame began mid-transfer.
     const bytes shifted = {0x02, 0x00, 0x5A, 0xA5, 0x00, 0x00, 0x01, 0x00};
     try {

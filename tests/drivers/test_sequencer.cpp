@@ -60,8 +60,8 @@ struct bench {
                 if (s.sensor == sensor)
                     v = static_cast<float>(100.0 * static_cast<double>(rendered.size()) + sensor +
                                            s.phase_rad);
-            p.difference_e.assign(static_cast<std::size_t>(w * h), v);
-            p.intensity_e.assign(static_cast<std::size_t>(w * h), 2 * v);
+            p.difference_e = dtof::image_buffer<float>(w, h, v);
+            p.intensity_e = dtof::image_buffer<float>(w, h, 2 * v);
             return p;
         };
         for (int s = 0; s < cameras; ++s) {

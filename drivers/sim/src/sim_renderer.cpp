@@ -1,5 +1,6 @@
 #include "dtof/drivers/sim_renderer.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -57,11 +58,13 @@ exposure_renderer simulator_renderer(simulator_setup setup) {
                                    "\" is not built in; pass a renderer for it");
         const std::size_t n = static_cast<std::size_t>(meta.width) * meta.height;
         rendered_plane p;
+        p.difference_e = image_buffer<float>(meta.width, meta.height);
         const float* d = out.cap.raw.plane(wanted);
-        p.difference_e.assign(d, d + n);
+        std::copy(d, d + n, p.difference_e.pixels.begin());
         if (!out.cap.intensity.electrons.empty()) {
+            p.intensity_e = image_buffer<float>(meta.width, meta.height);
             const float* i = out.cap.intensity.plane(wanted);
-            p.intensity_e.assign(i, i + n);
+            std::copy(i, i + n, p.intensity_e.pixels.begin());
         }
         return p;
     };

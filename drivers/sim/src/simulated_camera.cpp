@@ -1,41 +1,56 @@
 #include "dtof/drivers/simulated_camera.hpp"
 
+#include <string>
+
 #include "dtof/drivers/errors.hpp"
 
 namespace dtof::drivers {
 
+namespace {
+
+bool fits(const image_buffer<float>& b, int width, int height) {
+    return b.width == width && b.height == height &&
+           b.pixels.size() == static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+}
+
+std::string size_of(const image_buffer<float>& b) {
+    return std::to_string(b.width) + " x " + std::to_string(b.height) + " (" +
+           std::to_string(b.pixels.size()) + " values)";
+}
+
+} // namespace
+
 exposure_renderer compose_subframes(subframe_renderer render, int width, int height) {
     return [render = std::move(render), width, height](std::span<const subframe> subframes,
                                                        double exposure_s, int sensor) {
-        const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
         rendered_plane out;
-        out.difference_e.assign(n, 0.0f);
+        out.difference_e = image_buffer<float>(width, height);
         bool with_intensity = true;
         bool any = false;
         for (const auto& s : subframes) {
             if (s.sensor != sensor) continue;
             const rendered_plane one = render(s, exposure_s);
-            if (one.difference_e.size() != n)
+            if (!fits(one.difference_e, width, height))
                 throw camera_error(camera_error::kind::bad_frame,
                                    "simulated camera: the renderer returned " +
-                                       std::to_string(one.difference_e.size()) + " values for a " +
+                                       size_of(one.difference_e) + " for a " +
                                        std::to_string(width) + " x " + std::to_string(height) +
                                        " plane");
-            with_intensity = with_intensity && one.intensity_e.size() == n;
-            if (with_intensity && out.intensity_e.empty()) out.intensity_e.assign(n, 0.0f);
+            with_intensity = with_intensity && fits(one.intensity_e, width, height);
+            if (with_intensity && out.intensity_e.pixels.empty())
+                out.intensity_e = image_buffer<float>(width, height);
             for (int y = 0; y < height; ++y)
                 for (int x = 0; x < width; ++x) {
                     const bool even = (x + y) % 2 == 0;
                     if ((s.pixels == pixel_set::even && !even) ||
                         (s.pixels == pixel_set::odd && even))
                         continue;
-                    const std::size_t i = static_cast<std::size_t>(y) * width + x;
-                    out.difference_e[i] = one.difference_e[i];
-                    if (with_intensity) out.intensity_e[i] = one.intensity_e[i];
+                    out.difference_e(x, y) = one.difference_e(x, y);
+                    if (with_intensity) out.intensity_e(x, y) = one.intensity_e(x, y);
                 }
             any = true;
         }
-        if (!with_intensity) out.intensity_e.clear();
+        if (!with_intensity) out.intensity_e = {};
         if (!any)
             throw camera_error(camera_error::kind::bad_frame,
                                "simulated camera: no subframe of this exposure is on sensor " +
@@ -84,15 +99,16 @@ frame simulated_camera::read_frame(std::chrono::milliseconds) {
                            describe() + ": read_frame without start() and trigger()");
     triggered_ = false;
     rendered_plane p = render_(pending_.subframes, exposure_s_, sensor_);
-    const std::size_t n = static_cast<std::size_t>(width_) * height_;
-    if (p.difference_e.size() != n || (!p.intensity_e.empty() && p.intensity_e.size() != n))
+    if (!fits(p.difference_e, width_, height_) ||
+        (!p.intensity_e.pixels.empty() && !fits(p.intensity_e, width_, height_)))
         throw camera_error(camera_error::kind::bad_frame,
-                           describe() + ": the renderer returned " +
-                               std::to_string(p.difference_e.size()) + " values, expected " +
-                               std::to_string(n));
+                           describe() + ": the renderer returned " + size_of(p.difference_e) +
+                               (p.intensity_e.pixels.empty()
+                                    ? std::string()
+                                    : " and an intensity plane of " + size_of(p.intensity_e)) +
+                               ", expected " + std::to_string(width_) + " x " +
+                               std::to_string(height_));
     frame f;
-    f.width = width_;
-    f.height = height_;
     f.difference_e = std::move(p.difference_e);
     f.intensity_e = std::move(p.intensity_e);
     f.exposure_s = exposure_s_;

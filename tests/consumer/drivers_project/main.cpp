@@ -24,7 +24,7 @@ int main() {
     signal_generator gen(tmc);
     simulated_camera cam(
         [](std::span<const dtof::subframe>, double, int) {
-            return rendered_plane{std::vector<float>(4, 1.0f), {}};
+            return rendered_plane{dtof::image_buffer<float>(2, 2, 1.0f), {}};
         },
         2, 2);
     const int rc = gen.describe().empty() || cam.width() != 2 ? 1 : 0;

@@ -12,17 +12,20 @@
 #include <vector>
 
 #include <dtof/core/capture.hpp>
+#include <dtof/core/view.hpp>
 
 namespace dtof::drivers {
 
 struct frame {
-    int width = 0;
-    int height = 0;
-    std::vector<float> difference_e; ///< A - B [electrons], [height][width] row-major
-    std::vector<float> intensity_e;  ///< A + B [electrons], empty when the camera has none
+    image_buffer<float> difference_e; ///< A - B [electrons]; its size is the frame's
+    image_buffer<float> intensity_e;  ///< A + B [electrons]; 0 x 0 when the camera has none
     double exposure_s = 0.0;         ///< T [s]
     double start_s = 0.0;            ///< exposure start after this exposure's phase sync [s]
     std::uint64_t sequence = 0;      ///< frames delivered since start()
+
+    int width() const { return difference_e.width; }
+    int height() const { return difference_e.height; }
+    bool has_intensity() const { return !intensity_e.pixels.empty(); }
 };
 
 /// What a camera knows of its sensor's noise, written into the capture's

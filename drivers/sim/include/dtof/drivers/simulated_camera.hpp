@@ -10,15 +10,17 @@
 #include <vector>
 
 #include <dtof/core/capture.hpp>
+#include <dtof/core/view.hpp>
 
 #include <dtof/drivers/camera.hpp>
 
 namespace dtof::drivers {
 
-/// One rendered plane [height][width]: A - B and, optionally, A + B [electrons].
+/// One rendered plane: A - B and, optionally, A + B [electrons], each of the
+/// camera's width x height.
 struct rendered_plane {
-    std::vector<float> difference_e;
-    std::vector<float> intensity_e; ///< empty: none
+    image_buffer<float> difference_e;
+    image_buffer<float> intensity_e; ///< 0 x 0: none
 };
 
 /// Renders what sensor `sensor` records during one exposure of `exposure_s`
