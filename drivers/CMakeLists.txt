@@ -33,6 +33,9 @@ set(DTOF_DRIVERS_SOURCES
   src/replay_camera.cpp
   src/capture_sequencer.cpp
 )
+# The generator dialects (dialect_registry.hpp): one file each, and the registry.
+file(GLOB DTOF_DRIVERS_DIALECTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/dialects/*.cpp)
+list(APPEND DTOF_DRIVERS_SOURCES ${DTOF_DRIVERS_DIALECTS})
 
 # The sources are compiled once, position-independent, and linked into the
 # library (static or shared as BUILD_SHARED_LIBS says) and, for the tests,
@@ -48,6 +51,7 @@ function(dtof_drivers_usage target scope)
 endfunction()
 
 dtof_drivers_usage(dtof_drivers_objects PUBLIC)
+target_include_directories(dtof_drivers_objects PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(dtof_drivers_objects PUBLIC dtof::dtof PRIVATE PkgConfig::LIBUSB)
 
 add_library(dtof_drivers $<TARGET_OBJECTS:dtof_drivers_objects>)

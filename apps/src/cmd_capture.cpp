@@ -15,6 +15,7 @@
 #include <dtof/core/quantity.hpp>
 #include <dtof/drivers/capture_folder.hpp>
 #include <dtof/drivers/device_role.hpp>
+#include <dtof/drivers/dialect_registry.hpp>
 #include <dtof/drivers/errors.hpp>
 #include <dtof/drivers/replay_camera.hpp>
 #include <dtof/drivers/signal_generator.hpp>
@@ -99,10 +100,9 @@ std::vector<usb_device_info> find_generators(const usb_context& ctx, const std::
 }
 
 generator_family family_of(const std::string& name) {
-    if (name.empty() || name == "keysight") return generator_family::keysight_trueform;
-    if (name == "rigol") return generator_family::rigol_dg1000z;
-    if (name == "siglent") return generator_family::siglent_sdg;
-    throw usage_error("--generator emulated:" + name + ": expected keysight, rigol or siglent");
+    if (name.empty()) return generator_family::keysight_trueform;
+    if (const auto* e = find_dialect(name)) return e->family;
+    throw usage_error("--generator emulated:" + name + ": expected " + dialect_names());
 }
 
 } // namespace
@@ -208,7 +208,7 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
                 found = find_generators(context(), opt.generator);
             } catch (const driver_error& e) {
                 throw usage_error("--generator " + opt.generator +
-                                  ": expected emulated[:keysight|rigol|siglent], usb, usb:VID:PID, "
+                                  ": expected emulated[:" + dialect_names("|", "|") + "], usb, usb:VID:PID, "
                                   "or serial numbers / bus paths; " +
                                   e.what());
             }
@@ -216,7 +216,7 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
                 throw usage_error(
                     "--generator " + opt.generator + ": names " + std::to_string(found.size()) +
                     " generator(s), the capture needs " + std::to_string(generators_needed) +
-                    " (expected emulated[:keysight|rigol|siglent], usb, usb:VID:PID, "
+                    " (expected emulated[:" + dialect_names("|", "|") + "], usb, usb:VID:PID, "
                     "or serial numbers / bus paths separated by ',')");
             for (std::size_t i = 0; i < generators_needed; ++i)
                 transports.push_back(usb_transport::open_usbtmc(context(), found[i]));

@@ -14,6 +14,7 @@
 #include <dtof/core/capture.hpp>
 #include <dtof/core/plan.hpp>
 #include <dtof/drivers/capture_sequencer.hpp>
+#include <dtof/drivers/dialect_registry.hpp>
 #include <dtof/drivers/emulated_generator.hpp>
 #include <dtof/drivers/simulated_camera.hpp>
 
@@ -27,7 +28,8 @@ namespace dtof::tool {
 int run_devices(std::ostream& out, std::ostream& err);
 
 struct capture_args {
-    /// "emulated" or "emulated:keysight|rigol|siglent"; "usb" (every supported
+    /// "emulated" or "emulated:NAME" (a dialect of dialect_registry.hpp:
+    /// keysight, rigol, siglent); "usb" (every supported
     /// generator found, in bus order); "usb:VID:PID" (hexadecimal, e.g.
     /// usb:0957:2807); or serial numbers / bus paths, one per generator
     /// needed, separated by ',' ("MY53000001" or "usb:1-2.3,1-4").

@@ -170,7 +170,8 @@ int main(int argc, char** argv) {
         "capture", "capture from a generator and a camera into a capture folder");
     cmd_capture->add_option(
         "--generator", cap.generator,
-        "emulated[:keysight|rigol|siglent], usb, or usb:VID:PID (default emulated)");
+        "emulated[:" + dtof::drivers::dialect_names("|", "|") +
+            "], usb, or usb:VID:PID (default emulated)");
     cmd_capture->add_option("--camera", cap.camera,
                             "sim, replay:DIR, or usb:DESCRIPTOR (default sim)");
     cmd_capture->add_option("--plan", cap.plan,

@@ -99,6 +99,11 @@ emulated_generator::emulated_generator(generator_family family, int channels,
                                        emulator_faults faults, emulator_behaviour behaviour)
     : family_(family), faults_(std::move(faults)), behaviour_(std::move(behaviour)),
       channels_(static_cast<std::size_t>(std::max(1, channels))) {
+    if (family_ != generator_family::keysight_trueform &&
+        family_ != generator_family::rigol_dg1000z && family_ != generator_family::siglent_sdg)
+        throw driver_error("emulated generator: no emulation of the '" +
+                           std::string(family_.name()) +
+                           "' dialect (keysight, rigol and siglent are emulated)");
     if (behaviour_.max_packet_size == 0) behaviour_.max_packet_size = 64;
     reset_state();
     if (behaviour_.leftover_state) {
@@ -163,16 +168,14 @@ emulated_generator::~emulated_generator() = default;
 
 std::string emulated_generator::idn() const {
     const std::string& m = behaviour_.model;
-    switch (family_) {
-    case generator_family::keysight_trueform:
+    if (family_ == generator_family::keysight_trueform)
         return "Keysight Technologies," + (m.empty() ? "33622A" : m) +
                ",MY53000001,A.02.03-3.15-2.00-58-00";
-    case generator_family::rigol_dg1000z:
+    if (family_ == generator_family::rigol_dg1000z)
         return "Rigol Technologies," + (m.empty() ? "DG1062Z" : m) + ",DG1ZA000000001,00.01.14";
-    case generator_family::siglent_sdg:
+    if (family_ == generator_family::siglent_sdg)
         return "Siglent Technologies," + (m.empty() ? "SDG2122X" : m) +
                ",SDG2XCAD000001,2.01.01.35R3";
-    }
     return "dtof,emulated,0,0";
 }
 
@@ -459,17 +462,12 @@ void emulated_generator::execute_one(std::string command) {
             push_error(-113, "Undefined header");
     } else {
         const auto h = split(header, ':');
-        switch (family_) {
-        case generator_family::keysight_trueform:
+        if (family_ == generator_family::keysight_trueform)
             answer = keysight(h, args, query);
-            break;
-        case generator_family::rigol_dg1000z:
+        else if (family_ == generator_family::rigol_dg1000z)
             answer = rigol(h, args, query);
-            break;
-        case generator_family::siglent_sdg:
+        else
             answer = siglent(h, args, query);
-            break;
-        }
     }
     if (answer) output_ += *answer + "\n";
 }

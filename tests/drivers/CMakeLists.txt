@@ -2,7 +2,7 @@
 # (emulated instruments answer at once, timeouts are milliseconds).
 set(_sources test_usbtmc_header.cpp test_usbtmc_device.cpp test_published_traces.cpp test_adversarial.cpp
              test_hostile_input.cpp
-             test_scpi_dialect.cpp test_generator.cpp
+             test_scpi_dialect.cpp test_dialect_registry.cpp test_generator.cpp
              test_usb.cpp test_device_role.cpp test_cameras.cpp)
 set(_libs dtof::drivers dtof::sim_camera)
 if(DTOF_HAVE_IO)

@@ -63,7 +63,7 @@ TEST_CASE("every family works with responses split at wMaxPacketSize and padded"
     for (auto f : families)
         for (bool pad : {false, true})
             for (std::size_t mps : {std::size_t{64}, std::size_t{512}}) {
-                CAPTURE(static_cast<int>(f));
+                CAPTURE(f.name());
                 CAPTURE(pad);
                 CAPTURE(mps);
                 emulator_behaviour b;
@@ -183,7 +183,7 @@ TEST_CASE("Siglent: a firmware that takes neither spelling is an error, not a si
 
 TEST_CASE("state left by a previous user is reset before configuring") {
     for (auto f : families) {
-        CAPTURE(static_cast<int>(f));
+        CAPTURE(f.name());
         emulator_behaviour b;
         b.leftover_state = true;
         rig r(f, b);
@@ -204,7 +204,7 @@ TEST_CASE("state left by a previous user is reset before configuring") {
 
 TEST_CASE("without *RST the setup alone still turns the leftover state off") {
     for (auto f : families) {
-        CAPTURE(static_cast<int>(f));
+        CAPTURE(f.name());
         emulator_behaviour b;
         b.leftover_state = true;
         rig r(f, b);

@@ -62,7 +62,7 @@ TEST_CASE("identification picks the dialect of each emulated instrument") {
 TEST_CASE("a subframe is programmed, read back and phase-synced") {
     for (auto f : {generator_family::keysight_trueform, generator_family::rigol_dg1000z,
                    generator_family::siglent_sdg}) {
-        CAPTURE(static_cast<int>(f));
+        CAPTURE(f.name());
         rig r(f);
         signal_generator gen(r.tmc);
         const auto p = subframe(f_h, dtof::pi / 2);

@@ -15,11 +15,12 @@ enum class device_role {
     other,
 };
 
-/// The role of a device from its ids and descriptor strings: a generator by
-/// a dialect's USB product id (Rigol DG1000Z 1AB1:0642) or by a dialect's
-/// model in its product string or serial number (335.., 336.., DG1..Z,
-/// SDG..); a USBTMC interface or a generator vendor id alone makes only an
-/// instrument (oscilloscopes and meters of the same vendors).
+/// The role of a device from its ids and descriptor strings: a generator
+/// when a dialect of the registry claims it (match_usb_device: its USB ids,
+/// such as the Rigol DG1000Z's 1AB1:0642, or a model in its product string
+/// or serial number: 335.., 336.., DG1..Z, SDG..); a USBTMC interface or a
+/// generator maker's vendor id alone makes only an instrument (oscilloscopes
+/// and meters of the same vendors).
 device_role classify_device(const usb_device_info& d);
 
 /// True when `selector` names the device: its serial number, its bus path

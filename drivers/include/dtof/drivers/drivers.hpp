@@ -5,6 +5,7 @@
 #include "camera.hpp"
 #include "capture_sequencer.hpp"
 #include "device_role.hpp"
+#include "dialect_registry.hpp"
 #include "emulated_generator.hpp"
 #include "errors.hpp"
 #include "replay_camera.hpp"

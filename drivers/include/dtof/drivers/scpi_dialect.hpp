@@ -25,7 +25,28 @@ struct sine_setting {
     double phase_rad = 0.0;     ///< model phase psi of cos(2 pi f t + psi) [rad]
 };
 
-enum class generator_family { keysight_trueform, rigol_dg1000z, siglent_sdg };
+/// A family of generators sharing one SCPI dialect, named as in the dialect
+/// registry (dialect_registry.hpp): "keysight", "rigol", "siglent", or any
+/// dialect added there. The built-in ones have names below.
+class generator_family {
+  public:
+    constexpr generator_family() = default;
+    constexpr explicit generator_family(std::string_view name) : name_(name) {}
+    /// The registry name ("keysight"); also the NAME of --generator emulated:NAME.
+    constexpr std::string_view name() const { return name_; }
+    friend constexpr bool operator==(generator_family, generator_family) = default;
+
+    static const generator_family keysight_trueform; ///< Keysight/Agilent 33500B, 33600A
+    static const generator_family rigol_dg1000z;     ///< Rigol DG1000Z
+    static const generator_family siglent_sdg;       ///< Siglent SDG X series
+
+  private:
+    std::string_view name_ = "keysight";
+};
+
+inline constexpr generator_family generator_family::keysight_trueform{"keysight"};
+inline constexpr generator_family generator_family::rigol_dg1000z{"rigol"};
+inline constexpr generator_family generator_family::siglent_sdg{"siglent"};
 
 /// The load the amplitude is calibrated for: the instrument doubles its
 /// open-circuit voltage for high impedance. The prototype drives the
@@ -73,9 +94,9 @@ struct instrument_identity {
     std::string raw; ///< the *IDN? response as received
 };
 
-/// The limits of an identified instrument of family `f`; a model not in the
-/// table gets the family's lowest maximum frequency and coarsest phase step,
-/// with `model` saying so.
+/// The limits of an identified instrument of family `f` (its dialect's model
+/// table in the registry); a model not in the table gets the family's lowest
+/// maximum frequency and coarsest phase step, with `model` saying so.
 model_limits limits_for(const instrument_identity& id, generator_family f);
 
 /// Parses an *IDN? response (also the Siglent "*IDN SDG,..." form); throws
@@ -169,10 +190,14 @@ std::unique_ptr<scpi_dialect> make_keysight_dialect();
 std::unique_ptr<scpi_dialect> make_rigol_dialect();
 /// Siglent SDG X series (SDG1000X, SDG2000X, SDG6000X).
 std::unique_ptr<scpi_dialect> make_siglent_dialect();
+/// The dialect of family `f` (the registry's); throws driver_error for a
+/// family the registry does not hold.
 std::unique_ptr<scpi_dialect> make_dialect(generator_family f);
 
-/// The dialect for an identified instrument; throws instrument_error naming
-/// the instrument and the supported families when none fits.
+/// The dialect for an identified instrument (the registry's first whose
+/// manufacturer and model match, dialect_registry.hpp); throws
+/// instrument_error naming the instrument and the supported families when
+/// none fits.
 std::unique_ptr<scpi_dialect> dialect_for(const instrument_identity& id);
 
 } // namespace dtof::drivers
