@@ -143,8 +143,10 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"auto", "ratio", "linear", "quadrature", "fit"}));
     cmd_rec->add_option("--min-snr", rec.min_snr,
                         "signal below this many noise sigmas is invalid (default 3)");
-    cmd_rec->add_option("--max-speed", rec.max_speed_mps,
-                        "largest |v| [m/s] searched and accepted (default 150)");
+    cmd_rec
+        ->add_option("--max-speed", rec.max_speed_mps,
+                     "largest |v| [m/s; units m/s, km/s, mm/s] searched and accepted (default 150)")
+        ->transform(as_quantity(dtof::speed_unit));
     cmd_rec->add_option("--threads", rec.threads, "worker threads (default: all cores)");
     cmd_rec->add_flag("--align", rec.align,
                       "warp every subframe onto the reference subframe by a dense flow on the "

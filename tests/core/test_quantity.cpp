@@ -25,6 +25,12 @@ TEST_CASE("quantity: numbers, SI prefixes and the bare unit") {
     CHECK(parse_quantity("2s", time_unit) == 2.0);
     CHECK(parse_quantity("2.5e-3s", time_unit) == 2.5e-3);
     CHECK(parse_quantity("-1ms", time_unit) == -1e-3);
+    CHECK(parse_quantity("150m/s", dtof::speed_unit) == 150.0);
+    CHECK(parse_quantity("150", dtof::speed_unit) == 150.0);
+    CHECK(parse_quantity("1.5km/s", dtof::speed_unit) == 1500.0);
+    CHECK(parse_quantity("250mm/s", dtof::speed_unit) == 0.25);
+    CHECK_THROWS_AS(parse_quantity("150m", dtof::speed_unit), dtof::domain_error);
+    CHECK_THROWS_AS(parse_quantity("150m/ss", dtof::speed_unit), dtof::domain_error);
 }
 
 TEST_CASE("quantity: junk is refused with the text, the quantity and the units") {

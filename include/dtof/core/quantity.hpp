@@ -9,7 +9,7 @@
 // Units are matched without regard to case ("30mhz" is 30 MHz, "1.5MS" is
 // 1.5 ms), so the prefixes of one unit never differ only by case: a unit
 // lists the prefixes it accepts (frequency_unit: Hz, kHz, MHz, GHz;
-// time_unit: s, ms, us, ns).
+// time_unit: s, ms, us, ns; speed_unit: m/s, km/s, mm/s).
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -38,10 +38,14 @@ inline constexpr unit_prefix hertz_prefixes[] = {{"", 1.0}, {"k", 1e3}, {"M", 1e
 inline constexpr unit_prefix second_prefixes[] = {
     {"", 1.0}, {"m", 1e-3}, {"u", 1e-6}, {"n", 1e-9}};
 
+inline constexpr unit_prefix speed_prefixes[] = {{"", 1.0}, {"k", 1e3}, {"m", 1e-3}};
+
 /// Frequency: Hz, kHz, MHz, GHz.
 inline constexpr quantity_unit frequency_unit{"Hz", hertz_prefixes};
 /// Time: s, ms, us, ns.
 inline constexpr quantity_unit time_unit{"s", second_prefixes};
+/// Speed: m/s, km/s, mm/s.
+inline constexpr quantity_unit speed_unit{"m/s", speed_prefixes};
 
 /// A quantity split into its number and its unit as written ("30MHz": 30, "MHz").
 struct quantity {
