@@ -1,4 +1,9 @@
-find_package(doctest 2.4 REQUIRED)
+find_package(doctest 2.4 QUIET)
+if(NOT doctest_FOUND)
+  message(FATAL_ERROR
+    "dtof: DTOF_BUILD_TESTS is ON but doctest 2.4 or later was not found; the test suite needs it.\n"
+    "Install it (Debian package doctest-dev), or configure with -DDTOF_BUILD_TESTS=OFF.")
+endif()
 
 add_library(dtof_doctest_main STATIC doctest_main.cpp)
 target_link_libraries(dtof_doctest_main PUBLIC doctest::doctest)

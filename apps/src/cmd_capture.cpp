@@ -236,10 +236,8 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
         std::vector<std::unique_ptr<camera>> cameras;
         if (sim_camera) {
             exposure_renderer render = opt.renderer;
-            int width = 0, height = 0;
             const auto preset = sim::preset(opt.preset);
-            width = preset.camera.width;
-            height = preset.camera.height;
+            const int width = preset.camera.width, height = preset.camera.height;
             if (!render) {
                 simulator_setup s;
                 s.scene = sim::make_scene(opt.scene);
