@@ -1,5 +1,8 @@
 # dtof::drivers tests. No test touches real hardware; every wait is bounded
 # (emulated instruments answer at once, timeouts are milliseconds).
+if(NOT TARGET dtof::drivers)
+  return() # configured with DTOF_BUILD_DRIVERS=OFF
+endif()
 set(_sources test_usbtmc_header.cpp test_usbtmc_device.cpp test_published_traces.cpp test_adversarial.cpp
              test_hostile_input.cpp
              test_scpi_dialect.cpp test_dialect_registry.cpp test_generator.cpp
