@@ -10,12 +10,6 @@
 
 #include "dtof/drivers/errors.hpp"
 
-#if DTOF_DRIVERS_HAVE_IO
-#include <nlohmann/json.hpp>
-
-#include <dtof/io/capture.hpp>
-#endif
-
 namespace dtof::drivers {
 
 namespace {
@@ -261,19 +255,25 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
         for (int s : group_sensors) {
             camera* c = rig.cameras[static_cast<std::size_t>(s)];
             const frame f = c->read_frame(cfg.frame_timeout);
-            if (f.width != width || f.height != height || f.difference_e.size() != plane_size)
+            if (f.width() != width || f.height() != height ||
+                f.difference_e.pixels.size() != plane_size)
                 throw camera_error(camera_error::kind::bad_frame,
-                                   c->describe() + ": delivered a " + std::to_string(f.width) +
-                                       " x " + std::to_string(f.height) + " frame, expected " +
+                                   c->describe() + ": delivered a " + std::to_string(f.width()) +
+                                       " x " + std::to_string(f.height()) + " frame, expected " +
                                        std::to_string(width) + " x " + std::to_string(height));
-            all_intensity = all_intensity && f.intensity_e.size() == plane_size;
+            // A camera without A + B (or with a plane of another size) leaves the
+            // capture without intensity planes.
+            const bool with_intensity = f.intensity_e.width == width && f.intensity_e.height == height &&
+                                   f.intensity_e.pixels.size() == plane_size;
+            all_intensity = all_intensity && with_intensity;
             for (int j : g) {
                 auto& m = measured[static_cast<std::size_t>(j)];
                 if (m.sensor != s) continue;
                 m.start_s = shift + f.start_s;
-                std::copy(f.difference_e.begin(), f.difference_e.end(), cap.raw.plane(m.plane));
-                if (f.intensity_e.size() == plane_size)
-                    std::copy(f.intensity_e.begin(), f.intensity_e.end(),
+                std::copy(f.difference_e.pixels.begin(), f.difference_e.pixels.end(),
+                          cap.raw.plane(m.plane));
+                if (with_intensity)
+                    std::copy(f.intensity_e.pixels.begin(), f.intensity_e.pixels.end(),
                               intensity.begin() +
                                   static_cast<std::ptrdiff_t>(plane_size * m.plane));
             }
@@ -305,27 +305,6 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
     m.full_well_e = noise.full_well_e;
     m.noise_free = noise.noise_free;
     return out;
-}
-
-void write_acquired(const std::filesystem::path& dir, const acquired_capture& a, bool overwrite) {
-#if DTOF_DRIVERS_HAVE_IO
-    nlohmann::json acq;
-    acq["phase_origin"] = "each exposure follows its own phase sync by tau_s; start_s places it on "
-                          "the common time axis in whole exposures";
-    acq["tau_s"] = a.log.tau_s;
-    acq["generators"] = a.log.generators;
-    acq["cameras"] = a.log.cameras;
-    acq["host_sync_s"] = a.log.host_sync_s;
-    acq["host_start_s"] = a.log.host_start_s;
-    nlohmann::json extra = nlohmann::json::object();
-    extra["acquisition"] = acq;
-    dtof::io::write_capture(dir, a.cap, nullptr, overwrite, extra);
-#else
-    (void)a;
-    (void)overwrite;
-    throw driver_error(dir.string() +
-                       ": this build of dtof::drivers has no capture writer (dtof::io)");
-#endif
 }
 
 } // namespace dtof::drivers

@@ -5,13 +5,10 @@
 
 #include "dtof/drivers/errors.hpp"
 
-#if DTOF_DRIVERS_HAVE_IO
-#include <dtof/io/capture.hpp>
-#endif
-
 namespace dtof::drivers {
 
-replay_camera::replay_camera(capture cap, int sensor) : cap_(std::move(cap)), sensor_(sensor) {
+replay_camera::replay_camera(capture cap, int sensor, std::filesystem::path source)
+    : cap_(std::move(cap)), sensor_(sensor), source_(std::move(source)) {
     std::set<int> planes;
     for (const auto& s : cap_.meta.subframes)
         if (s.sensor == sensor_) planes.insert(s.plane);
@@ -30,18 +27,6 @@ replay_camera::replay_camera(capture cap, int sensor) : cap_(std::move(cap)), se
         throw camera_error(camera_error::kind::end_of_stream,
                            "replay camera: the capture has no plane measured by sensor " +
                                std::to_string(sensor_));
-}
-
-replay_camera replay_camera::from_folder(const std::filesystem::path& dir, int sensor) {
-#if DTOF_DRIVERS_HAVE_IO
-    replay_camera c(dtof::io::read_capture(dir), sensor);
-    c.source_ = dir;
-    return c;
-#else
-    (void)sensor;
-    throw driver_error("replay camera: " + dir.string() +
-                       ": this build of dtof::drivers has no capture reader (dtof::io)");
-#endif
 }
 
 std::string replay_camera::describe() const {
@@ -86,11 +71,13 @@ frame replay_camera::read_frame(std::chrono::milliseconds) {
     const int p = planes_[next_];
     const std::size_t n = static_cast<std::size_t>(cap_.meta.width) * cap_.meta.height;
     frame f;
-    f.width = cap_.meta.width;
-    f.height = cap_.meta.height;
-    f.difference_e.assign(cap_.raw.plane(p), cap_.raw.plane(p) + n);
-    if (!cap_.intensity.electrons.empty() && p < cap_.intensity.planes)
-        f.intensity_e.assign(cap_.intensity.plane(p), cap_.intensity.plane(p) + n);
+    f.difference_e = image_buffer<float>(cap_.meta.width, cap_.meta.height);
+    std::copy(cap_.raw.plane(p), cap_.raw.plane(p) + n, f.difference_e.pixels.begin());
+    if (!cap_.intensity.electrons.empty() && p < cap_.intensity.planes) {
+        f.intensity_e = image_buffer<float>(cap_.meta.width, cap_.meta.height);
+        std::copy(cap_.intensity.plane(p), cap_.intensity.plane(p) + n,
+                  f.intensity_e.pixels.begin());
+    }
     f.exposure_s = exposure_s_;
     f.start_s = pending_.planned_start_s;
     f.sequence = next_;
