@@ -7,6 +7,7 @@
 #include "error.hpp"
 #include "orthogonality.hpp"
 #include "plan.hpp"
+#include "quantity.hpp"
 #include "reason.hpp"
 #include "sample.hpp"
 #include "signal.hpp"
