@@ -18,7 +18,7 @@ replay_camera::replay_camera(capture cap, int sensor) : cap_(std::move(cap)), se
     planes_.assign(planes.begin(), planes.end());
     const std::size_t plane_size = static_cast<std::size_t>(cap_.meta.width) * cap_.meta.height;
     if (cap_.raw.width != cap_.meta.width || cap_.raw.height != cap_.meta.height ||
-        cap_.raw.electrons.size() != plane_size * static_cast<std::size_t>(cap_.raw.planes))
+        cap_.raw.pixels.size() != plane_size * static_cast<std::size_t>(cap_.raw.planes))
         throw camera_error(camera_error::kind::bad_frame,
                            "replay camera: the raw planes do not match the capture's size");
     for (int p : planes_)
@@ -89,7 +89,7 @@ frame replay_camera::read_frame(std::chrono::milliseconds) {
     f.width = cap_.meta.width;
     f.height = cap_.meta.height;
     f.difference_e.assign(cap_.raw.plane(p), cap_.raw.plane(p) + n);
-    if (!cap_.intensity.electrons.empty() && p < cap_.intensity.planes)
+    if (!cap_.intensity.pixels.empty() && p < cap_.intensity.planes)
         f.intensity_e.assign(cap_.intensity.plane(p), cap_.intensity.plane(p) + n);
     f.exposure_s = exposure_s_;
     f.start_s = pending_.planned_start_s;

@@ -92,7 +92,7 @@ TEST_CASE("dtof capture: emulated generator, simulated camera, folder read back"
         std::ostringstream o2, e2;
         REQUIRE(run_capture(r, o2, e2) == 0);
         const auto again = dtof::io::read_capture(r.out);
-        CHECK(again.raw.electrons == cap.raw.electrons);
+        CHECK(again.raw.pixels == cap.raw.pixels);
         CHECK(again.meta.read_noise_e == cap.meta.read_noise_e); // the replay keeps the noise
         CHECK(again.meta.subframes.size() == 3);
     }
@@ -182,15 +182,14 @@ TEST_CASE("noise-free: the driver path equals the simulator's direct rendering")
     cfg.settle = std::chrono::microseconds(0);
     const auto a = acquire(plan, default_subframes(plan, "sequential"), "sequential", cfg, rig);
 
-    REQUIRE(a.cap.raw.electrons.size() == direct.cap.raw.electrons.size());
+    REQUIRE(a.cap.raw.pixels.size() == direct.cap.raw.pixels.size());
     for (std::size_t j = 0; j < meta.subframes.size(); ++j)
         CHECK(a.cap.meta.subframes[j].start_s ==
               doctest::Approx(meta.subframes[j].start_s).epsilon(1e-12));
     double worst = 0, scale = 0;
-    for (std::size_t i = 0; i < direct.cap.raw.electrons.size(); ++i) {
-        worst = std::max(worst,
-                         std::fabs(double(a.cap.raw.electrons[i]) - direct.cap.raw.electrons[i]));
-        scale = std::max(scale, std::fabs(double(direct.cap.raw.electrons[i])));
+    for (std::size_t i = 0; i < direct.cap.raw.pixels.size(); ++i) {
+        worst = std::max(worst, std::fabs(double(a.cap.raw.pixels[i]) - direct.cap.raw.pixels[i]));
+        scale = std::max(scale, std::fabs(double(direct.cap.raw.pixels[i])));
     }
     MESSAGE("largest |driver - direct| = " << worst << " e of " << scale << " e");
     CHECK(scale > 100.0);

@@ -230,8 +230,8 @@ TEST_CASE("the folder written reads back with the right subframes") {
         CHECK(back.meta.subframes[j].start_s == a.cap.meta.subframes[j].start_s);
     }
     CHECK(back.meta.exposure_s == plan.exposure_s());
-    CHECK(back.raw.electrons == a.cap.raw.electrons);
-    CHECK(back.intensity.electrons == a.cap.intensity.electrons);
+    CHECK(back.raw.pixels == a.cap.raw.pixels);
+    CHECK(back.intensity.pixels == a.cap.intensity.pixels);
     CHECK(extra.contains("acquisition"));
     // An existing capture is not replaced unless asked.
     CHECK_THROWS_AS(write_acquired(dir, a), dtof::error);

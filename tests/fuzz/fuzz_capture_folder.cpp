@@ -37,7 +37,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const auto c = dtof::io::read_capture(dir);
         // A capture that reads has no validation problem, and the planes it promises.
         if (!problems.empty()) std::abort();
-        if (c.raw.electrons.size() != 24) std::abort();
+        if (c.raw.pixels.size() != 24) std::abort();
         (void)dtof::io::read_capture_truth(dir);
     } catch (const dtof::io_error&) {
         // Refused; validation may have passed (the full-well check needs the data).

@@ -41,7 +41,7 @@ dtof::capture small_capture(float value) {
     c.raw.planes = 2;
     c.raw.height = 2;
     c.raw.width = 3;
-    c.raw.electrons.assign(12, value);
+    c.raw.pixels.assign(12, value);
     return c;
 }
 
@@ -152,7 +152,7 @@ TEST_CASE("atomic: capture folders are replaced only when asked, and never by a 
     CHECK(entries(tmp.path()) == std::vector<std::string>{"cap"});
 
     io::write_capture(dir, small_capture(2.0f), nullptr, true);
-    CHECK(io::read_capture(dir).raw.electrons == std::vector<float>(12, 2.0f));
+    CHECK(io::read_capture(dir).raw.pixels == std::vector<float>(12, 2.0f));
     CHECK(entries(tmp.path()) == std::vector<std::string>{"cap"});
     // A result folder is not a capture folder.
     io::write_result(tmp / "res", small_result(1.0f), {{"estimator", "ratio"}});

@@ -54,7 +54,7 @@ dtof::capture good_capture() {
     for (int p = 0; p < 3; ++p)
         for (int y = 0; y < 4; ++y)
             for (int x = 0; x < 6; ++x)
-                c.raw.electrons.push_back(100.0f * p + 10.0f * y + x - 7.25f);
+                c.raw.pixels.push_back(100.0f * p + 10.0f * y + x - 7.25f);
     return c;
 }
 
@@ -91,7 +91,7 @@ TEST_CASE("capture: write then read returns the same capture, unknown keys kept"
     c.meta.illumination_harmonics = {{1.0, 0.0}, {0.25, -0.5}};
     c.meta.sensor_harmonics = {{1.0, 0.0}, {0.0, 0.0}, {0.1, 3.0}};
     c.intensity = c.raw;
-    for (auto& v : c.intensity.electrons)
+    for (auto& v : c.intensity.pixels)
         v = 2.0f * std::fabs(v) + 50.0f;
     dtof::io::capture_truth truth;
     truth.width = 6;
@@ -123,9 +123,9 @@ TEST_CASE("capture: write then read returns the same capture, unknown keys kept"
     CHECK(back.raw.planes == 3);
     CHECK(back.raw.height == 4);
     CHECK(back.raw.width == 6);
-    CHECK(back.raw.electrons == c.raw.electrons);
+    CHECK(back.raw.pixels == c.raw.pixels);
     CHECK(back.raw.plane(2)[5] == 200.0f + 5.0f - 7.25f);
-    CHECK(back.intensity.electrons == c.intensity.electrons);
+    CHECK(back.intensity.pixels == c.intensity.pixels);
     // Unknown keys come back; a known key in extra does not override the meta.
     CHECK(extra == json{{"operator", "bench"}});
     CHECK(read_json(dir / "meta.json")["width"] == 6);
@@ -151,7 +151,7 @@ TEST_CASE("capture: the other layouts round trip") {
                             {30e6, 1.5707963267948966, 0.003, 1, dtof::pixel_set::even},
                             {30e6, 3.14159, 0.003, 1, dtof::pixel_set::odd}};
         c.raw.planes = 2;
-        c.raw.electrons.resize(2 * 24);
+        c.raw.pixels.resize(2 * 24);
     }
     SUBCASE("dual sensor with registration") {
         c.meta.layout = "dual_sensor";
@@ -170,7 +170,7 @@ TEST_CASE("capture: the other layouts round trip") {
     CHECK(back.meta.layout == c.meta.layout);
     CHECK(back.meta.subframes == c.meta.subframes);
     CHECK(back.meta.registration == c.meta.registration);
-    CHECK(back.raw.electrons == c.raw.electrons);
+    CHECK(back.raw.pixels == c.raw.pixels);
     CHECK(io::validate_capture(tmp / "c").empty());
 }
 
@@ -192,11 +192,11 @@ TEST_CASE("capture: a folder written by json and NumPy alone (uint16 raw)") {
     CHECK(c.meta.offset_dn == std::optional<double>(100.0));
     CHECK(c.meta.camera->focal_px == 3.5);
     CHECK(extra == json{{"operator", {{"tool", "numpy"}, {"run", 7}}}});
-    REQUIRE(c.raw.electrons.size() == 24);
+    REQUIRE(c.raw.pixels.size() == 24);
     CHECK(c.raw.planes == 3);
     // dn = 100 + 10 i (i the flat index), electrons = 2 (dn - 100); the last dn is 0.
-    CHECK(c.raw.electrons[0] == 0.0f);
-    CHECK(c.raw.electrons[1] == 20.0f);
+    CHECK(c.raw.pixels[0] == 0.0f);
+    CHECK(c.raw.pixels[1] == 20.0f);
     CHECK(c.raw.plane(1)[2] == 200.0f);
     CHECK(c.raw.plane(2)[1 * 4 + 2] == 440.0f);
     CHECK(c.raw.plane(2)[1 * 4 + 3] == -200.0f);
@@ -207,7 +207,7 @@ TEST_CASE("capture: a folder written by json and NumPy alone (uint16 raw)") {
     io::write_capture(tmp / "copy", c, nullptr, false, extra);
     CHECK(read_json(tmp / "copy" / "meta.json")["operator"]["tool"] == "numpy");
     CHECK(io::read_npy_header(tmp / "copy" / "raw.npy").dtype == io::npy_dtype::f4);
-    CHECK(io::read_capture(tmp / "copy").raw.electrons == c.raw.electrons);
+    CHECK(io::read_capture(tmp / "copy").raw.pixels == c.raw.pixels);
 
     const std::string text = io::describe(c.meta);
     CHECK(text.find("4 x 2 pixels, layout \"sequential\", 3 subframes on 3 planes") !=
@@ -228,8 +228,8 @@ TEST_CASE("capture: uint16 digital numbers written by write_capture_dn") {
     io::write_capture_dn(tmp / "dn", m, 3, dn);
     CHECK(io::read_npy_header(tmp / "dn" / "raw.npy").dtype == io::npy_dtype::u2);
     const auto c = io::read_capture(tmp / "dn");
-    CHECK(c.raw.electrons[0] == -5.0f);   // 0.5 (990 - 1000)
-    CHECK(c.raw.electrons[71] == 101.5f); // 0.5 (990 + 3 * 71 - 1000)
+    CHECK(c.raw.pixels[0] == -5.0f);   // 0.5 (990 - 1000)
+    CHECK(c.raw.pixels[71] == 101.5f); // 0.5 (990 + 3 * 71 - 1000)
     m.gain_e_per_dn.reset();
     CHECK(error_of([&] { io::write_capture_dn(tmp / "dn2", m, 3, dn); }).find("gain_e_per_dn") !=
           std::string::npos);
@@ -470,8 +470,7 @@ TEST_CASE("capture: writing refuses captures a reader would reject") {
          "\"subframes[1].phase_rad\" must be a finite number [rad], got inf"},
         {"raw too narrow", [](dtof::capture& c) { c.raw.width = 5; },
          "raw planes are 5 x 4 but meta width x height is 6 x 4"},
-        {"raw too short", [](dtof::capture& c) { c.raw.electrons.pop_back(); },
-         "raw holds 71 values"},
+        {"raw too short", [](dtof::capture& c) { c.raw.pixels.pop_back(); }, "raw holds 71 values"},
         {"too few planes", [](dtof::capture& c) { c.raw.planes = 2; },
          "raw has 2 planes but the subframes use 3"},
         {"dual sensor without registration",

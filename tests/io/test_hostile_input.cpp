@@ -53,7 +53,7 @@ dtof::capture small_capture() {
     c.raw.planes = 2;
     c.raw.height = 2;
     c.raw.width = 4;
-    c.raw.electrons.assign(16, 5.0f);
+    c.raw.pixels.assign(16, 5.0f);
     return c;
 }
 
@@ -258,7 +258,7 @@ TEST_CASE("hostile meta.json: a gain or offset that makes every electron count i
     u16_folder(1e30, 1000.0);
     REQUIRE(io::validate_capture(dir).empty());
     const auto c = io::read_capture(dir);
-    for (float e : c.raw.electrons)
+    for (float e : c.raw.pixels)
         CHECK(std::isfinite(e));
 }
 

@@ -241,7 +241,7 @@ TEST_CASE("a camera's capture: uint16 digital numbers, no intensity, through the
     m.gain_e_per_dn = gain;
     m.offset_dn = offset;
     std::vector<std::uint16_t> dn;
-    for (float e : sim.cap.raw.electrons) {
+    for (float e : sim.cap.raw.pixels) {
         const double code = std::nearbyint(e / gain + offset);
         REQUIRE(code >= 0.0);
         REQUIRE(code <= 65535.0);
@@ -256,7 +256,7 @@ TEST_CASE("a camera's capture: uint16 digital numbers, no intensity, through the
     std::filesystem::remove_all(dir);
     io::write_capture_dn(dir, m, sim.cap.raw.planes, dn);
     const capture cap = io::read_capture(dir);
-    CHECK(cap.intensity.electrons.empty());
+    CHECK(cap.intensity.pixels.empty());
     CHECK(cap.raw_dn == dn);
     reconstruct_options o;
     o.threads = 2;
@@ -393,11 +393,11 @@ TEST_CASE("bad planes: mismatched intensity is an error, a non-finite A + B samp
     o.threads = 2;
     capture short_intensity = sim.cap;
     short_intensity.intensity.planes = 1;
-    short_intensity.intensity.electrons.resize(std::size_t(W) * H);
+    short_intensity.intensity.pixels.resize(std::size_t(W) * H);
     CHECK_THROWS_WITH_AS(dtof::reconstruct(short_intensity, o), doctest::Contains("intensity"),
                          domain_error);
     const std::size_t i = std::size_t(20) * W + 30;
-    sim.cap.intensity.electrons[std::size_t(W) * H + i] = std::numeric_limits<float>::quiet_NaN();
+    sim.cap.intensity.pixels[std::size_t(W) * H + i] = std::numeric_limits<float>::quiet_NaN();
     const auto rec = dtof::reconstruct(sim.cap, o);
     CHECK(rec.reason[i] == pixel_reason::no_data);
     CHECK(rec.counts[std::size_t(pixel_reason::no_data)] == 1);

@@ -155,7 +155,7 @@ TEST_CASE("the renderer goes through the layout policy: a shifted layout shifts 
     CHECK(compared > 1000);
     // and the run-time layout of the registry renders like the concrete one
     const auto via_registry = render(sc, d, meta, layout_of(meta), o);
-    CHECK(via_registry.cap.raw.electrons == plain.cap.raw.electrons);
+    CHECK(via_registry.cap.raw.pixels == plain.cap.raw.pixels);
 }
 
 TEST_CASE("sensor noise: same seed same capture, and the variance of A - B is A + B + 2 read^2 + 2 "
@@ -173,18 +173,18 @@ TEST_CASE("sensor noise: same seed same capture, and the variance of A - B is A 
     const auto b = render(sc, d, meta, sequential{}, noisy);
     noisy.seed = 6;
     const auto c = render(sc, d, meta, sequential{}, noisy);
-    CHECK(a.cap.raw.electrons == b.cap.raw.electrons);
-    CHECK(a.cap.raw.electrons != c.cap.raw.electrons);
+    CHECK(a.cap.raw.pixels == b.cap.raw.pixels);
+    CHECK(a.cap.raw.pixels != c.cap.raw.pixels);
 
     // normalised residuals (noisy - expected) / predicted sigma: mean 0, variance 1
     const double q = d.sensor.gain_e_per_dn;
     double s1 = 0, s2 = 0;
     std::size_t n = 0;
-    for (std::size_t i = 0; i < exact.cap.raw.electrons.size(); ++i) {
-        const double mean_sum = exact.cap.intensity.electrons[i]; // A + B with dark current
+    for (std::size_t i = 0; i < exact.cap.raw.pixels.size(); ++i) {
+        const double mean_sum = exact.cap.intensity.pixels[i]; // A + B with dark current
         const double var =
             mean_sum + 2 * d.sensor.read_noise_e * d.sensor.read_noise_e + 2 * q * q / 12.0;
-        const double z = (a.cap.raw.electrons[i] - exact.cap.raw.electrons[i]) / std::sqrt(var);
+        const double z = (a.cap.raw.pixels[i] - exact.cap.raw.pixels[i]) / std::sqrt(var);
         s1 += z;
         s2 += z * z;
         ++n;
@@ -211,8 +211,8 @@ TEST_CASE("a bucket never reports more than the full well, and bright close targ
         CHECK(capacity ==
               doctest::Approx(std::min(d.sensor.full_well_e, 4095 * d.sensor.gain_e_per_dn)));
         int full = 0;
-        for (std::size_t i = 0; i < s.cap.raw.electrons.size(); ++i) {
-            const double sum = s.cap.intensity.electrons[i], diff = s.cap.raw.electrons[i];
+        for (std::size_t i = 0; i < s.cap.raw.pixels.size(); ++i) {
+            const double sum = s.cap.intensity.pixels[i], diff = s.cap.raw.pixels[i];
             const double fuller = 0.5 * (sum + std::fabs(diff));
             CHECK(fuller <= capacity + 1e-6 * capacity + 4.0 * d.sensor.read_noise_e +
                                 d.sensor.gain_e_per_dn);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "signal.hpp"
+#include "view.hpp"
 
 namespace dtof {
 
@@ -83,17 +84,9 @@ struct capture_meta {
     }
 };
 
-/// Raw planes [planes][height][width], row-major, in electrons (A - B).
-struct raw_planes {
-    int planes = 0;
-    int height = 0;
-    int width = 0;
-    std::vector<float> electrons;
-    float* plane(int p) { return electrons.data() + static_cast<std::size_t>(p) * height * width; }
-    const float* plane(int p) const {
-        return electrons.data() + static_cast<std::size_t>(p) * height * width;
-    }
-};
+/// Raw planes [planes][height][width], row-major, in electrons (A - B, or
+/// A + B for the intensity planes). The name of the plane stack a capture holds.
+using raw_planes = plane_stack<float>;
 
 /// A whole capture in memory. `intensity` is empty when the capture has none.
 struct capture {

@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -52,24 +53,111 @@ struct image_view {
     image_view subview(int x0, int y0, int w, int h) const;
 };
 
-/// An owning, dense, row-major image: storage for what views point into.
+/// The owning image: width x height pixels, row-major, rows `row_stride`
+/// elements apart (== width unless built with padded rows), in one vector.
+/// Views of it (view(), or the implicit conversion) never copy. Every owning
+/// 2-D map in dtof is one of these; an empty buffer (0 x 0) means "absent".
 template <class T>
 struct image_buffer {
+    using value_type = T;
+
     int width = 0;
     int height = 0;
-    std::vector<T> pixels;
+    std::ptrdiff_t row_stride = 0; ///< elements from one row to the next (>= width)
+    std::vector<T> pixels;         ///< row_stride * height elements
 
     image_buffer() = default;
-    image_buffer(int w, int h, T fill = T{})
-        : width(w), height(h),
-          pixels(w > 0 && h > 0 ? static_cast<std::size_t>(w) * static_cast<std::size_t>(h) : 0,
-                 fill) {}
-    image_view<T> view() { return {pixels.data(), width, height, width}; }
-    image_view<const T> view() const { return {pixels.data(), width, height, width}; }
-    T& operator()(int x, int y) { return pixels[static_cast<std::size_t>(y) * width + x]; }
-    const T& operator()(int x, int y) const {
-        return pixels[static_cast<std::size_t>(y) * width + x];
+    /// A dense w x h image filled with `fill`.
+    image_buffer(int w, int h, T fill = T{}) : image_buffer(w, h, w, fill) {}
+    /// A w x h image with rows `stride` elements apart (stride >= w), filled with `fill`.
+    image_buffer(int w, int h, std::ptrdiff_t stride, T fill)
+        : width(w > 0 && h > 0 ? w : 0), height(w > 0 && h > 0 ? h : 0),
+          row_stride(w > 0 && h > 0 ? stride : 0),
+          pixels(static_cast<std::size_t>(row_stride) * static_cast<std::size_t>(height), fill) {
+        if (w > 0 && h > 0 && stride < w)
+            throw domain_error("image_buffer: row stride " + std::to_string(stride) +
+                               " is smaller than the width " + std::to_string(w));
     }
+    /// Adopts `values` (dense, row-major, exactly w x h of them) without a copy.
+    image_buffer(int w, int h, std::vector<T> values)
+        : width(w), height(h), row_stride(w), pixels(std::move(values)) {
+        const std::size_t want =
+            w > 0 && h > 0 ? static_cast<std::size_t>(w) * static_cast<std::size_t>(h) : 0;
+        if (w < 0 || h < 0 || pixels.size() != want)
+            throw domain_error("image_buffer: " + std::to_string(pixels.size()) + " values for a " +
+                               std::to_string(w) + " x " + std::to_string(h) + " image");
+    }
+
+    T* data() { return pixels.data(); }
+    const T* data() const { return pixels.data(); }
+    T* row(int y) { return pixels.data() + static_cast<std::size_t>(y) * row_stride; }
+    const T* row(int y) const { return pixels.data() + static_cast<std::size_t>(y) * row_stride; }
+    T& operator()(int x, int y) { return pixels[static_cast<std::size_t>(y) * row_stride + x]; }
+    const T& operator()(int x, int y) const {
+        return pixels[static_cast<std::size_t>(y) * row_stride + x];
+    }
+    /// The stored elements in order (row by row, padding included): pixel
+    /// (i % width, i / width) of a dense buffer is element i.
+    T& operator[](std::size_t i) { return pixels[i]; }
+    const T& operator[](std::size_t i) const { return pixels[i]; }
+    std::size_t size() const { return pixels.size(); }
+    auto begin() { return pixels.begin(); }
+    auto end() { return pixels.end(); }
+    auto begin() const { return pixels.begin(); }
+    auto end() const { return pixels.end(); }
+    bool empty() const { return width <= 0 || height <= 0; }
+    /// width x height (not counting the padding of padded rows).
+    std::size_t pixel_count() const {
+        return empty() ? 0 : static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    }
+    bool contiguous() const { return row_stride == width; }
+    bool same_size(int w, int h) const { return width == w && height == h; }
+    template <class U>
+    bool same_size(const image_buffer<U>& o) const {
+        return width == o.width && height == o.height;
+    }
+
+    image_view<T> view() { return {pixels.data(), width, height, row_stride}; }
+    image_view<const T> view() const { return {pixels.data(), width, height, row_stride}; }
+    operator image_view<T>() { return view(); }
+    operator image_view<const T>() const { return view(); }
+
+    friend bool operator==(const image_buffer&, const image_buffer&) = default;
+};
+
+/// `planes` images of the same width x height in one allocation, plane-major
+/// ([planes][height][width], dense), as a capture's raw.npy holds them. Plane p
+/// is viewed by view(p) without a copy; plane(p) points at its first pixel.
+template <class T>
+struct plane_stack {
+    using value_type = T;
+
+    int planes = 0;
+    int height = 0;
+    int width = 0;
+    std::vector<T> pixels; ///< planes * height * width elements
+
+    plane_stack() = default;
+    /// Adopts `values` ([planes][height][width], row-major) without a copy.
+    /// The argument order is that of the axes of the array.
+    plane_stack(int n, int h, int w, std::vector<T> values)
+        : planes(n), height(h), width(w), pixels(std::move(values)) {}
+
+    /// Elements per plane.
+    std::size_t plane_size() const {
+        return height > 0 && width > 0
+                   ? static_cast<std::size_t>(height) * static_cast<std::size_t>(width)
+                   : 0;
+    }
+    bool empty() const { return pixels.empty(); }
+    T* data() { return pixels.data(); }
+    const T* data() const { return pixels.data(); }
+    T* plane(int p) { return pixels.data() + static_cast<std::size_t>(p) * plane_size(); }
+    const T* plane(int p) const {
+        return pixels.data() + static_cast<std::size_t>(p) * plane_size();
+    }
+    image_view<T> view(int p) { return {plane(p), width, height, width}; }
+    image_view<const T> view(int p) const { return {plane(p), width, height, width}; }
 };
 
 // ---- validation: throw before any pixel is touched ---------------------------------------

@@ -117,7 +117,7 @@ inline raw_planes planes_of(const npy_header& h, std::vector<float> electrons) {
     r.planes = static_cast<int>(h.shape[0]);
     r.height = static_cast<int>(h.shape[1]);
     r.width = static_cast<int>(h.shape[2]);
-    r.electrons = std::move(electrons);
+    r.pixels = std::move(electrons);
     return r;
 }
 
@@ -127,12 +127,12 @@ inline raw_planes planes_of(const npy_header& h, std::vector<float> electrons) {
 /// wrong planes, and its saturation test would be wrong too.
 inline void check_full_well(const capture& c, problem_list& p) {
     const auto& m = c.meta;
-    if (!m.full_well_e || c.intensity.electrons.size() != c.raw.electrons.size()) return;
+    if (!m.full_well_e || c.intensity.pixels.size() != c.raw.pixels.size()) return;
     const double step = m.adc_step_e.value_or(m.gain_e_per_dn.value_or(0.0));
     const double limit = *m.full_well_e * (1.0 + 1e-6) + step + 6.0 * m.read_noise_e.value_or(0.0);
-    for (std::size_t i = 0; i < c.raw.electrons.size(); ++i) {
+    for (std::size_t i = 0; i < c.raw.pixels.size(); ++i) {
         const double bucket =
-            0.5 * (static_cast<double>(c.intensity.electrons[i]) + std::fabs(c.raw.electrons[i]));
+            0.5 * (static_cast<double>(c.intensity.pixels[i]) + std::fabs(c.raw.pixels[i]));
         if (bucket > limit) {
             const std::size_t plane_size = static_cast<std::size_t>(m.width) * m.height;
             const std::size_t k = i % plane_size;
@@ -322,8 +322,8 @@ inline void check_planes(const std::string& where, const char* what, const raw_p
         throw io_error(where + ": " + what + " has " + std::to_string(r.planes) +
                        " planes but the subframes use " + std::to_string(m.plane_count()));
     const std::size_t want = static_cast<std::size_t>(r.planes) * r.height * r.width;
-    if (r.electrons.size() != want)
-        throw io_error(where + ": " + what + " holds " + std::to_string(r.electrons.size()) +
+    if (r.pixels.size() != want)
+        throw io_error(where + ": " + what + " holds " + std::to_string(r.pixels.size()) +
                        " values, expected planes x height x width = " + std::to_string(want));
 }
 
@@ -369,7 +369,7 @@ inline void write_capture(const std::filesystem::path& dir, const capture& cap,
                           const capture_truth* truth = nullptr, bool overwrite = false,
                           const nlohmann::json& extra = nlohmann::json::object()) {
     capture_meta m = cap.meta;
-    const bool has_intensity = !cap.intensity.electrons.empty();
+    const bool has_intensity = !cap.intensity.pixels.empty();
     if (has_intensity && !m.intensity) m.intensity = "intensity.npy";
     const std::string where = dir.string();
     if (m.intensity && !has_intensity)
@@ -394,13 +394,12 @@ inline void write_capture(const std::filesystem::path& dir, const capture& cap,
                                                  static_cast<std::size_t>(cap.raw.width)};
             const auto raw_path = staging / m.raw;
             std::filesystem::create_directories(raw_path.parent_path());
-            detail::write_npy_file(raw_path, shape, std::span<const float>(cap.raw.electrons),
-                                   true);
+            detail::write_npy_file(raw_path, shape, std::span<const float>(cap.raw.pixels), true);
             if (has_intensity) {
                 const auto in_path = staging / *m.intensity;
                 std::filesystem::create_directories(in_path.parent_path());
-                detail::write_npy_file(in_path, shape,
-                                       std::span<const float>(cap.intensity.electrons), true);
+                detail::write_npy_file(in_path, shape, std::span<const float>(cap.intensity.pixels),
+                                       true);
             }
             if (truth) detail::write_truth_files(staging, *truth);
         },

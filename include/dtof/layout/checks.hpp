@@ -93,11 +93,11 @@ inline void raw_shape(std::string_view layout, const capture_meta& m, const raw_
     const std::size_t expected = static_cast<std::size_t>(raw.planes < 0 ? 0 : raw.planes) *
                                  static_cast<std::size_t>(raw.height) *
                                  static_cast<std::size_t>(raw.width);
-    if (raw.electrons.size() != expected)
-        throw layout_error(
-            prefix(layout) + "raw planes hold " + std::to_string(raw.electrons.size()) +
-            " values; " + std::to_string(raw.planes) + " planes of " + std::to_string(raw.width) +
-            " x " + std::to_string(raw.height) + " need " + std::to_string(expected));
+    if (raw.pixels.size() != expected)
+        throw layout_error(prefix(layout) + "raw planes hold " + std::to_string(raw.pixels.size()) +
+                           " values; " + std::to_string(raw.planes) + " planes of " +
+                           std::to_string(raw.width) + " x " + std::to_string(raw.height) +
+                           " need " + std::to_string(expected));
 }
 
 inline void outputs(std::string_view layout, const capture_meta& m, const image_view<float>& out,
@@ -108,7 +108,7 @@ inline void outputs(std::string_view layout, const capture_meta& m, const image_
 
 /// A read-only view of one raw plane.
 inline image_view<const float> plane_view(const raw_planes& raw, int plane) {
-    return {raw.plane(plane), raw.width, raw.height, raw.width};
+    return raw.view(plane);
 }
 
 /// The subframe whose samples fill all of `plane`, or -1 (layouts with one

@@ -105,7 +105,7 @@ inline void align_used_subframes(const any_layout& layout, const capture& cap,
                                  std::vector<subframe_image>& saturation,
                                  alignment_report& report) {
     const capture_meta& meta = cap.meta;
-    if (cap.intensity.electrons.empty())
+    if (cap.intensity.pixels.empty())
         throw align_error(
             "alignment needs the capture's intensity planes (A + B, \"intensity\" in meta.json), "
             "which this capture does not have: A - B differs between heterodyne and homodyne "
@@ -220,13 +220,13 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     const std::size_t raw_size = static_cast<std::size_t>(cap.raw.planes) *
                                  static_cast<std::size_t>(cap.raw.height) *
                                  static_cast<std::size_t>(cap.raw.width);
-    if (cap.raw.electrons.size() != raw_size)
-        throw domain_error("the raw planes hold " + std::to_string(cap.raw.electrons.size()) +
+    if (cap.raw.pixels.size() != raw_size)
+        throw domain_error("the raw planes hold " + std::to_string(cap.raw.pixels.size()) +
                            " samples for " + std::to_string(cap.raw.planes) + " x " +
                            std::to_string(cap.raw.height) + " x " + std::to_string(cap.raw.width));
-    if (!cap.intensity.electrons.empty() &&
+    if (!cap.intensity.pixels.empty() &&
         (cap.intensity.planes != cap.raw.planes || cap.intensity.height != cap.raw.height ||
-         cap.intensity.width != cap.raw.width || cap.intensity.electrons.size() != raw_size))
+         cap.intensity.width != cap.raw.width || cap.intensity.pixels.size() != raw_size))
         throw domain_error("the intensity planes (\"intensity\", A + B) are " +
                            std::to_string(cap.intensity.planes) + " x " +
                            std::to_string(cap.intensity.height) + " x " +
@@ -315,11 +315,11 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         if (out.used == estimator_kind::quadrature) used.push_back(roles.h90);
     }
     const std::size_t npix = out.pixels();
-    const bool have_intensity = !cap.intensity.electrons.empty();
+    const bool have_intensity = !cap.intensity.pixels.empty();
     const std::size_t nsub = meta.subframes.size();
     std::vector<detail::subframe_image> values(nsub), sums(nsub), saturation(nsub);
     raw_planes saturation_raw;
-    const bool have_dn = cap.raw_dn.size() == cap.raw.electrons.size() && !cap.raw_dn.empty();
+    const bool have_dn = cap.raw_dn.size() == cap.raw.pixels.size() && !cap.raw_dn.empty();
     if ((have_intensity && meta.full_well_e) || have_dn) {
         // flag each raw sample whose fuller bucket, (A + B + |A - B|) / 2, reached the
         // well, or whose digital number is at the ADC's top code
@@ -328,19 +328,19 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
                                  ? *meta.full_well_e * (1.0 - detail::saturation_margin)
                                  : std::numeric_limits<double>::infinity();
         const int top = meta.saturation_dn.value_or(65535);
-        for (std::size_t i = 0; i < saturation_raw.electrons.size(); ++i) {
+        for (std::size_t i = 0; i < saturation_raw.pixels.size(); ++i) {
             const bool full =
                 have_intensity &&
-                0.5 * (cap.intensity.electrons[i] + std::fabs(cap.raw.electrons[i])) >= limit;
+                0.5 * (cap.intensity.pixels[i] + std::fabs(cap.raw.pixels[i])) >= limit;
             const bool clipped = have_dn && cap.raw_dn[i] >= top;
-            saturation_raw.electrons[i] = full || clipped ? 1.0f : 0.0f;
+            saturation_raw.pixels[i] = full || clipped ? 1.0f : 0.0f;
         }
     }
     for (int j : used) {
         const auto u = static_cast<std::size_t>(j);
         values[u] = detail::demultiplexed(layout, meta, cap.raw, j, true);
         if (have_intensity) sums[u] = detail::demultiplexed(layout, meta, cap.intensity, j, false);
-        if (!saturation_raw.electrons.empty())
+        if (!saturation_raw.pixels.empty())
             saturation[u] = detail::demultiplexed(layout, meta, saturation_raw, j, false);
     }
     out.seconds.demultiplex = detail::seconds_since(stage);

@@ -80,7 +80,7 @@ inline exposure_renderer simulator_renderer(simulator_setup setup) {
         rendered_plane p;
         const float* d = out.cap.raw.plane(wanted);
         p.difference_e.assign(d, d + n);
-        if (!out.cap.intensity.electrons.empty()) {
+        if (!out.cap.intensity.pixels.empty()) {
             const float* i = out.cap.intensity.plane(wanted);
             p.intensity_e.assign(i, i + n);
         }
