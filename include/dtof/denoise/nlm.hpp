@@ -30,17 +30,19 @@
 #include <limits>
 #include <vector>
 
+#include "../core/view.hpp"
+
 namespace dtof::detail {
 
-/// A map of w x h doubles, row-major, with what a pass needs about each pixel.
+/// A w x h map of doubles with what a pass needs about each pixel; the size
+/// is that of `value` (the other maps are empty or of the same size).
 struct nlm_plane {
-    int width = 0, height = 0;
-    std::vector<double> value;    ///< x (data) or g (guide)
-    std::vector<double> variance; ///< absolute variance; only read for guides
-    std::vector<double> weight;   ///< inverse-variance weight of data; 0 = unusable
-    std::size_t size() const {
-        return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-    }
+    image_buffer<double> value;    ///< x (data) or g (guide)
+    image_buffer<double> variance; ///< absolute variance; only read for guides
+    image_buffer<double> weight;   ///< inverse-variance weight of data; 0 = unusable
+    int width() const { return value.width; }
+    int height() const { return value.height; }
+    std::size_t size() const { return value.pixel_count(); }
 };
 
 struct nlm_pass_settings {
@@ -91,7 +93,7 @@ class integral_image {
 /// offset o and its opposite are handled together, half the search window.
 inline void nlm_pass(const nlm_plane& data, const nlm_plane& guide, const nlm_plane* depth,
                      const nlm_pass_settings& s, nlm_plane& out) {
-    const int w = data.width, h = data.height;
+    const int w = data.width(), h = data.height();
     const std::size_t n = data.size();
     // A squared difference this far beyond its variance already makes s = 0; the
     // clamp keeps the integral images finite and their sums exact enough.
@@ -164,15 +166,15 @@ inline void nlm_pass(const nlm_plane& data, const nlm_plane& guide, const nlm_pl
                 }
             }
         }
-    out.width = w;
-    out.height = h;
-    out.value.assign(n, std::numeric_limits<double>::quiet_NaN());
-    out.variance.assign(n, std::numeric_limits<double>::quiet_NaN());
+    out.value = image_buffer<double>(w, h, std::numeric_limits<double>::quiet_NaN());
+    out.variance = image_buffer<double>(w, h, std::numeric_limits<double>::quiet_NaN());
     out.weight = data.weight;
+    double* out_value = out.value.data();
+    double* out_variance = out.variance.data();
     for (std::size_t i = 0; i < n; ++i)
         if (den[i] > 0) {
-            out.value[i] = num[i] / den[i];
-            out.variance[i] = s.sigma2 * sq[i] / (den[i] * den[i]);
+            out_value[i] = num[i] / den[i];
+            out_variance[i] = s.sigma2 * sq[i] / (den[i] * den[i]);
         }
 }
 

@@ -91,56 +91,41 @@ inline void check_velocity_options(const velocity_denoise_options& o) {
 
 /// b x b inverse-variance binning of `full` (value, weight; variance set from sigma2).
 inline nlm_plane bin_plane(const nlm_plane& full, int b, double sigma2) {
-    nlm_plane out;
-    out.width = (full.width + b - 1) / b;
-    out.height = (full.height + b - 1) / b;
-    const std::size_t n = out.size();
-    std::vector<double> sum(n, 0.0);
-    out.weight.assign(n, 0.0);
-    for (int y = 0; y < full.height; ++y)
-        for (int x = 0; x < full.width; ++x) {
-            const std::size_t i =
-                static_cast<std::size_t>(y) * static_cast<std::size_t>(full.width) +
-                static_cast<std::size_t>(x);
-            if (!(full.weight[i] > 0)) continue;
-            const std::size_t k =
-                static_cast<std::size_t>(y / b) * static_cast<std::size_t>(out.width) +
-                static_cast<std::size_t>(x / b);
-            sum[k] += full.weight[i] * full.value[i];
-            out.weight[k] += full.weight[i];
+    const int bw = (full.width() + b - 1) / b, bh = (full.height() + b - 1) / b;
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    nlm_plane out{image_buffer<double>(bw, bh, nan), image_buffer<double>(bw, bh, nan),
+                  image_buffer<double>(bw, bh, 0.0)};
+    image_buffer<double> sum(bw, bh, 0.0);
+    for (int y = 0; y < full.height(); ++y)
+        for (int x = 0; x < full.width(); ++x) {
+            const double wi = full.weight(x, y);
+            if (!(wi > 0)) continue;
+            sum(x / b, y / b) += wi * full.value(x, y);
+            out.weight(x / b, y / b) += wi;
         }
-    out.value.assign(n, std::numeric_limits<double>::quiet_NaN());
-    out.variance.assign(n, std::numeric_limits<double>::quiet_NaN());
-    for (std::size_t k = 0; k < n; ++k)
-        if (out.weight[k] > 0) {
-            out.value[k] = sum[k] / out.weight[k];
-            out.variance[k] = sigma2 / out.weight[k];
+    for (std::size_t k = 0; k < out.size(); ++k)
+        if (out.weight.pixels[k] > 0) {
+            out.value.pixels[k] = sum.pixels[k] / out.weight.pixels[k];
+            out.variance.pixels[k] = sigma2 / out.weight.pixels[k];
         }
     return out;
 }
 
 /// Plain b x b mean of a guide over its finite pixels.
 inline nlm_plane bin_guide(const nlm_plane& full, int b) {
+    const int bw = (full.width() + b - 1) / b, bh = (full.height() + b - 1) / b;
     nlm_plane out;
-    out.width = (full.width + b - 1) / b;
-    out.height = (full.height + b - 1) / b;
-    const std::size_t n = out.size();
-    std::vector<double> sum(n, 0.0), count(n, 0.0);
-    for (int y = 0; y < full.height; ++y)
-        for (int x = 0; x < full.width; ++x) {
-            const double z =
-                full.value[static_cast<std::size_t>(y) * static_cast<std::size_t>(full.width) +
-                           static_cast<std::size_t>(x)];
+    out.value = image_buffer<double>(bw, bh, std::numeric_limits<double>::quiet_NaN());
+    image_buffer<double> sum(bw, bh, 0.0), count(bw, bh, 0.0);
+    for (int y = 0; y < full.height(); ++y)
+        for (int x = 0; x < full.width(); ++x) {
+            const double z = full.value(x, y);
             if (!std::isfinite(z)) continue;
-            const std::size_t k =
-                static_cast<std::size_t>(y / b) * static_cast<std::size_t>(out.width) +
-                static_cast<std::size_t>(x / b);
-            sum[k] += z;
-            count[k] += 1.0;
+            sum(x / b, y / b) += z;
+            count(x / b, y / b) += 1.0;
         }
-    out.value.assign(n, std::numeric_limits<double>::quiet_NaN());
-    for (std::size_t k = 0; k < n; ++k)
-        if (count[k] > 0) out.value[k] = sum[k] / count[k];
+    for (std::size_t k = 0; k < out.size(); ++k)
+        if (count.pixels[k] > 0) out.value.pixels[k] = sum.pixels[k] / count.pixels[k];
     return out;
 }
 
@@ -167,10 +152,6 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
     if (velocity.empty()) return result;
 
     const std::size_t n = velocity.pixel_count();
-    auto idx = [w](int x, int y) {
-        return static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-               static_cast<std::size_t>(x);
-    };
     // 1. weights and noise level
     const bool use_amplitude = !guides.amplitude.empty();
     std::vector<double> amplitudes;
@@ -185,44 +166,41 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
         if (!(result.reference_amplitude > 0)) return result; // no usable pixel
     }
     detail::nlm_plane raw;
-    raw.width = w;
-    raw.height = h;
-    raw.value.resize(n);
-    raw.weight.assign(n, 0.0);
+    raw.value = image_buffer<double>(w, h);
+    raw.weight = image_buffer<double>(w, h, 0.0);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const double v = velocity(x, y);
-            raw.value[idx(x, y)] = v;
+            raw.value(x, y) = v;
             if (!std::isfinite(v)) continue;
             if (use_amplitude) {
                 const double a = guides.amplitude(x, y);
                 if (a > 0 && std::isfinite(a)) {
                     const double r = a / result.reference_amplitude;
-                    raw.weight[idx(x, y)] = r * r;
+                    raw.weight(x, y) = r * r;
                 }
             } else {
-                raw.weight[idx(x, y)] = 1.0;
+                raw.weight(x, y) = 1.0;
             }
         }
-    result.noise_sigma = options.noise_sigma > 0 ? options.noise_sigma
-                                                 : detail::noise_sigma_of(velocity, raw.weight);
+    result.noise_sigma = options.noise_sigma > 0
+                             ? options.noise_sigma
+                             : detail::noise_sigma_of(velocity, raw.weight.pixels);
     if (!(result.noise_sigma > 0))
         return result; // noise-free (or too small to tell): nothing to remove
     const double sigma2 = result.noise_sigma * result.noise_sigma;
-    raw.variance.resize(n);
+    raw.variance = image_buffer<double>(w, h);
     for (std::size_t i = 0; i < n; ++i)
-        raw.variance[i] = raw.weight[i] > 0 ? sigma2 / raw.weight[i] : 0.0;
+        raw.variance.pixels[i] = raw.weight.pixels[i] > 0 ? sigma2 / raw.weight.pixels[i] : 0.0;
 
     // depth guide
     detail::nlm_plane depth;
     const bool use_depth = !guides.depth.empty();
     if (use_depth) {
-        depth.width = w;
-        depth.height = h;
-        depth.value.resize(n);
+        depth.value = image_buffer<double>(w, h);
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x)
-                depth.value[idx(x, y)] = guides.depth(x, y);
+                depth.value(x, y) = guides.depth(x, y);
     }
 
     // 2-3. binning and pilot
@@ -240,18 +218,13 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
         detail::nlm_plane small;
         detail::nlm_pass(binned, binned, use_depth ? &binned_depth : nullptr, pilot_settings,
                          small);
-        pilot.width = w;
-        pilot.height = h;
-        pilot.value.resize(n);
-        pilot.variance.resize(n);
+        pilot.value = image_buffer<double>(w, h);
+        pilot.variance = image_buffer<double>(w, h);
         pilot.weight = raw.weight;
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x) {
-                const std::size_t k =
-                    static_cast<std::size_t>(y / b) * static_cast<std::size_t>(small.width) +
-                    static_cast<std::size_t>(x / b);
-                pilot.value[idx(x, y)] = small.value[k];
-                pilot.variance[idx(x, y)] = small.variance[k];
+                pilot.value(x, y) = small.value(x / b, y / b);
+                pilot.variance(x, y) = small.variance(x / b, y / b);
             }
     }
 
@@ -265,8 +238,7 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
     const detail::nlm_plane& out = options.guided_pass ? final_plane : pilot;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-            if (raw.weight[idx(x, y)] > 0)
-                result.velocity(x, y) = static_cast<float>(out.value[idx(x, y)]);
+            if (raw.weight(x, y) > 0) result.velocity(x, y) = static_cast<float>(out.value(x, y));
     return result;
 }
 
