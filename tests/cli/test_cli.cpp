@@ -157,7 +157,7 @@ TEST_CASE("simulate, info and reconstruct: a complete result folder and the erro
     REQUIRE(r.status == 0);
     CHECK(r.out.find("velocity [m/s]") != std::string::npos);
     const auto folder = dtof::io::read_result(res);
-    CHECK(folder.maps.width == 160);
+    CHECK(folder.maps.width() == 160);
     const auto& e = folder.info["errors"];
     CHECK(e["velocity_mps"]["p95_abs"].get<double>() < 1e-3);
     CHECK(e["depth_m"]["p95_abs"].get<double>() < 1e-4);

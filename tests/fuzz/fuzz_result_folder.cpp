@@ -10,11 +10,9 @@ const std::filesystem::path& folder() {
         namespace io = dtof::io;
         const auto d = dtof_fuzz::scratch() / "result";
         io::result_maps maps;
-        maps.width = 3;
-        maps.height = 2;
-        maps.velocity_mps = {0.1f, -0.2f, 0.3f, 0.0f, 0.5f, -0.6f};
-        maps.depth_m = {1.0f, 1.1f, 1.2f, 1.3f, 1.4f, 1.5f};
-        maps.amplitude.assign(6, 100.0f);
+        maps.velocity_mps = dtof::image_buffer<float>(3, 2, {0.1f, -0.2f, 0.3f, 0.0f, 0.5f, -0.6f});
+        maps.depth_m = dtof::image_buffer<float>(3, 2, {1.0f, 1.1f, 1.2f, 1.3f, 1.4f, 1.5f});
+        maps.amplitude = dtof::image_buffer<float>(3, 2, 100.0f);
         io::write_result(d, maps, nlohmann::json::object());
         return d;
     }();

@@ -47,12 +47,12 @@ dtof::capture small_capture(float value) {
 
 io::result_maps small_result(float v) {
     io::result_maps r;
-    r.width = 5;
-    r.height = 4;
+    r.velocity_mps = dtof::image_buffer<float>(5, 4);
+    r.depth_m = dtof::image_buffer<float>(5, 4);
+    r.amplitude = dtof::image_buffer<float>(5, 4, 100.0f * v);
     for (int i = 0; i < 20; ++i) {
-        r.velocity_mps.push_back(v * static_cast<float>(i - 10));
-        r.depth_m.push_back(1.0f + 0.1f * static_cast<float>(i));
-        r.amplitude.push_back(100.0f * v);
+        r.velocity_mps[std::size_t(i)] = v * static_cast<float>(i - 10);
+        r.depth_m[std::size_t(i)] = 1.0f + 0.1f * static_cast<float>(i);
     }
     r.velocity_mps[7] = std::numeric_limits<float>::quiet_NaN();
     return r;
@@ -143,9 +143,8 @@ TEST_CASE("atomic: capture folders are replaced only when asked, and never by a 
           std::string::npos);
     auto bad_truth_size = small_capture(3.0f);
     io::capture_truth t;
-    t.width = 3;
-    t.height = 2;
-    t.velocity_mps.resize(5);
+    t.velocity_mps = dtof::image_buffer<float>(3, 2);
+    t.velocity_mps.pixels.resize(5);
     CHECK_THROWS_AS(io::write_capture(dir, bad_truth_size, &t, true), dtof::io_error);
     CHECK(slurp(dir / "meta.json") == meta_before);
     CHECK(slurp(dir / "raw.npy") == raw_before);
@@ -172,12 +171,12 @@ TEST_CASE("result: write, read back, replace") {
                                                    "depth.png", "result.json", "velocity.npy",
                                                    "velocity.png"});
     auto r = io::read_result(dir);
-    CHECK(r.maps.width == 5);
-    CHECK(r.maps.height == 4);
+    CHECK(r.maps.width() == 5);
+    CHECK(r.maps.height() == 4);
     CHECK(r.maps.velocity_mps[0] == -10.0f);
     CHECK(std::isnan(r.maps.velocity_mps[7]));
     CHECK(r.maps.depth_m[19] == 1.0f + 0.1f * 19.0f);
-    CHECK(r.maps.amplitude == std::vector<float>(20, 100.0f));
+    CHECK(r.maps.amplitude.pixels == std::vector<float>(20, 100.0f));
     CHECK(r.info["estimator"] == "ratio");
     CHECK(r.info["plan"]["l"] == 45001);
     CHECK(r.info["rmse_velocity_mps"].is_null()); // strict JSON: NaN becomes null
@@ -192,7 +191,7 @@ TEST_CASE("result: write, read back, replace") {
 
     // A bad result fails before anything is written and keeps the old one.
     auto bad = small_result(3.0f);
-    bad.depth_m.pop_back();
+    bad.depth_m.pixels.pop_back();
     CHECK(error_of([&] {
               io::write_result(dir, bad, {});
           }).find("depth has 19 values, expected height x width") != std::string::npos);

@@ -94,11 +94,9 @@ TEST_CASE("capture: write then read returns the same capture, unknown keys kept"
     for (auto& v : c.intensity.pixels)
         v = 2.0f * std::fabs(v) + 50.0f;
     dtof::io::capture_truth truth;
-    truth.width = 6;
-    truth.height = 4;
-    truth.velocity_mps.assign(24, 0.5f);
+    truth.velocity_mps = dtof::image_buffer<float>(6, 4, 0.5f);
     truth.velocity_mps[3] = std::numeric_limits<float>::quiet_NaN();
-    truth.depth_m.assign(24, 1.25f);
+    truth.depth_m = dtof::image_buffer<float>(6, 4, 1.25f);
     io::write_capture(dir, c, &truth, false, json{{"operator", "bench"}, {"width", 999}});
 
     json extra;
@@ -132,7 +130,8 @@ TEST_CASE("capture: write then read returns the same capture, unknown keys kept"
 
     const auto t = io::read_capture_truth(dir);
     REQUIRE(t);
-    CHECK(t->width == 6);
+    CHECK(t->width() == 6);
+    CHECK(t->height() == 4);
     CHECK(std::isnan(t->velocity_mps[3]));
     CHECK(t->velocity_mps[4] == 0.5f);
     CHECK(t->depth_m == truth.depth_m);
@@ -490,9 +489,8 @@ TEST_CASE("capture: writing refuses captures a reader would reject") {
         CHECK(dtof_test::entries(tmp.path()).empty());
     }
     dtof::io::capture_truth t;
-    t.width = 6;
-    t.height = 4;
-    t.depth_m.resize(23);
+    t.depth_m = dtof::image_buffer<float>(6, 4);
+    t.depth_m.pixels.resize(23);
     CHECK(error_of([&] {
               io::write_capture(dir, good_capture(), &t);
           }).find("truth depth has 23 values") != std::string::npos);

@@ -371,11 +371,9 @@ TEST_CASE("hostile result folder: a deeply nested result.json is refused") {
     temp_dir tmp;
     const auto dir = tmp / "result";
     io::result_maps maps;
-    maps.width = 2;
-    maps.height = 2;
-    maps.velocity_mps.assign(4, 0.5f);
-    maps.depth_m.assign(4, 1.0f);
-    maps.amplitude.assign(4, 100.0f);
+    maps.velocity_mps = dtof::image_buffer<float>(2, 2, 0.5f);
+    maps.depth_m = dtof::image_buffer<float>(2, 2, 1.0f);
+    maps.amplitude = dtof::image_buffer<float>(2, 2, 100.0f);
     io::write_result(dir, maps, json{{"plan", "test"}});
     REQUIRE(io::read_result(dir).info["plan"] == "test");
     spit(dir / "result.json", "{\"plan\": " + nested_array(100'000) + "}");

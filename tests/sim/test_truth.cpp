@@ -51,7 +51,7 @@ reconstruction reconstruct(const simulation& s, const device& /*dev*/, reconstru
 /// interpolating layouts mix a pixel with its neighbours).
 template <class Keep>
 std::vector<bool> mask_of(const ground_truth& g, Keep keep, int erode) {
-    const int W = g.width, H = g.height;
+    const int W = g.width(), H = g.height();
     std::vector<bool> m(static_cast<std::size_t>(W * H));
     for (int i = 0; i < W * H; ++i)
         m[static_cast<std::size_t>(i)] =

@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../core/capture.hpp"
+#include "../core/maps.hpp"
 #include "atomic_folder.hpp"
 #include "error.hpp"
 #include "file.hpp"
@@ -31,17 +32,9 @@
 
 namespace dtof::io {
 
-/// Per-pixel maps [height][width], row-major, float32: velocity [m/s, towards
-/// the camera positive], depth [m, at reference_time_s], amplitude
-/// [electrons]; NaN where there is no surface or the pixel is invalid. An
-/// empty vector means that map is absent.
-struct pixel_maps {
-    int width = 0;
-    int height = 0;
-    std::vector<float> velocity_mps;
-    std::vector<float> depth_m;
-    std::vector<float> amplitude;
-};
+/// The per-pixel maps of a capture folder or a result folder (float32
+/// [height, width] files). Kept as a name; the type is dtof::velocity_depth_maps.
+using pixel_maps = velocity_depth_maps;
 
 /// The simulator's ground truth of a capture.
 using capture_truth = pixel_maps;
@@ -274,15 +267,13 @@ inline void check_capture(const std::filesystem::path& dir) {
 inline std::optional<capture_truth> read_capture_truth(const std::filesystem::path& dir) {
     const capture_meta m = read_capture_meta(dir);
     capture_truth t;
-    t.width = m.width;
-    t.height = m.height;
     const std::vector<std::size_t> hw{static_cast<std::size_t>(m.height),
                                       static_cast<std::size_t>(m.width)};
     bool any = false;
-    auto load = [&](const char* name, std::vector<float>& out) {
+    auto load = [&](const char* name, image_buffer<float>& out) {
         const auto file = dir / name;
         if (!std::filesystem::exists(file)) return;
-        out = read_npy<float>(file, hw).data;
+        out = image_buffer<float>(m.width, m.height, read_npy<float>(file, hw).data);
         any = true;
     };
     load(truth_velocity_file, t.velocity_mps);
@@ -294,12 +285,17 @@ inline std::optional<capture_truth> read_capture_truth(const std::filesystem::pa
 
 namespace detail {
 
-inline void check_map(const std::string& where, const char* name, const std::vector<float>& v,
-                      int width, int height, bool required) {
-    if (v.empty() && !required) return;
+template <class T>
+void check_map(const std::string& where, const char* name, const image_buffer<T>& v, int width,
+               int height, bool required) {
+    if (v.empty() && v.pixels.empty() && !required) return;
     const std::size_t want = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-    if (v.size() != want)
-        throw io_error(where + ": " + name + " has " + std::to_string(v.size()) +
+    if (!v.same_size(width, height))
+        throw io_error(where + ": " + name + " is " + std::to_string(v.width) + " x " +
+                       std::to_string(v.height) + ", expected width x height = " +
+                       std::to_string(width) + " x " + std::to_string(height));
+    if (!v.contiguous() || v.pixels.size() != want)
+        throw io_error(where + ": " + name + " has " + std::to_string(v.pixels.size()) +
                        " values, expected height x width = " + std::to_string(height) + " x " +
                        std::to_string(width) + " = " + std::to_string(want));
 }
@@ -337,10 +333,10 @@ inline std::string checked_meta_text(const std::filesystem::path& dir, const cap
 }
 
 inline void write_truth_files(const std::filesystem::path& staging, const capture_truth& t) {
-    const std::vector<std::size_t> hw{static_cast<std::size_t>(t.height),
-                                      static_cast<std::size_t>(t.width)};
-    auto put = [&](const char* name, const std::vector<float>& v) {
-        if (!v.empty()) write_npy_file(staging / name, hw, std::span<const float>(v), true);
+    const std::vector<std::size_t> hw{static_cast<std::size_t>(t.height()),
+                                      static_cast<std::size_t>(t.width())};
+    auto put = [&](const char* name, const image_buffer<float>& v) {
+        if (!v.empty()) write_npy_file(staging / name, hw, std::span<const float>(v.pixels), true);
     };
     put(truth_velocity_file, t.velocity_mps);
     put(truth_depth_file, t.depth_m);
@@ -348,10 +344,11 @@ inline void write_truth_files(const std::filesystem::path& staging, const captur
 }
 
 inline void check_truth(const std::string& where, const capture_truth& t, const capture_meta& m) {
-    if (t.width != m.width || t.height != m.height)
-        throw io_error(where + ": truth maps are " + std::to_string(t.width) + " x " +
-                       std::to_string(t.height) + " but the capture is " + std::to_string(m.width) +
-                       " x " + std::to_string(m.height));
+    for (const auto* map : {&t.velocity_mps, &t.depth_m, &t.amplitude})
+        if (!map->empty() && !map->same_size(m.width, m.height))
+            throw io_error(where + ": truth maps are " + std::to_string(map->width) + " x " +
+                           std::to_string(map->height) + " but the capture is " +
+                           std::to_string(m.width) + " x " + std::to_string(m.height));
     check_map(where, "truth velocity", t.velocity_mps, m.width, m.height, false);
     check_map(where, "truth depth", t.depth_m, m.width, m.height, false);
     check_map(where, "truth amplitude", t.amplitude, m.width, m.height, false);

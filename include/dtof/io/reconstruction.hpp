@@ -21,9 +21,9 @@
 
 namespace dtof::io {
 
-/// The capture's truth as the comparison takes it.
-inline truth_maps truth_of(const capture_truth& t) {
-    return {t.width, t.height, t.velocity_mps, t.depth_m};
+/// The capture's truth as the comparison takes it (the same maps type).
+inline const truth_maps& truth_of(const capture_truth& t) {
+    return t;
 }
 
 inline nlohmann::json describe(const error_stats& s) {
@@ -152,16 +152,12 @@ inline nlohmann::json describe(const reconstruction& r, const reconstruct_option
 /// The result folder's maps of a reconstruction.
 inline result_maps maps_of(const reconstruction& r) {
     result_maps m;
-    m.width = r.width;
-    m.height = r.height;
-    m.velocity_mps = r.velocity_mps;
-    m.depth_m = r.depth_m;
-    m.amplitude = r.amplitude;
+    static_cast<velocity_depth_maps&>(m) = r;
     m.velocity_sigma_mps = r.velocity_sigma_mps;
     m.depth_sigma_m = r.depth_sigma_m;
-    m.reason.reserve(r.reason.size());
-    for (auto why : r.reason)
-        m.reason.push_back(static_cast<std::uint8_t>(why));
+    m.reason = image_buffer<std::uint8_t>(r.reason.width, r.reason.height);
+    for (std::size_t i = 0; i < r.reason.pixels.size(); ++i)
+        m.reason.pixels[i] = static_cast<std::uint8_t>(r.reason.pixels[i]);
     return m;
 }
 

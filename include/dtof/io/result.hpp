@@ -27,9 +27,9 @@ namespace dtof::io {
 /// (required when writing), and optionally their 1-sigma maps
 /// (velocity_sigma.npy, depth_sigma.npy, float32) and the per-pixel reason
 /// (reason.npy, uint8, the codes of dtof::pixel_reason).
-struct result_maps : pixel_maps {
-    std::vector<float> velocity_sigma_mps, depth_sigma_m;
-    std::vector<std::uint8_t> reason;
+struct result_maps : velocity_depth_maps {
+    image_buffer<float> velocity_sigma_mps, depth_sigma_m;
+    image_buffer<std::uint8_t> reason;
 };
 
 inline constexpr const char* result_file = "result.json";
@@ -55,18 +55,19 @@ inline void write_result(const std::filesystem::path& dir, const result_maps& ma
                          const nlohmann::json& info, const result_images& images = {},
                          bool overwrite = true) {
     const std::string where = dir.string();
-    if (maps.width <= 0 || maps.height <= 0)
-        throw io_error(where + ": result size " + std::to_string(maps.width) + " x " +
-                       std::to_string(maps.height) + " must be positive");
-    detail::check_map(where, "velocity", maps.velocity_mps, maps.width, maps.height, true);
-    detail::check_map(where, "depth", maps.depth_m, maps.width, maps.height, true);
-    detail::check_map(where, "amplitude", maps.amplitude, maps.width, maps.height, true);
-    detail::check_map(where, "velocity_sigma", maps.velocity_sigma_mps, maps.width, maps.height,
-                      false);
-    detail::check_map(where, "depth_sigma", maps.depth_sigma_m, maps.width, maps.height, false);
-    const std::size_t pixels = static_cast<std::size_t>(maps.width) * maps.height;
-    if (!maps.reason.empty() && maps.reason.size() != pixels)
-        throw io_error(where + ": the reason map has " + std::to_string(maps.reason.size()) +
+    const int width = maps.width(), height = maps.height();
+    if (width <= 0 || height <= 0)
+        throw io_error(where + ": result size " + std::to_string(width) + " x " +
+                       std::to_string(height) + " must be positive");
+    detail::check_map(where, "velocity", maps.velocity_mps, width, height, true);
+    detail::check_map(where, "depth", maps.depth_m, width, height, true);
+    detail::check_map(where, "amplitude", maps.amplitude, width, height, true);
+    detail::check_map(where, "velocity_sigma", maps.velocity_sigma_mps, width, height, false);
+    detail::check_map(where, "depth_sigma", maps.depth_sigma_m, width, height, false);
+    const std::size_t pixels = static_cast<std::size_t>(width) * height;
+    if (!maps.reason.pixels.empty() &&
+        (maps.reason.pixels.size() != pixels || !maps.reason.same_size(width, height)))
+        throw io_error(where + ": the reason map has " + std::to_string(maps.reason.pixels.size()) +
                        " values for " + std::to_string(pixels) + " pixels");
     if (!info.is_object() && !info.is_null())
         throw io_error(where + ": result.json must be a JSON object, got " +
@@ -76,7 +77,7 @@ inline void write_result(const std::filesystem::path& dir, const result_maps& ma
 
     struct plot {
         const char* name;
-        const std::vector<float>* data;
+        const image_buffer<float>* data;
         colormap map;
         range_kind kind;
         std::optional<display_range> range;
@@ -93,36 +94,35 @@ inline void write_result(const std::filesystem::path& dir, const result_maps& ma
     // Render before touching the disk: a bad range fails with nothing written.
     std::vector<std::string> pngs;
     for (const auto& p : plots) {
-        const std::span<const float> data(*p.data);
+        const std::span<const float> data(p.data->pixels);
         const display_range r = p.range ? *p.range : auto_range(data, p.kind, images.clip_percent);
         try {
             pngs.push_back(encode_png(
-                render_map(data, maps.width, maps.height, {p.map, r, p.label, images.scale})
-                    .image));
+                render_map(data, width, height, {p.map, r, p.label, images.scale}).image));
         } catch (const io_error& e) {
             throw io_error((dir / (std::string(p.name) + ".png")).string() + ": " + e.what());
         }
     }
-    const std::vector<std::size_t> hw{static_cast<std::size_t>(maps.height),
-                                      static_cast<std::size_t>(maps.width)};
+    const std::vector<std::size_t> hw{static_cast<std::size_t>(height),
+                                      static_cast<std::size_t>(width)};
     write_folder_atomically(
         dir,
         [&](const std::filesystem::path& staging) {
             for (std::size_t i = 0; i < 3; ++i) {
                 const std::string name = plots[i].name;
                 detail::write_npy_file(staging / (name + ".npy"), hw,
-                                       std::span<const float>(*plots[i].data), true);
+                                       std::span<const float>(plots[i].data->pixels), true);
                 write_file(staging / (name + ".png"), {pngs[i]}, true);
             }
-            const std::pair<const char*, const std::vector<float>*> sigmas[] = {
+            const std::pair<const char*, const image_buffer<float>*> sigmas[] = {
                 {"velocity_sigma", &maps.velocity_sigma_mps}, {"depth_sigma", &maps.depth_sigma_m}};
             for (const auto& [name, data] : sigmas)
                 if (!data->empty())
                     detail::write_npy_file(staging / (std::string(name) + ".npy"), hw,
-                                           std::span<const float>(*data), true);
+                                           std::span<const float>(data->pixels), true);
             if (!maps.reason.empty())
                 detail::write_npy_file(staging / "reason.npy", hw,
-                                       std::span<const std::uint8_t>(maps.reason), true);
+                                       std::span<const std::uint8_t>(maps.reason.pixels), true);
             write_file(staging / result_file, {info_text}, true);
         },
         {overwrite, result_file, "result"});
@@ -143,22 +143,25 @@ inline result_folder read_result(const std::filesystem::path& dir) {
     const auto doc = parse_meta_text(read_file(dir / result_file), p);
     r.info = *doc;
     if (!r.info.is_object()) p.add("", "the document must be a JSON object");
-    const auto v = read_npy<float>(dir / "velocity.npy");
+    auto v = read_npy<float>(dir / "velocity.npy");
     if (v.shape.size() != 2 || v.shape[0] == 0 || v.shape[1] == 0)
         throw io_error((dir / "velocity.npy").string() + ": shape " + format_shape(v.shape) +
                        " is not (height, width)");
-    r.maps.height = static_cast<int>(v.shape[0]);
-    r.maps.width = static_cast<int>(v.shape[1]);
-    r.maps.velocity_mps = v.data;
-    r.maps.depth_m = read_npy<float>(dir / "depth.npy", v.shape).data;
-    r.maps.amplitude = read_npy<float>(dir / "amplitude.npy", v.shape).data;
+    const int height = static_cast<int>(v.shape[0]), width = static_cast<int>(v.shape[1]);
+    auto map = [&](auto values) {
+        return image_buffer<typename decltype(values)::value_type>(width, height,
+                                                                   std::move(values));
+    };
+    r.maps.velocity_mps = map(std::move(v.data));
+    r.maps.depth_m = map(read_npy<float>(dir / "depth.npy", v.shape).data);
+    r.maps.amplitude = map(read_npy<float>(dir / "amplitude.npy", v.shape).data);
     // optional: the sigma maps and the reason codes
     if (std::filesystem::exists(dir / "velocity_sigma.npy"))
-        r.maps.velocity_sigma_mps = read_npy<float>(dir / "velocity_sigma.npy", v.shape).data;
+        r.maps.velocity_sigma_mps = map(read_npy<float>(dir / "velocity_sigma.npy", v.shape).data);
     if (std::filesystem::exists(dir / "depth_sigma.npy"))
-        r.maps.depth_sigma_m = read_npy<float>(dir / "depth_sigma.npy", v.shape).data;
+        r.maps.depth_sigma_m = map(read_npy<float>(dir / "depth_sigma.npy", v.shape).data);
     if (std::filesystem::exists(dir / "reason.npy"))
-        r.maps.reason = read_npy<std::uint8_t>(dir / "reason.npy", v.shape).data;
+        r.maps.reason = map(read_npy<std::uint8_t>(dir / "reason.npy", v.shape).data);
     for (const char* png : {"velocity.png", "depth.png", "amplitude.png"})
         if (!std::filesystem::is_regular_file(dir / png))
             throw io_error((dir / png).string() +

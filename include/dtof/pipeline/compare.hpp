@@ -10,16 +10,15 @@
 #include <vector>
 
 #include "../core/error.hpp"
+#include "../core/maps.hpp"
 #include "reconstruction.hpp"
 
 namespace dtof {
 
-/// Per-pixel maps [height][width] of the truth: velocity [m/s], depth [m] at
-/// reference_time_s; NaN where no surface is hit. An empty vector is absent.
-struct truth_maps {
-    int width = 0, height = 0;
-    std::vector<float> velocity_mps, depth_m;
-};
+/// The truth maps a reconstruction is compared with: velocity [m/s], depth
+/// [m] at reference_time_s; NaN where no surface is hit; an empty map is
+/// absent (amplitude is not compared). Kept as a name for velocity_depth_maps.
+using truth_maps = velocity_depth_maps;
 
 struct error_stats {
     std::size_t count = 0;
@@ -94,30 +93,37 @@ inline error_stats stats_of(std::vector<double> e, const std::vector<double>& si
 
 /// `velocity` defaults to r.velocity_mps; pass r.raw_velocity_mps for the
 /// estimate before denoising (the sigma maps describe that one).
-inline truth_comparison compare(const reconstruction& r, const truth_maps& truth,
-                                const std::vector<float>* velocity = nullptr) {
-    if (truth.width != r.width || truth.height != r.height)
-        throw domain_error("the truth is " + std::to_string(truth.width) + " x " +
-                           std::to_string(truth.height) + " but the reconstruction is " +
-                           std::to_string(r.width) + " x " + std::to_string(r.height));
-    const std::vector<float>& v = velocity && !velocity->empty() ? *velocity : r.velocity_mps;
+inline truth_comparison compare(const reconstruction& r, const velocity_depth_maps& truth,
+                                const image_buffer<float>* velocity = nullptr) {
+    if (truth.width() != r.width() || truth.height() != r.height())
+        throw domain_error("the truth is " + std::to_string(truth.width()) + " x " +
+                           std::to_string(truth.height()) + " but the reconstruction is " +
+                           std::to_string(r.width()) + " x " + std::to_string(r.height()));
+    for (const auto* m : {&truth.velocity_mps, &truth.depth_m})
+        if (!m->empty() && !m->same_size(r.width(), r.height()))
+            throw domain_error("the truth maps differ in size: " + std::to_string(m->width) +
+                               " x " + std::to_string(m->height) + " against " +
+                               std::to_string(r.width()) + " x " + std::to_string(r.height()));
+    const image_buffer<float>& v = velocity && !velocity->empty() ? *velocity : r.velocity_mps;
     const bool sigma_valid = &v != &r.velocity_mps || !r.denoising.applied;
     truth_comparison c;
     std::vector<double> ev, ed, sv, sd;
+    const float* tv = truth.velocity_mps.empty() ? nullptr : truth.velocity_mps.data();
+    const float* td = truth.depth_m.empty() ? nullptr : truth.depth_m.data();
     for (std::size_t i = 0; i < r.pixels(); ++i) {
-        const bool has_v = !truth.velocity_mps.empty() && std::isfinite(truth.velocity_mps[i]);
-        const bool has_d = !truth.depth_m.empty() && std::isfinite(truth.depth_m[i]);
+        const bool has_v = tv && std::isfinite(tv[i]);
+        const bool has_d = td && std::isfinite(td[i]);
         if (!has_v && !has_d) continue;
         ++c.truth_pixels;
-        if (r.reason[i] != pixel_reason::ok) continue;
+        if (r.reason.pixels[i] != pixel_reason::ok) continue;
         ++c.valid_pixels;
         if (has_v) {
-            ev.push_back(static_cast<double>(v[i]) - truth.velocity_mps[i]);
-            sv.push_back(r.velocity_sigma_mps.empty() ? 0.0 : r.velocity_sigma_mps[i]);
+            ev.push_back(static_cast<double>(v.pixels[i]) - tv[i]);
+            sv.push_back(r.velocity_sigma_mps.empty() ? 0.0 : r.velocity_sigma_mps.pixels[i]);
         }
         if (has_d) {
-            ed.push_back(static_cast<double>(r.depth_m[i]) - truth.depth_m[i]);
-            sd.push_back(r.depth_sigma_m.empty() ? 0.0 : r.depth_sigma_m[i]);
+            ed.push_back(static_cast<double>(r.depth_m.pixels[i]) - td[i]);
+            sd.push_back(r.depth_sigma_m.empty() ? 0.0 : r.depth_sigma_m.pixels[i]);
         }
     }
     c.velocity = stats_of(std::move(ev), sigma_valid ? sv : std::vector<double>{});

@@ -64,9 +64,9 @@ inline constexpr double saturation_margin = 2e-3;
 /// One demultiplexed subframe: values [electrons], valid flags, and the
 /// layout's noise variance scale (1 where measured, below where interpolated).
 struct subframe_image {
-    std::vector<float> value;
-    std::vector<std::uint8_t> valid;
-    std::vector<float> scale;
+    image_buffer<float> value;
+    image_buffer<std::uint8_t> valid;
+    image_buffer<float> scale; ///< empty unless asked for
     bool empty() const { return value.empty(); }
 };
 
@@ -74,17 +74,14 @@ inline subframe_image demultiplexed(const any_layout& layout, const capture_meta
                                     const raw_planes& raw, int subframe, bool with_scale) {
     subframe_image img;
     const int w = meta.width, h = meta.height;
-    const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    img.value.assign(n, 0.0f);
-    img.valid.assign(n, 0);
-    if (with_scale) img.scale.assign(n, 1.0f);
-    const image_view<float> out(img.value.data(), w, h);
-    const image_view<std::uint8_t> valid(img.valid.data(), w, h);
+    img.value = image_buffer<float>(w, h, 0.0f);
+    img.valid = image_buffer<std::uint8_t>(w, h, 0);
+    if (with_scale) img.scale = image_buffer<float>(w, h, 1.0f);
     if (with_scale)
-        layout.demultiplex(meta, raw, subframe, out, valid,
-                           image_view<float>(img.scale.data(), w, h));
+        layout.demultiplex(meta, raw, subframe, img.value.view(), img.valid.view(),
+                           img.scale.view());
     else
-        layout.demultiplex(meta, raw, subframe, out, valid);
+        layout.demultiplex(meta, raw, subframe, img.value.view(), img.valid.view());
     return img;
 }
 
@@ -145,12 +142,7 @@ inline void align_used_subframes(const any_layout& layout, const capture& cap,
         auto warp_in_place = [&](subframe_image& img) {
             if (img.empty()) return;
             const image_buffer<float> warped = a->apply(with_nan_holes(img, w, h).view());
-            image_buffer<float> scale_src(w, h);
-            if (!img.scale.empty()) {
-                std::copy(img.scale.begin(), img.scale.end(), scale_src.pixels.begin());
-                const image_buffer<float> ws = a->apply(scale_src.view());
-                img.scale = ws.pixels;
-            }
+            if (!img.scale.empty()) img.scale = a->apply(img.scale.view());
             for (std::size_t i = 0; i < warped.pixels.size(); ++i) {
                 const float v = warped.pixels[i];
                 // NaN where the source was invalid, hidden, or outside the frame
@@ -242,8 +234,6 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
                            std::to_string(options.threads));
 
     reconstruction out;
-    out.width = meta.width;
-    out.height = meta.height;
     out.plan = *roles.plan;
     out.requested = options.estimator;
 
@@ -314,7 +304,8 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         used = {roles.h0, roles.m0, roles.m90};
         if (out.used == estimator_kind::quadrature) used.push_back(roles.h90);
     }
-    const std::size_t npix = out.pixels();
+    const std::size_t npix =
+        static_cast<std::size_t>(meta.width) * static_cast<std::size_t>(meta.height);
     const bool have_intensity = !cap.intensity.pixels.empty();
     const std::size_t nsub = meta.subframes.size();
     std::vector<detail::subframe_image> values(nsub), sums(nsub), saturation(nsub);
@@ -362,8 +353,8 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         std::vector<std::vector<float>> v(nsub);
         std::vector<std::vector<std::uint8_t>> ok(nsub);
         for (int j : used) {
-            v[static_cast<std::size_t>(j)] = values[static_cast<std::size_t>(j)].value;
-            ok[static_cast<std::size_t>(j)] = values[static_cast<std::size_t>(j)].valid;
+            v[static_cast<std::size_t>(j)] = values[static_cast<std::size_t>(j)].value.pixels;
+            ok[static_cast<std::size_t>(j)] = values[static_cast<std::size_t>(j)].valid.pixels;
         }
         level = signal_level(meta, v, ok);
         if (homodyne_phases_balance(meta))
@@ -458,38 +449,32 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     }
 
     constexpr float nan = std::numeric_limits<float>::quiet_NaN();
-    out.velocity_mps.assign(npix, nan);
-    out.depth_m.assign(npix, nan);
-    out.amplitude.assign(npix, nan);
-    out.velocity_sigma_mps.assign(npix, nan);
-    out.depth_sigma_m.assign(npix, nan);
-    out.reason.assign(npix, pixel_reason::ok);
+    out.velocity_mps = image_buffer<float>(meta.width, meta.height, nan);
+    out.depth_m = image_buffer<float>(meta.width, meta.height, nan);
+    out.amplitude = image_buffer<float>(meta.width, meta.height, nan);
+    out.velocity_sigma_mps = image_buffer<float>(meta.width, meta.height, nan);
+    out.depth_sigma_m = image_buffer<float>(meta.width, meta.height, nan);
+    out.reason = image_buffer<pixel_reason>(meta.width, meta.height, pixel_reason::ok);
 
     const double t_mid_phase =
         roles.m0 >= 0 ? meta.subframes[static_cast<std::size_t>(roles.m0)].start_s + 0.5 * T : 0.0;
 
     // The closed forms (not the paper's linear formula) run in the SIMD kernels.
     struct kernel_maps {
-        std::vector<float> velocity, depth, amplitude, phase;
-        std::vector<std::uint8_t> reason;
+        image_buffer<float> velocity, depth, amplitude, phase;
+        image_buffer<std::uint8_t> reason;
     };
     std::optional<kernel_maps> km;
     if (out.used == estimator_kind::ratio || out.used == estimator_kind::quadrature) {
-        km.emplace();
-        km->velocity.assign(npix, nan);
-        km->depth.assign(npix, nan);
-        km->amplitude.assign(npix, nan);
-        km->phase.assign(npix, nan);
-        km->reason.assign(npix, 0);
         const int W = meta.width, H = meta.height;
+        km.emplace(kernel_maps{image_buffer<float>(W, H, nan), image_buffer<float>(W, H, nan),
+                               image_buffer<float>(W, H, nan), image_buffer<float>(W, H, nan),
+                               image_buffer<std::uint8_t>(W, H, 0)});
         auto in = [&](int j) {
-            return image_view<const float>(values[static_cast<std::size_t>(j)].value.data(), W, H);
+            return image_view<const float>(values[static_cast<std::size_t>(j)].value);
         };
-        const kernels::corrected_maps maps{image_view<float>(km->velocity.data(), W, H),
-                                           image_view<float>(km->phase.data(), W, H),
-                                           image_view<float>(km->depth.data(), W, H),
-                                           image_view<float>(km->amplitude.data(), W, H),
-                                           image_view<std::uint8_t>(km->reason.data(), W, H)};
+        const kernels::corrected_maps maps{km->velocity.view(), km->phase.view(), km->depth.view(),
+                                           km->amplitude.view(), km->reason.view()};
         kernels::pixel_options po;
         po.max_speed_mps = static_cast<float>(options.max_speed_mps);
         // Bands of rows cost the same everywhere in a closed form: a pool pays off only on
@@ -577,18 +562,18 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
                 return pixel_reason::low_signal;
             if (!std::isfinite(f.velocity_mps) || std::fabs(f.velocity_mps) > options.max_speed_mps)
                 return pixel_reason::out_of_range;
-            out.velocity_mps[i] = static_cast<float>(f.velocity_mps);
-            out.depth_m[i] = static_cast<float>(f.depth_m);
-            out.amplitude[i] = static_cast<float>(amp);
+            out.velocity_mps.pixels[i] = static_cast<float>(f.velocity_mps);
+            out.depth_m.pixels[i] = static_cast<float>(f.depth_m);
+            out.amplitude.pixels[i] = static_cast<float>(amp);
             if (have_noise) {
                 for (double& v : var)
                     v = std::sqrt(v); // the noise std of each scaled measurement
                 const estimate_sigma sg = fit_sigma(
                     fitter->model(), {f.amplitude, f.phase_ref_rad, f.doppler_shift_rad_s}, var);
-                out.velocity_sigma_mps[i] = static_cast<float>(sg.velocity_mps);
-                out.depth_sigma_m[i] = static_cast<float>(sg.depth_m);
+                out.velocity_sigma_mps.pixels[i] = static_cast<float>(sg.velocity_mps);
+                out.depth_sigma_m.pixels[i] = static_cast<float>(sg.depth_m);
             } else if (out.noise.source == noise_source::exact) {
-                out.velocity_sigma_mps[i] = out.depth_sigma_m[i] = 0.0f;
+                out.velocity_sigma_mps.pixels[i] = out.depth_sigma_m.pixels[i] = 0.0f;
             }
             return pixel_reason::ok;
         }
@@ -603,11 +588,11 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
             return pixel_reason::low_signal;
         double v = 0, depth = 0, amp = 0;
         if (km) {
-            const std::uint8_t why = km->reason[i];
+            const std::uint8_t why = km->reason.pixels[i];
             if (why != kernels::reason::none) return kernels::pixel_reason_of_mask(why);
-            v = km->velocity[i];
-            depth = km->depth[i];
-            amp = km->amplitude[i] / gain;
+            v = km->velocity.pixels[i];
+            depth = km->depth.pixels[i];
+            amp = km->amplitude.pixels[i] / gain;
         } else { // the paper's linear formula
             const double r = h0 / m0;
             const double dw = -r * plan.beat_rad_s();
@@ -618,9 +603,9 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         }
         if (!std::isfinite(v) || std::fabs(v) > options.max_speed_mps)
             return pixel_reason::out_of_range;
-        out.velocity_mps[i] = static_cast<float>(v);
-        out.depth_m[i] = static_cast<float>(depth);
-        out.amplitude[i] = static_cast<float>(amp);
+        out.velocity_mps.pixels[i] = static_cast<float>(v);
+        out.depth_m.pixels[i] = static_cast<float>(depth);
+        out.amplitude.pixels[i] = static_cast<float>(amp);
         if (have_noise) {
             const double mid = t_mid_phase - t_ref;
             const estimate_sigma s =
@@ -631,10 +616,10 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
                      : ratio_sigma(plan, h0, m0, m90,
                                    {std::sqrt(var[kh0]), std::sqrt(var[km0]), std::sqrt(var[km90])},
                                    mid, out.used == estimator_kind::linear);
-            out.velocity_sigma_mps[i] = static_cast<float>(s.velocity_mps);
-            out.depth_sigma_m[i] = static_cast<float>(s.depth_m);
+            out.velocity_sigma_mps.pixels[i] = static_cast<float>(s.velocity_mps);
+            out.depth_sigma_m.pixels[i] = static_cast<float>(s.depth_m);
         } else if (out.noise.source == noise_source::exact) {
-            out.velocity_sigma_mps[i] = out.depth_sigma_m[i] = 0.0f;
+            out.velocity_sigma_mps.pixels[i] = out.depth_sigma_m.pixels[i] = 0.0f;
         }
         return pixel_reason::ok;
     };
@@ -643,28 +628,25 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         std::vector<double> y(used.size()), var(used.size());
         for (int x = 0; x < meta.width; ++x) {
             const std::size_t i = static_cast<std::size_t>(row) * meta.width + x;
-            out.reason[i] = solve_pixel(i, y, var);
+            out.reason.pixels[i] = solve_pixel(i, y, var);
         }
     });
 
     for (std::size_t i = 0; i < npix; ++i) {
-        const auto r = out.reason[i];
+        const auto r = out.reason.pixels[i];
         ++out.counts[static_cast<std::size_t>(r)];
         if (r != pixel_reason::ok)
-            out.velocity_mps[i] = out.depth_m[i] = out.amplitude[i] = out.velocity_sigma_mps[i] =
-                out.depth_sigma_m[i] = nan;
+            out.velocity_mps.pixels[i] = out.depth_m.pixels[i] = out.amplitude.pixels[i] =
+                out.velocity_sigma_mps.pixels[i] = out.depth_sigma_m.pixels[i] = nan;
     }
     out.seconds.estimate = detail::seconds_since(stage);
 
     if (options.denoise) {
         stage = clock::now();
-        const int W = meta.width, H = meta.height;
-        const velocity_guides guides{image_view<const float>(out.amplitude.data(), W, H),
-                                     image_view<const float>(out.depth_m.data(), W, H)};
-        const denoised_velocity d = denoise_velocity(
-            image_view<const float>(out.velocity_mps.data(), W, H), guides, options.denoising);
-        out.raw_velocity_mps = out.velocity_mps;
-        out.velocity_mps = d.velocity.pixels;
+        const velocity_guides guides{out.amplitude.view(), out.depth_m.view()};
+        denoised_velocity d = denoise_velocity(out.velocity_mps.view(), guides, options.denoising);
+        out.raw_velocity_mps = std::move(out.velocity_mps);
+        out.velocity_mps = std::move(d.velocity);
         out.denoising.applied = true;
         out.denoising.noise_sigma_mps = d.noise_sigma;
         out.denoising.reference_amplitude = d.reference_amplitude;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "../core/maps.hpp"
 #include "../core/plan.hpp"
 #include "../core/reason.hpp"
 #include "estimator.hpp"
@@ -39,20 +40,19 @@ struct stage_timings {
     double demultiplex = 0, noise = 0, align = 0, estimate = 0, denoise = 0, total = 0;
 };
 
-struct reconstruction {
-    int width = 0, height = 0;
-    /// [height][width], row-major; NaN where reason != ok. Velocity [m/s,
-    /// towards the camera positive], depth [m, at reference_time_s],
-    /// amplitude [electrons per second, the model's a].
-    std::vector<float> velocity_mps, depth_m, amplitude;
+/// The maps (velocity_depth_maps: velocity [m/s, towards the camera
+/// positive], depth [m, at reference_time_s], amplitude [electrons per
+/// second, the model's a]; NaN where reason != ok) and everything else a
+/// reconstruction found out.
+struct reconstruction : velocity_depth_maps {
     /// 1-sigma of the raw estimate at each valid pixel, from the noise model
     /// and the estimator actually used (delta method for the closed forms,
     /// the fit's covariance for the fit); NaN where invalid, +inf where the
     /// data do not determine it. With denoising they still describe the raw
     /// estimate (sigma_describes_denoised is false): see docs/pipeline.md.
-    std::vector<float> velocity_sigma_mps, depth_sigma_m;
+    image_buffer<float> velocity_sigma_mps, depth_sigma_m;
     bool sigma_describes_denoised = false;
-    std::vector<pixel_reason> reason;
+    image_buffer<pixel_reason> reason;
     std::array<std::size_t, pixel_reason_count> counts{};
 
     estimator_kind requested = estimator_kind::automatic;
@@ -68,11 +68,8 @@ struct reconstruction {
     alignment_report alignment;
     denoise_report denoising;
     /// The velocity before denoising (empty unless denoised); NaN where invalid.
-    std::vector<float> raw_velocity_mps;
+    image_buffer<float> raw_velocity_mps;
 
-    std::size_t pixels() const {
-        return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-    }
     std::size_t valid() const { return counts[0]; }
 };
 

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "../core/capture.hpp"
+#include "../core/maps.hpp"
 #include "../layout/concept.hpp"
 #include "../model/forward.hpp"
 #include "camera.hpp"
@@ -47,14 +48,9 @@ struct render_options {
     std::function<void(double)> progress;
 };
 
-/// Ground truth maps, float32 [height][width] row-major (see the header comment).
-struct ground_truth {
-    int width = 0;
-    int height = 0;
-    std::vector<float> velocity_mps;
-    std::vector<float> depth_m;
-    std::vector<float> amplitude;
-};
+/// Ground truth maps, float32 [height][width] row-major (see the header
+/// comment). Kept as a name; the type is dtof::velocity_depth_maps.
+using ground_truth = velocity_depth_maps;
 
 struct simulation {
     capture cap;
@@ -131,13 +127,11 @@ inline ground_truth render_truth(const scene& sc, const device& dev, const captu
     const auto offs = detail::ray_offsets(N);
     const double weight = 1.0 / (N * N);
     const double contrast = dev.light.modulation_depth * dev.sensor.demodulation_contrast;
-    ground_truth g{meta.width, meta.height, {}, {}, {}};
-    const std::size_t count =
-        static_cast<std::size_t>(meta.width) * static_cast<std::size_t>(meta.height);
     constexpr float nan = std::numeric_limits<float>::quiet_NaN();
-    g.velocity_mps.assign(count, nan);
-    g.depth_m.assign(count, nan);
-    g.amplitude.assign(count, nan);
+    velocity_depth_maps g;
+    g.velocity_mps = image_buffer<float>(meta.width, meta.height, nan);
+    g.depth_m = image_buffer<float>(meta.width, meta.height, nan);
+    g.amplitude = image_buffer<float>(meta.width, meta.height, nan);
     for (int y = 0; y < meta.height; ++y)
         for (int x = 0; x < meta.width; ++x) {
             double wsum = 0.0, range = 0.0, rate = 0.0;
@@ -159,10 +153,9 @@ inline ground_truth render_truth(const scene& sc, const device& dev, const captu
                     }
                 }
             if (!pure || !(wsum > 0.0)) continue;
-            const std::size_t i = static_cast<std::size_t>(y) * meta.width + x;
-            g.depth_m[i] = static_cast<float>(range / wsum);
-            g.velocity_mps[i] = static_cast<float>(-rate / wsum);
-            g.amplitude[i] = static_cast<float>(wsum * contrast);
+            g.depth_m(x, y) = static_cast<float>(range / wsum);
+            g.velocity_mps(x, y) = static_cast<float>(-rate / wsum);
+            g.amplitude(x, y) = static_cast<float>(wsum * contrast);
         }
     return g;
 }

@@ -15,14 +15,9 @@
 
 namespace dtof::sim {
 
-inline io::capture_truth to_io_truth(const ground_truth& g) {
-    io::capture_truth t;
-    t.width = g.width;
-    t.height = g.height;
-    t.velocity_mps = g.velocity_mps;
-    t.depth_m = g.depth_m;
-    t.amplitude = g.amplitude;
-    return t;
+/// The simulator's truth is already the capture folder's truth type.
+inline const io::capture_truth& to_io_truth(const ground_truth& g) {
+    return g;
 }
 
 /// The device as meta.json keys outside the format.
@@ -50,12 +45,11 @@ inline nlohmann::json describe_device(const device& dev) {
 inline void write_simulation(const std::filesystem::path& dir, const simulation& sim,
                              const device& dev, bool overwrite = false,
                              const nlohmann::json& extra = nlohmann::json::object()) {
-    const auto truth = to_io_truth(sim.truth);
     nlohmann::json keys = describe_device(dev);
     if (extra.is_object())
         for (auto it = extra.begin(); it != extra.end(); ++it)
             keys[it.key()] = it.value();
-    io::write_capture(dir, sim.cap, &truth, overwrite, keys);
+    io::write_capture(dir, sim.cap, &sim.truth, overwrite, keys);
 }
 
 } // namespace dtof::sim

@@ -34,7 +34,7 @@ int main() {
         const auto s = dtof::sim::render(sc, {p.camera, p.sensor, p.light},
                                          dtof::sim::make_meta(req), dtof::sequential{}, o);
         dtof::io::write_capture(dir / "capture", s.cap);
-        truth_depth = s.truth.depth_m;
+        truth_depth = s.truth.depth_m.pixels;
     }
 
     // ---- the user code: a capture folder in, a result folder out ----

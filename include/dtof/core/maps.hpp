@@ -1,0 +1,33 @@
+#pragma once
+// The per-pixel maps of a scene or of a reconstruction: velocity, depth and
+// amplitude, each an image_buffer<float> [height][width]. The simulator's
+// truth, a capture folder's truth files, a result folder's maps and the
+// comparison's truth are all this one type.
+#include "view.hpp"
+
+namespace dtof {
+
+/// Velocity [m/s, towards the camera positive], depth [m, at
+/// reference_time_s] and amplitude (electrons, or electrons per second for a
+/// reconstruction); NaN where there is no surface or the pixel is invalid. An
+/// empty buffer means that map is absent; the maps present share one size.
+struct velocity_depth_maps {
+    image_buffer<float> velocity_mps;
+    image_buffer<float> depth_m;
+    image_buffer<float> amplitude;
+
+    /// The first map present (velocity, depth, amplitude), or nullptr.
+    const image_buffer<float>* first() const {
+        for (const auto* m : {&velocity_mps, &depth_m, &amplitude})
+            if (!m->empty()) return m;
+        return nullptr;
+    }
+    /// The size of the maps present; 0 x 0 when none is.
+    int width() const { return first() ? first()->width : 0; }
+    int height() const { return first() ? first()->height : 0; }
+    std::size_t pixels() const { return first() ? first()->pixel_count() : 0; }
+    /// No map present.
+    bool empty() const { return first() == nullptr; }
+};
+
+} // namespace dtof
