@@ -7,6 +7,7 @@
 #include "core/constants.hpp"
 #include "core/correlation.hpp"
 #include "core/error.hpp"
+#include "core/maps.hpp"
 #include "core/orthogonality.hpp"
 #include "core/plan.hpp"
 #include "core/reason.hpp"
