@@ -71,9 +71,11 @@ struct image_buffer {
     image_buffer(int w, int h, T fill = T{}) : image_buffer(w, h, w, fill) {}
     /// A w x h image with rows `stride` elements apart (stride >= w), filled with `fill`.
     image_buffer(int w, int h, std::ptrdiff_t stride, T fill)
-        : width(w > 0 && h > 0 ? w : 0), height(w > 0 && h > 0 ? h : 0),
-          row_stride(w > 0 && h > 0 ? stride : 0),
-          pixels(static_cast<std::size_t>(row_stride) * static_cast<std::size_t>(height), fill) {
+        : width(w), height(h), row_stride(stride),
+          pixels(w > 0 && h > 0 && stride >= w
+                     ? static_cast<std::size_t>(stride) * static_cast<std::size_t>(h)
+                     : 0,
+                 fill) {
         if (w > 0 && h > 0 && stride < w)
             throw domain_error("image_buffer: row stride " + std::to_string(stride) +
                                " is smaller than the width " + std::to_string(w));
