@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <dtof/core/view.hpp>
@@ -103,4 +104,53 @@ TEST_CASE("image_buffer owns dense storage") {
     b(2, 1) = 4;
     CHECK(b.view()(2, 1) == 4);
     CHECK(b.view().contiguous());
+}
+
+TEST_CASE("image_buffer: padded rows, adopted values, views without copies") {
+    image_buffer<float> padded(3, 2, std::ptrdiff_t{8}, 1.0f);
+    CHECK(padded.row_stride == 8);
+    CHECK(padded.pixels.size() == 16);
+    CHECK(padded.pixel_count() == 6);
+    CHECK_FALSE(padded.contiguous());
+    padded(2, 1) = 5.0f;
+    CHECK(padded.row(1)[2] == 5.0f);
+    CHECK(padded[8 + 2] == 5.0f);
+    const image_view<const float> v = padded;
+    CHECK(v.data == padded.data());
+    CHECK(v.row_stride == 8);
+    CHECK(v(2, 1) == 5.0f);
+    CHECK_THROWS_AS(image_buffer<float>(4, 2, std::ptrdiff_t{3}, 0.0f), dtof::domain_error);
+
+    std::vector<int> values{1, 2, 3, 4, 5, 6};
+    const int* storage = values.data();
+    const image_buffer<int> adopted(3, 2, std::move(values));
+    CHECK(adopted.data() == storage);
+    CHECK(adopted(0, 1) == 4);
+    CHECK(adopted.size() == 6);
+    CHECK(adopted == image_buffer<int>(3, 2, {1, 2, 3, 4, 5, 6}));
+    CHECK_THROWS_AS(image_buffer<int>(3, 2, std::vector<int>(5)), dtof::domain_error);
+
+    const image_buffer<int> none;
+    CHECK(none.empty());
+    CHECK(none.view().empty());
+    const image_buffer<int> no_rows(5, 0);
+    CHECK(no_rows.width == 5);
+    CHECK(no_rows.empty());
+    CHECK(no_rows.pixels.empty());
+}
+
+TEST_CASE("plane_stack: planes of one size in one allocation, each a view") {
+    plane_stack<float> s(3, 2, 4, std::vector<float>(24));
+    for (std::size_t i = 0; i < s.pixels.size(); ++i)
+        s.pixels[i] = static_cast<float>(i);
+    CHECK(s.plane_size() == 8);
+    CHECK(s.plane(2) == s.data() + 16);
+    const auto p1 = s.view(1);
+    CHECK(p1.width == 4);
+    CHECK(p1.height == 2);
+    CHECK(p1.contiguous());
+    CHECK(p1(3, 1) == 8.0f + 7.0f);
+    const plane_stack<float>& c = s;
+    CHECK(c.view(2)(0, 0) == 16.0f);
+    CHECK(plane_stack<float>{}.empty());
 }
