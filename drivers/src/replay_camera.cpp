@@ -15,7 +15,7 @@ replay_camera::replay_camera(capture cap, int sensor, std::filesystem::path sour
     planes_.assign(planes.begin(), planes.end());
     const std::size_t plane_size = static_cast<std::size_t>(cap_.meta.width) * cap_.meta.height;
     if (cap_.raw.width != cap_.meta.width || cap_.raw.height != cap_.meta.height ||
-        cap_.raw.electrons.size() != plane_size * static_cast<std::size_t>(cap_.raw.planes))
+        cap_.raw.pixels.size() != plane_size * static_cast<std::size_t>(cap_.raw.planes))
         throw camera_error(camera_error::kind::bad_frame,
                            "replay camera: the raw planes do not match the capture's size");
     for (int p : planes_)
@@ -73,7 +73,7 @@ frame replay_camera::read_frame(std::chrono::milliseconds) {
     frame f;
     f.difference_e = image_buffer<float>(cap_.meta.width, cap_.meta.height);
     std::copy(cap_.raw.plane(p), cap_.raw.plane(p) + n, f.difference_e.pixels.begin());
-    if (!cap_.intensity.electrons.empty() && p < cap_.intensity.planes) {
+    if (!cap_.intensity.pixels.empty() && p < cap_.intensity.planes) {
         f.intensity_e = image_buffer<float>(cap_.meta.width, cap_.meta.height);
         std::copy(cap_.intensity.plane(p), cap_.intensity.plane(p) + n,
                   f.intensity_e.pixels.begin());

@@ -53,7 +53,7 @@ dtof::capture small_capture() {
     c.raw.planes = 2;
     c.raw.height = 2;
     c.raw.width = 4;
-    c.raw.electrons.assign(16, 5.0f);
+    c.raw.pixels.assign(16, 5.0f);
     return c;
 }
 
@@ -258,7 +258,7 @@ TEST_CASE("hostile meta.json: a gain or offset that makes every electron count i
     u16_folder(1e30, 1000.0);
     REQUIRE(io::validate_capture(dir).empty());
     const auto c = io::read_capture(dir);
-    for (float e : c.raw.electrons)
+    for (float e : c.raw.pixels)
         CHECK(std::isfinite(e));
 }
 
@@ -371,11 +371,9 @@ TEST_CASE("hostile result folder: a deeply nested result.json is refused") {
     temp_dir tmp;
     const auto dir = tmp / "result";
     io::result_maps maps;
-    maps.width = 2;
-    maps.height = 2;
-    maps.velocity_mps.assign(4, 0.5f);
-    maps.depth_m.assign(4, 1.0f);
-    maps.amplitude.assign(4, 100.0f);
+    maps.velocity_mps = dtof::image_buffer<float>(2, 2, 0.5f);
+    maps.depth_m = dtof::image_buffer<float>(2, 2, 1.0f);
+    maps.amplitude = dtof::image_buffer<float>(2, 2, 100.0f);
     io::write_result(dir, maps, json{{"plan", "test"}});
     REQUIRE(io::read_result(dir).info["plan"] == "test");
     spit(dir / "result.json", "{\"plan\": " + nested_array(100'000) + "}");

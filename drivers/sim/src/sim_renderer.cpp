@@ -61,7 +61,7 @@ exposure_renderer simulator_renderer(simulator_setup setup) {
         p.difference_e = image_buffer<float>(meta.width, meta.height);
         const float* d = out.cap.raw.plane(wanted);
         std::copy(d, d + n, p.difference_e.pixels.begin());
-        if (!out.cap.intensity.electrons.empty()) {
+        if (!out.cap.intensity.pixels.empty()) {
             p.intensity_e = image_buffer<float>(meta.width, meta.height);
             const float* i = out.cap.intensity.plane(wanted);
             std::copy(i, i + n, p.intensity_e.pixels.begin());

@@ -5,6 +5,7 @@
 #include "constants.hpp"
 #include "correlation.hpp"
 #include "error.hpp"
+#include "maps.hpp"
 #include "orthogonality.hpp"
 #include "plan.hpp"
 #include "quantity.hpp"
