@@ -4,3 +4,6 @@
 dtof_add_test(dtof_test_pipeline SOURCES test_pipeline.cpp LIBS dtof::io dtof::kernels_dispatch
               LABELS pipeline)
 set_tests_properties(dtof_test_pipeline PROPERTIES TIMEOUT 600)
+
+# A layout defined in the test, registered and reconstructed like a built-in one.
+dtof_add_test(dtof_test_toy_layout SOURCES test_toy_layout.cpp LIBS dtof::dtof LABELS pipeline)
