@@ -11,7 +11,8 @@
 namespace {
 
 template <class E>
-constexpr bool rooted = std::is_base_of_v<dtof::error, E> && std::is_base_of_v<std::runtime_error, E>;
+constexpr bool rooted =
+    std::is_base_of_v<dtof::error, E>&& std::is_base_of_v<std::runtime_error, E>;
 
 // A module's own error says "this data does not fit the module" and derives
 // from dtof::error directly; dtof::domain_error is for an argument outside
@@ -30,15 +31,15 @@ static_assert(module_error<dtof::io_error>);
 
 TEST_CASE("the umbrella header reaches every header-only module") {
     // one name from each module, so a module dropped from dtof.hpp fails to compile here
-    CHECK(dtof::sinc(0.0) == 1.0);                                          // core
-    CHECK(dtof::heterodyne_ratio(1.0, 2.0) == 0.5);                         // estimate
-    CHECK(std::is_class_v<dtof::sequential>);                               // layout
-    CHECK(std::is_class_v<dtof::alignment_options>);                            // align
-    CHECK(std::is_class_v<dtof::velocity_denoise_options>);                 // denoise
-    CHECK(std::is_class_v<dtof::phase_response_options>);                   // calibrate
-    CHECK(std::is_class_v<dtof::reconstruction>);                           // pipeline
-    CHECK(std::is_class_v<dtof::reconstruct_options>);                      // pipeline
-    CHECK(std::is_class_v<dtof::sim::scene>);                               // sim
+    CHECK(dtof::sinc(0.0) == 1.0);                          // core
+    CHECK(dtof::heterodyne_ratio(1.0, 2.0) == 0.5);         // estimate
+    CHECK(std::is_class_v<dtof::sequential>);               // layout
+    CHECK(std::is_class_v<dtof::alignment_options>);        // align
+    CHECK(std::is_class_v<dtof::velocity_denoise_options>); // denoise
+    CHECK(std::is_class_v<dtof::phase_response_options>);   // calibrate
+    CHECK(std::is_class_v<dtof::reconstruction>);           // pipeline
+    CHECK(std::is_class_v<dtof::reconstruct_options>);      // pipeline
+    CHECK(std::is_class_v<dtof::sim::scene>);               // sim
 }
 
 TEST_CASE("a layout error is caught as dtof::error, not as a domain error") {

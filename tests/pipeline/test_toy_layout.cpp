@@ -70,7 +70,8 @@ TEST_CASE("a layout written outside the library runs through the simulator and d
     r.width = W;
     r.height = H;
     r.camera = p.camera.intrinsics;
-    r.timing.simultaneous = true; // the closed forms are exact: the maps can be compared bit for bit
+    r.timing.simultaneous =
+        true; // the closed forms are exact: the maps can be compared bit for bit
     const dtof::capture_meta sequential_meta = make_meta(r);
     dtof::capture_meta toy_meta = sequential_meta;
     toy_meta.layout = std::string(mirrored::name);
@@ -87,7 +88,8 @@ TEST_CASE("a layout written outside the library runs through the simulator and d
     for (int plane = 0; plane < seq.cap.raw.planes; ++plane)
         for (int y = 0; y < H; ++y)
             for (int x = 0; x < W; ++x) {
-                mirrored_samples += toy.cap.raw.view(plane)(x, y) == seq.cap.raw.view(plane)(W - 1 - x, y);
+                mirrored_samples +=
+                    toy.cap.raw.view(plane)(x, y) == seq.cap.raw.view(plane)(W - 1 - x, y);
                 moved_samples += toy.cap.raw.view(plane)(x, y) != seq.cap.raw.view(plane)(x, y);
             }
     CHECK(mirrored_samples == seq.cap.raw.pixels.size());
@@ -111,8 +113,10 @@ TEST_CASE("a layout written outside the library runs through the simulator and d
                 std::fabs(b.depth_m(x, y) - td) < 1e-4)
                 ++near_truth;
         }
-    MESSAGE("toy layout: " << moved_samples << " of " << seq.cap.raw.pixels.size() << " raw samples moved; " << compared << " valid pixels, " << equal << " equal to sequential, "
-                           << near_truth << " within 1e-3 m/s and 0.1 mm of the truth");
+    MESSAGE("toy layout: " << moved_samples << " of " << seq.cap.raw.pixels.size()
+                           << " raw samples moved; " << compared << " valid pixels, " << equal
+                           << " equal to sequential, " << near_truth
+                           << " within 1e-3 m/s and 0.1 mm of the truth");
     CHECK(compared > std::size_t(W) * H * 9 / 10);
     CHECK(equal == compared);
     CHECK(near_truth == compared);

@@ -6,7 +6,8 @@
 // where h / m loses it at the zero crossings of cos(X).
 //
 // Exactly (see ratio.hpp for S_N and the timing condition),
-//   H ~ (-1)^q [S_q(-y) e^{i phi} + S_{k+l}(y) e^{-i phi}],  M ~ sinc(y) e^{i phi} + S_{2k}(y) e^{-i phi},
+//   H ~ (-1)^q [S_q(-y) e^{i phi} + S_{k+l}(y) e^{-i phi}],  M ~ sinc(y) e^{i phi} + S_{2k}(y)
+//   e^{-i phi},
 // so the sum-frequency terms make r depend on the phase at the 1 / (k + l)
 // level; the inversion below removes that with the phase of M.
 #include <cmath>
@@ -32,14 +33,17 @@ inline double quadrature_ratio_model(const frequency_plan& plan, double y, doubl
     const double q = static_cast<double>(plan.l - plan.k);
     const std::complex<double> e(std::cos(phi), std::sin(phi));
     const double sign = std::fmod(std::fabs(q), 2.0) == 1.0 ? -1.0 : 1.0;
-    const std::complex<double> H = sign * (S(q, -y) * e + S(static_cast<double>(plan.k + plan.l), y) * std::conj(e));
-    const std::complex<double> M = sinc(y) * e + S(2.0 * static_cast<double>(plan.k), y) * std::conj(e);
+    const std::complex<double> H =
+        sign * (S(q, -y) * e + S(static_cast<double>(plan.k + plan.l), y) * std::conj(e));
+    const std::complex<double> M =
+        sinc(y) * e + S(2.0 * static_cast<double>(plan.k), y) * std::conj(e);
     return (H * std::conj(M)).real() / std::norm(M);
 }
 
 /// Radial velocity [m/s] from the four quadrature subframes (simultaneous, or
 /// at one start time each pair), exact inversion including sum-frequency terms.
-inline double quadrature_velocity(const frequency_plan& plan, double h0, double h90, double m0, double m90) {
+inline double quadrature_velocity(const frequency_plan& plan, double h0, double h90, double m0,
+                                  double m90) {
     const double r = quadrature_ratio(h0, h90, m0, m90);
     if (!std::isfinite(r)) return std::numeric_limits<double>::quiet_NaN();
     const double phi = std::atan2(-m90, m0);

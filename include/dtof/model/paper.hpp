@@ -30,7 +30,8 @@ inline double homodyne_eq9(double amplitude, double exposure_s, double psi, doub
 /// with r = -dw / D, D = 2 pi (l - k) / T.
 inline double heterodyne_eq14(const frequency_plan& plan, double amplitude, double psi, double phi,
                               double dw, double t_prime) {
-    return -dw / plan.beat_rad_s() * homodyne_eq9(amplitude, plan.exposure_s(), psi, phi, dw, t_prime);
+    return -dw / plan.beat_rad_s() *
+           homodyne_eq9(amplitude, plan.exposure_s(), psi, phi, dw, t_prime);
 }
 
 /// Velocity [m/s] from a ratio by the paper's linear formula, with dtof's
