@@ -57,6 +57,10 @@ if(DTOF_BUILD_TESTS)
   enable_testing()
 endif()
 
+# The instruction sets of the kernels (include/dtof/kernels/isas.def) and dtof_add_isa_sources.
+set(DTOF_ISA_LIST_FILE ${PROJECT_SOURCE_DIR}/include/dtof/kernels/isas.def)
+include(${PROJECT_SOURCE_DIR}/cmake/dtofIsas.cmake)
+
 add_subdirectory(src/kernels)
 if(DTOF_BUILD_DRIVERS AND EXISTS ${PROJECT_SOURCE_DIR}/drivers/CMakeLists.txt)
   add_subdirectory(drivers)
@@ -84,10 +88,11 @@ if(DTOF_INSTALL)
   install(EXPORT dtofTargets NAMESPACE dtof:: DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/dtof)
   configure_package_config_file(cmake/dtofConfig.cmake.in
     ${PROJECT_BINARY_DIR}/dtofConfig.cmake
-    INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/dtof)
+    INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/dtof
+    PATH_VARS CMAKE_INSTALL_INCLUDEDIR)
   # Header-only core: the version file must not pin the consumer's pointer size.
   write_basic_package_version_file(${PROJECT_BINARY_DIR}/dtofConfigVersion.cmake
     COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
   install(FILES ${PROJECT_BINARY_DIR}/dtofConfig.cmake ${PROJECT_BINARY_DIR}/dtofConfigVersion.cmake
-    DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/dtof)
+    cmake/dtofIsas.cmake DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/dtof)
 endif()

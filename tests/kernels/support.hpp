@@ -2,6 +2,7 @@
 // Test support for the pixel kernels: padded planes, the ways a kernel can be
 // run (dispatched per instruction set, folded-plan tables per instruction set,
 // header-only), and the comparison against the double-precision reference.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -12,12 +13,12 @@
 #include <vector>
 
 #include <dtof/core/plan.hpp>
-#include <dtof/kernels/detail/entry.hpp>
-#include <dtof/kernels/detail/prepare.hpp>
-#include <dtof/kernels/detail/run_table.hpp>
 #include <dtof/kernels/dispatch.hpp>
+#include <dtof/kernels/kernels.hpp>
 #include <dtof/kernels/pixel_kernels.hpp>
 #include <dtof/kernels/reference.hpp>
+
+#include "test_plan.hpp"
 
 namespace kt {
 
@@ -25,10 +26,8 @@ using namespace dtof;
 using namespace dtof::kernels;
 namespace kd = dtof::kernels::detail;
 
-inline constexpr frequency_plan test_plan = design<mhz(30), ms(1.5)>();
-
 /// Folded-plan tables (test_plan) compiled per instruction set in this folder.
-const kd::isa_table* fixed_table(isa which);
+const dispatcher<library_kernels>& fixed_tables();
 
 /// A plane with `pad` extra elements per row (filled with a sentinel) so
 /// strides differ from widths and writes past a row are caught.
@@ -46,45 +45,61 @@ struct plane {
     image_view<const T> cview() const { return {data.data(), width, height, stride()}; }
 };
 
+/// The kernels of library_kernels, by their place in the list (names for the
+/// tests that expect something of one kernel).
 enum class kernel { ratio, phase, quadrature, corrected3, corrected4 };
-inline constexpr kernel all_kernels[] = {kernel::ratio, kernel::phase, kernel::quadrature,
-                                         kernel::corrected3, kernel::corrected4};
 
-inline const char* kernel_name(kernel k) {
-    switch (k) {
-    case kernel::ratio:
-        return "ratio_velocity";
-    case kernel::phase:
-        return "phase_depth";
-    case kernel::quadrature:
-        return "quadrature_velocity";
-    case kernel::corrected3:
-        return "corrected_depth/3";
-    case kernel::corrected4:
-        return "corrected_depth/4";
-    }
-    return "?";
+/// Calls f.template operator()<K>() with the descriptor of kernel k.
+template <class F>
+void visit(kernel k, F&& f) {
+    std::size_t i = 0;
+    for_each_kernel(library_kernels{}, [&]<class K>() {
+        if (i++ == static_cast<std::size_t>(k)) f.template operator()<K>();
+    });
+}
+template <kernel k, class... K>
+constexpr std::string_view name_at(kernel_list<K...>) {
+    constexpr std::string_view names[] = {K::name...};
+    return names[static_cast<std::size_t>(k)];
+}
+static_assert(name_at<kernel::ratio>(library_kernels{}) == "ratio" &&
+                  name_at<kernel::phase>(library_kernels{}) == "phase" &&
+                  name_at<kernel::quadrature>(library_kernels{}) == "quadrature" &&
+                  name_at<kernel::corrected3>(library_kernels{}) == "corrected3" &&
+                  name_at<kernel::corrected4>(library_kernels{}) == "corrected4",
+              "the named kernels of the tests are library_kernels in its order");
+
+/// Every kernel of library_kernels.
+inline const std::vector<kernel> all_kernels = [] {
+    std::vector<kernel> r;
+    for (std::size_t i = 0; i < library_kernels::size; ++i)
+        r.push_back(static_cast<kernel>(i));
+    return r;
+}();
+
+inline std::string kernel_name(kernel k) {
+    std::string n;
+    visit(k, [&]<class K>() { n = std::string(K::name); });
+    return n;
 }
 inline int input_count(kernel k) {
-    switch (k) {
-    case kernel::ratio:
-    case kernel::phase:
-        return 2;
-    case kernel::corrected3:
-        return 3;
-    default:
-        return 4;
-    }
+    int n = 0;
+    visit(k, [&]<class K>() { n = kernel_inputs<K>; });
+    return n;
 }
 inline int output_count(kernel k) {
-    switch (k) {
-    case kernel::ratio:
-        return 1;
-    case kernel::phase:
-        return 3;
-    default:
-        return 4;
-    }
+    int n = 0;
+    visit(k, [&]<class K>() { n = kernel_outputs<K>; });
+    return n;
+}
+/// Which of (h0, h90, m0, m90) input i of kernel k is, from its name.
+inline int input_role(kernel k, int i) {
+    std::string n;
+    visit(k, [&]<class K>() { n = K::input_names[std::size_t(i)]; });
+    if (n == "h0" || n == "heterodyne") return 0;
+    if (n == "h90") return 1;
+    if (n == "m0" || n == "homodyne") return 2;
+    return 3;
 }
 
 /// Inputs of one kernel call in the order of its planes struct
@@ -130,8 +145,8 @@ inline std::vector<runner> all_runners() {
     std::vector<runner> r;
     for (isa i : available_isas())
         r.push_back({runner::dispatched, i});
-    for (isa i : {isa::sse2, isa::sse4_2, isa::avx2, isa::avx512bw})
-        if (fixed_table(i) && cpu_supports(i)) r.push_back({runner::fixed, i});
+    for (isa i : fixed_tables().available())
+        r.push_back({runner::fixed, i});
     r.push_back({runner::header_template, isa::sse2});
     r.push_back({runner::header_runtime, isa::sse2});
     return r;
@@ -152,49 +167,33 @@ extern template void run<std::uint16_t>(const runner&, kernel, const plan_consta
 template <class S>
 reference::pixel_result expected(const frequency_plan& plan, kernel k, const inputs<S>& in, int x,
                                  int y, const pixel_options& opt, double dt) {
-    auto s = [&](int i) { return in.p[std::size_t(i)].at(x, y); };
     const bool masked = opt.saturation_mask.data && opt.saturation_mask(x, y) != 0;
-    switch (k) {
-    case kernel::ratio:
-        return reference::ratio_pixel(plan, s(0), s(1), masked, opt);
-    case kernel::phase:
-        return reference::phase_pixel(plan, s(0), s(1), masked, opt);
-    case kernel::quadrature:
-        return reference::quadrature_pixel(plan, s(0), s(1), s(2), s(3), masked, opt);
-    case kernel::corrected3:
-        return reference::corrected_pixel(plan, false, s(0), S(0), s(1), s(2), dt, masked, opt);
-    case kernel::corrected4:
-        return reference::corrected_pixel(plan, true, s(0), s(1), s(2), s(3), dt, masked, opt);
-    }
-    return {};
+    reference::pixel_result r;
+    visit(k, [&]<class K>() {
+        std::array<S, kernel_inputs<K>> s;
+        for (std::size_t i = 0; i < s.size(); ++i)
+            s[i] = in.p[i].at(x, y);
+        kernel_arguments<K> args{};
+        if constexpr (std::is_same_v<kernel_arguments<K>, time_shift>) args.mid_minus_ref_s = dt;
+        r = K::reference(plan, s, masked, opt, args);
+    });
+    return r;
 }
 
 /// The kernel's value of output `i` against the reference, in the order of the maps struct.
 inline double expected_output(kernel k, const reference::pixel_result& p, int i) {
-    switch (k) {
-    case kernel::ratio:
-        return p.velocity;
-    case kernel::phase:
-        return i == 0 ? p.phase : i == 1 ? p.depth : p.magnitude;
-    case kernel::quadrature:
-        return i == 0 ? p.velocity : i == 1 ? p.phase : i == 2 ? p.depth : p.magnitude;
-    default:
-        return i == 0 ? p.velocity : i == 1 ? p.phase : i == 2 ? p.depth : p.amplitude;
-    }
+    double v = 0;
+    visit(k, [&]<class K>() { v = p.*K::reference_outputs[std::size_t(i)]; });
+    return v;
 }
 enum class quantity { velocity, phase, depth, magnitude };
 inline quantity quantity_of(kernel k, int i) {
-    switch (k) {
-    case kernel::ratio:
-        return quantity::velocity;
-    case kernel::phase:
-        return i == 0 ? quantity::phase : i == 1 ? quantity::depth : quantity::magnitude;
-    default:
-        return i == 0   ? quantity::velocity
-               : i == 1 ? quantity::phase
-               : i == 2 ? quantity::depth
-                        : quantity::magnitude;
-    }
+    std::string n;
+    visit(k, [&]<class K>() { n = K::output_names[std::size_t(i)]; });
+    if (n == "velocity") return quantity::velocity;
+    if (n == "phase") return quantity::phase;
+    if (n == "depth") return quantity::depth;
+    return quantity::magnitude;
 }
 
 /// Tolerances of the kernels against the reference (float32 against double).

@@ -22,16 +22,11 @@ struct pixel_source {
 };
 
 std::vector<double> arrange(kernel k, const pixel_source& s) {
-    switch (k) {
-    case kernel::ratio:
-        return {s.h0, s.m0};
-    case kernel::phase:
-        return {s.m0, s.m90};
-    case kernel::corrected3:
-        return {s.h0, s.m0, s.m90};
-    default:
-        return {s.h0, s.h90, s.m0, s.m90};
-    }
+    const double role[4] = {s.h0, s.h90, s.m0, s.m90};
+    std::vector<double> v;
+    for (int i = 0; i < input_count(k); ++i)
+        v.push_back(role[input_role(k, i)]);
+    return v;
 }
 
 /// Random but plausible pixels, with a share of zeros, weak and out-of-range ones.

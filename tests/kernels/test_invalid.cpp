@@ -25,20 +25,10 @@ inputs<S> row_of(kernel k, const std::vector<pix>& px) {
         in.p.emplace_back(w, 1, 0, S(0));
     for (int x = 0; x < w; ++x) {
         const pix& p = px[std::size_t(x)];
+        const float role[4] = {p.h0, p.h90, p.m0, p.m90};
         std::vector<float> v;
-        switch (k) {
-        case kernel::ratio:
-            v = {p.h0, p.m0};
-            break;
-        case kernel::phase:
-            v = {p.m0, p.m90};
-            break;
-        case kernel::corrected3:
-            v = {p.h0, p.m0, p.m90};
-            break;
-        default:
-            v = {p.h0, p.h90, p.m0, p.m90};
-        }
+        for (int i = 0; i < input_count(k); ++i)
+            v.push_back(role[input_role(k, i)]);
         for (int i = 0; i < input_count(k); ++i)
             in.p[std::size_t(i)].at(x, 0) = static_cast<S>(v[std::size_t(i)]);
     }

@@ -9,7 +9,10 @@
 //                     amplitude at t_ref (phase moved by dw (t_mid - t_ref),
 //                     amplitude = |M| / (T sinc(dw T / 2) / 2))
 //
-// Three forms of each:
+// Any kernel descriptor K (kernels.hpp, or one of your own: kernel.hpp) runs as
+//   run<K, plan>(Arch{}, in, out, opt[, args])   plan a template argument
+//   run<K>(Arch{}, plan_constants, in, out, opt[, args])   plan known at run time
+// and the library's kernels have named functions, three forms of each:
 //   kernel<plan>(in, out, opt)              plan a template argument, xsimd::default_arch
 //   kernel<plan>(Arch{}, in, out, opt)      any xsimd architecture tag
 //   kernel(Arch{}, plan_constants, in, out, opt)   plan known at run time
@@ -24,9 +27,10 @@
 #include <xsimd/xsimd.hpp>
 
 #include "../core/plan.hpp"
-#include "detail/entry.hpp"
 #include "detail/ops.hpp"
 #include "detail/prepare.hpp"
+#include "kernel.hpp"
+#include "kernels.hpp"
 #include "maps.hpp"
 #include "plan_constants.hpp"
 #include "reason.hpp"
@@ -36,15 +40,8 @@ namespace dtof::kernels {
 
 namespace detail {
 
-template <class Sample>
-constexpr void check_sample() {
-    static_assert(
-        std::is_same_v<Sample, float> || std::is_same_v<Sample, std::uint16_t>,
-        "dtof::kernels: input planes are float (electrons) or std::uint16_t (digital numbers)");
-}
-
 /// Runs kernel K over a checked job, on this thread or the pool.
-template <kernel_id K, class A, class C, class Sample>
+template <class K, class A, class C, class Sample>
 void execute(const row_job& job, const runtime_constants& rc, const pixel_options& opt) {
     check_sample<Sample>();
     if (job.width <= 0 || job.height <= 0) return;
@@ -60,28 +57,30 @@ void execute(const row_job& job, const runtime_constants& rc, const pixel_option
         rows(0, job.height);
 }
 
-/// A plan folded in: the run-time constants are unused.
-template <kernel_id K, frequency_plan Plan, class A, class Sample>
-void execute_fixed(const row_job& job, const pixel_options& opt) {
-    execute<K, A, fixed_constants<Plan>, Sample>(job, runtime_constants{}, opt);
-}
-/// A plan known at run time.
-template <kernel_id K, class A, class Sample>
-void execute_runtime(const char* name, const plan_constants& plan, const row_job& job,
-                     const pixel_options& opt) {
-    check_plan(name, plan);
-    execute<K, A, runtime_constants, Sample>(job, make_runtime_constants(plan), opt);
-}
-
 } // namespace detail
+
+/// Kernel K with the plan folded in, on architecture Arch.
+template <class K, frequency_plan Plan, class Arch, class Planes>
+void run(Arch, const Planes& in, const typename K::maps& out, const pixel_options& opt = {},
+         const kernel_arguments<K>& args = {}) {
+    detail::execute<K, Arch, folded_plan<Plan>, sample_of_t<Planes>>(
+        make_row_job<K>(in, out, opt, Arch::alignment(), args), runtime_plan{}, opt);
+}
+/// Kernel K with a plan known at run time, on architecture Arch.
+template <class K, class Arch, class Planes>
+void run(Arch, const plan_constants& plan, const Planes& in, const typename K::maps& out,
+         const pixel_options& opt = {}, const kernel_arguments<K>& args = {}) {
+    const row_job job = make_row_job<K>(in, out, opt, Arch::alignment(), args);
+    check_plan<K>(plan);
+    detail::execute<K, Arch, runtime_plan, sample_of_t<Planes>>(job, detail::make_runtime_constants(plan), opt);
+}
 
 // ---- (a) exact ratio -> velocity ------------------------------------------------------------
 
 template <frequency_plan Plan, class Arch, class Sample>
-void ratio_velocity(Arch, const ratio_planes<Sample>& in, const velocity_maps& out,
+void ratio_velocity(Arch a, const ratio_planes<Sample>& in, const velocity_maps& out,
                     const pixel_options& opt = {}) {
-    detail::execute_fixed<detail::kernel_id::ratio, Plan, Arch, Sample>(
-        detail::ratio_job(in, out, opt, Arch::alignment()), opt);
+    kernels::run<ratio_velocity_kernel, Plan>(a, in, out, opt);
 }
 template <frequency_plan Plan, class Sample>
 void ratio_velocity(const ratio_planes<Sample>& in, const velocity_maps& out,
@@ -89,19 +88,17 @@ void ratio_velocity(const ratio_planes<Sample>& in, const velocity_maps& out,
     ratio_velocity<Plan>(xsimd::default_arch{}, in, out, opt);
 }
 template <class Arch, class Sample>
-void ratio_velocity(Arch, const plan_constants& plan, const ratio_planes<Sample>& in,
+void ratio_velocity(Arch a, const plan_constants& plan, const ratio_planes<Sample>& in,
                     const velocity_maps& out, const pixel_options& opt = {}) {
-    detail::execute_runtime<detail::kernel_id::ratio, Arch, Sample>(
-        "ratio_velocity", plan, detail::ratio_job(in, out, opt, Arch::alignment()), opt);
+    kernels::run<ratio_velocity_kernel>(a, plan, in, out, opt);
 }
 
 // ---- (b) homodyne quadrature -> phase, depth, magnitude ----------------------------------------
 
 template <frequency_plan Plan, class Arch, class Sample>
-void phase_depth(Arch, const homodyne_planes<Sample>& in, const phase_maps& out,
+void phase_depth(Arch a, const homodyne_planes<Sample>& in, const phase_maps& out,
                  const pixel_options& opt = {}) {
-    detail::execute_fixed<detail::kernel_id::phase, Plan, Arch, Sample>(
-        detail::phase_job(in, out, opt, Arch::alignment()), opt);
+    kernels::run<phase_depth_kernel, Plan>(a, in, out, opt);
 }
 template <frequency_plan Plan, class Sample>
 void phase_depth(const homodyne_planes<Sample>& in, const phase_maps& out,
@@ -109,20 +106,17 @@ void phase_depth(const homodyne_planes<Sample>& in, const phase_maps& out,
     phase_depth<Plan>(xsimd::default_arch{}, in, out, opt);
 }
 template <class Arch, class Sample>
-void phase_depth(Arch, const plan_constants& plan, const homodyne_planes<Sample>& in,
+void phase_depth(Arch a, const plan_constants& plan, const homodyne_planes<Sample>& in,
                  const phase_maps& out, const pixel_options& opt = {}) {
-    detail::execute_runtime<detail::kernel_id::phase, Arch, Sample>(
-        "phase_depth", plan, detail::phase_job(in, out, opt, Arch::alignment()), opt);
+    kernels::run<phase_depth_kernel>(a, plan, in, out, opt);
 }
 
-// ---- (c) quadrature velocity
-// ---------------------------------------------------------------------
+// ---- (c) quadrature velocity -------------------------------------------------------------------
 
 template <frequency_plan Plan, class Arch, class Sample>
-void quadrature_velocity(Arch, const quadrature_planes<Sample>& in, const quadrature_maps& out,
+void quadrature_velocity(Arch a, const quadrature_planes<Sample>& in, const quadrature_maps& out,
                          const pixel_options& opt = {}) {
-    detail::execute_fixed<detail::kernel_id::quadrature, Plan, Arch, Sample>(
-        detail::quadrature_job(in, out, opt, Arch::alignment()), opt);
+    kernels::run<quadrature_velocity_kernel, Plan>(a, in, out, opt);
 }
 template <frequency_plan Plan, class Sample>
 void quadrature_velocity(const quadrature_planes<Sample>& in, const quadrature_maps& out,
@@ -130,27 +124,23 @@ void quadrature_velocity(const quadrature_planes<Sample>& in, const quadrature_m
     quadrature_velocity<Plan>(xsimd::default_arch{}, in, out, opt);
 }
 template <class Arch, class Sample>
-void quadrature_velocity(Arch, const plan_constants& plan, const quadrature_planes<Sample>& in,
+void quadrature_velocity(Arch a, const plan_constants& plan, const quadrature_planes<Sample>& in,
                          const quadrature_maps& out, const pixel_options& opt = {}) {
-    detail::execute_runtime<detail::kernel_id::quadrature, Arch, Sample>(
-        "quadrature_velocity", plan, detail::quadrature_job(in, out, opt, Arch::alignment()), opt);
+    kernels::run<quadrature_velocity_kernel>(a, plan, in, out, opt);
 }
 
-// ---- (d) velocity-corrected depth (3 or 4 subframes)
-// ---------------------------------------------- mid_minus_ref_s: t_mid - t_ref [s], t_mid the
-// midpoint the homodyne phase refers to.
+// ---- (d) velocity-corrected depth (3 or 4 subframes) ------------------------------------------
+// mid_minus_ref_s: t_mid - t_ref [s], t_mid the midpoint the homodyne phase refers to.
 
 template <frequency_plan Plan, class Arch, class Sample>
-void corrected_depth(Arch, const ratio_depth_planes<Sample>& in, const corrected_maps& out,
+void corrected_depth(Arch a, const ratio_depth_planes<Sample>& in, const corrected_maps& out,
                      double mid_minus_ref_s, const pixel_options& opt = {}) {
-    detail::execute_fixed<detail::kernel_id::corrected3, Plan, Arch, Sample>(
-        detail::corrected_job(in, out, mid_minus_ref_s, opt, Arch::alignment()), opt);
+    kernels::run<corrected_depth3_kernel, Plan>(a, in, out, opt, time_shift{mid_minus_ref_s});
 }
 template <frequency_plan Plan, class Arch, class Sample>
-void corrected_depth(Arch, const quadrature_planes<Sample>& in, const corrected_maps& out,
+void corrected_depth(Arch a, const quadrature_planes<Sample>& in, const corrected_maps& out,
                      double mid_minus_ref_s, const pixel_options& opt = {}) {
-    detail::execute_fixed<detail::kernel_id::corrected4, Plan, Arch, Sample>(
-        detail::corrected_job(in, out, mid_minus_ref_s, opt, Arch::alignment()), opt);
+    kernels::run<corrected_depth4_kernel, Plan>(a, in, out, opt, time_shift{mid_minus_ref_s});
 }
 template <frequency_plan Plan, class Sample>
 void corrected_depth(const ratio_depth_planes<Sample>& in, const corrected_maps& out,
@@ -163,20 +153,16 @@ void corrected_depth(const quadrature_planes<Sample>& in, const corrected_maps& 
     corrected_depth<Plan>(xsimd::default_arch{}, in, out, mid_minus_ref_s, opt);
 }
 template <class Arch, class Sample>
-void corrected_depth(Arch, const plan_constants& plan, const ratio_depth_planes<Sample>& in,
+void corrected_depth(Arch a, const plan_constants& plan, const ratio_depth_planes<Sample>& in,
                      const corrected_maps& out, double mid_minus_ref_s,
                      const pixel_options& opt = {}) {
-    detail::execute_runtime<detail::kernel_id::corrected3, Arch, Sample>(
-        "corrected_depth", plan,
-        detail::corrected_job(in, out, mid_minus_ref_s, opt, Arch::alignment()), opt);
+    kernels::run<corrected_depth3_kernel>(a, plan, in, out, opt, time_shift{mid_minus_ref_s});
 }
 template <class Arch, class Sample>
-void corrected_depth(Arch, const plan_constants& plan, const quadrature_planes<Sample>& in,
+void corrected_depth(Arch a, const plan_constants& plan, const quadrature_planes<Sample>& in,
                      const corrected_maps& out, double mid_minus_ref_s,
                      const pixel_options& opt = {}) {
-    detail::execute_runtime<detail::kernel_id::corrected4, Arch, Sample>(
-        "corrected_depth", plan,
-        detail::corrected_job(in, out, mid_minus_ref_s, opt, Arch::alignment()), opt);
+    kernels::run<corrected_depth4_kernel>(a, plan, in, out, opt, time_shift{mid_minus_ref_s});
 }
 
 } // namespace dtof::kernels

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <initializer_list>
 #include <string>
 #include <utility>
 
@@ -49,13 +48,18 @@ inline void check_aligned(const void* p, std::ptrdiff_t stride, std::size_t elem
 }
 
 /// The job for a kernel `kernel` with the given inputs and outputs.
-inline row_job prepare(const char* kernel, std::initializer_list<named_input> inputs,
-                       std::initializer_list<named_output> outputs, image_view<std::uint8_t> reason,
+inline row_job prepare(const char* kernel, const named_input* inputs_begin,
+                       const named_input* inputs_end, const named_output* outputs_begin,
+                       const named_output* outputs_end, image_view<std::uint8_t> reason,
                        const pixel_options& opt, double mid_minus_ref_s, std::size_t alignment) {
     const std::string k = std::string("dtof::kernels::") + kernel + ": ";
+    if (inputs_end - inputs_begin > max_planes || outputs_end - outputs_begin > max_planes)
+        throw domain_error(k + "a kernel reads and writes at most " + std::to_string(max_planes) +
+                           " planes each");
     row_job job;
     int i = 0;
-    for (const auto& in : inputs) {
+    for (const named_input* p = inputs_begin; p != inputs_end; ++p) {
+        const named_input& in = *p;
         const std::string what = k + "input plane " + in.name;
         if (in.width < 0 || in.height < 0)
             throw domain_error(what + " has a negative size " + std::to_string(in.width) + " x " +
@@ -82,7 +86,8 @@ inline row_job prepare(const char* kernel, std::initializer_list<named_input> in
         ++i;
     }
     int o = 0;
-    for (const auto& out : outputs) {
+    for (const named_output* p = outputs_begin; p != outputs_end; ++p) {
+        const named_output& out = *p;
         if (out.view.data != nullptr) {
             const std::string what = k + "output map " + out.name;
             require_size(out.view, job.width, job.height, what);
@@ -137,57 +142,6 @@ inline void check_plan(const char* kernel, const plan_constants& p) {
                            " m/rad must be > 0");
     if (!std::isfinite(p.exposure_s) || !(p.exposure_s > 0.0))
         throw domain_error(k + "plan exposure " + std::to_string(p.exposure_s) + " s must be > 0");
-}
-
-// The jobs of the kernels (shared by the vector kernels and the scalar reference).
-template <class Sample>
-row_job ratio_job(const ratio_planes<Sample>& in, const velocity_maps& out,
-                  const pixel_options& opt, std::size_t alignment) {
-    return prepare("ratio_velocity",
-                   {input(in.heterodyne, "heterodyne"), input(in.homodyne, "homodyne")},
-                   {{out.velocity, "velocity"}}, out.reason, opt, 0.0, alignment);
-}
-template <class Sample>
-row_job phase_job(const homodyne_planes<Sample>& in, const phase_maps& out,
-                  const pixel_options& opt, std::size_t alignment) {
-    return prepare("phase_depth", {input(in.m0, "m0"), input(in.m90, "m90")},
-                   {{out.phase, "phase"}, {out.depth, "depth"}, {out.magnitude, "magnitude"}},
-                   out.reason, opt, 0.0, alignment);
-}
-template <class Sample>
-row_job quadrature_job(const quadrature_planes<Sample>& in, const quadrature_maps& out,
-                       const pixel_options& opt, std::size_t alignment) {
-    return prepare(
-        "quadrature_velocity",
-        {input(in.h0, "h0"), input(in.h90, "h90"), input(in.m0, "m0"), input(in.m90, "m90")},
-        {{out.velocity, "velocity"},
-         {out.phase, "phase"},
-         {out.depth, "depth"},
-         {out.magnitude, "magnitude"}},
-        out.reason, opt, 0.0, alignment);
-}
-template <class Sample>
-row_job corrected_job(const ratio_depth_planes<Sample>& in, const corrected_maps& out,
-                      double mid_minus_ref_s, const pixel_options& opt, std::size_t alignment) {
-    return prepare("corrected_depth",
-                   {input(in.h0, "h0"), input(in.m0, "m0"), input(in.m90, "m90")},
-                   {{out.velocity, "velocity"},
-                    {out.phase, "phase"},
-                    {out.depth, "depth"},
-                    {out.amplitude, "amplitude"}},
-                   out.reason, opt, mid_minus_ref_s, alignment);
-}
-template <class Sample>
-row_job corrected_job(const quadrature_planes<Sample>& in, const corrected_maps& out,
-                      double mid_minus_ref_s, const pixel_options& opt, std::size_t alignment) {
-    return prepare(
-        "corrected_depth",
-        {input(in.h0, "h0"), input(in.h90, "h90"), input(in.m0, "m0"), input(in.m90, "m90")},
-        {{out.velocity, "velocity"},
-         {out.phase, "phase"},
-         {out.depth, "depth"},
-         {out.amplitude, "amplitude"}},
-        out.reason, opt, mid_minus_ref_s, alignment);
 }
 
 } // namespace dtof::kernels::detail
