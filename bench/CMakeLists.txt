@@ -3,4 +3,4 @@ find_package(benchmark 1.5 REQUIRED)
 add_executable(dtof_bench_kernels bench_kernels.cpp)
 target_link_libraries(dtof_bench_kernels PRIVATE dtof::dtof dtof::kernels_dispatch benchmark::benchmark)
 # folded-plan kernels and the memory roof, one translation unit per instruction set
-dtof_add_isa_sources(dtof_bench_kernels isa_ DTOF_BENCH_HAVE_)
+dtof_add_isa_sources(dtof_bench_kernels isa_unit.cpp)

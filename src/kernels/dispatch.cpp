@@ -93,4 +93,37 @@ isa best_isa() {
     return best;
 }
 
+namespace dispatched {
+
+#define DTOF_DISPATCH_NAMED(function, kernel, planes, maps)                                        \
+    void function(const plan_constants& plan, const planes<float>& in, const maps& out,           \
+                  const pixel_options& opt, std::optional<isa> which) {                            \
+        run<kernel>(plan, in, out, opt, which);                                                    \
+    }                                                                                              \
+    void function(const plan_constants& plan, const planes<std::uint16_t>& in, const maps& out,   \
+                  const pixel_options& opt, std::optional<isa> which) {                            \
+        run<kernel>(plan, in, out, opt, which);                                                    \
+    }
+DTOF_DISPATCH_NAMED(ratio_velocity, ratio_velocity_kernel, ratio_planes, velocity_maps)
+DTOF_DISPATCH_NAMED(phase_depth, phase_depth_kernel, homodyne_planes, phase_maps)
+DTOF_DISPATCH_NAMED(quadrature_velocity, quadrature_velocity_kernel, quadrature_planes,
+                    quadrature_maps)
+#undef DTOF_DISPATCH_NAMED
+
+#define DTOF_DISPATCH_CORRECTED(kernel, planes)                                                    \
+    void corrected_depth(const plan_constants& plan, const planes<float>& in,                      \
+                         const corrected_maps& out, double mid_minus_ref_s,                        \
+                         const pixel_options& opt, std::optional<isa> which) {                     \
+        run<kernel>(plan, in, out, opt, which, time_shift{mid_minus_ref_s});                       \
+    }                                                                                              \
+    void corrected_depth(const plan_constants& plan, const planes<std::uint16_t>& in,              \
+                         const corrected_maps& out, double mid_minus_ref_s,                        \
+                         const pixel_options& opt, std::optional<isa> which) {                     \
+        run<kernel>(plan, in, out, opt, which, time_shift{mid_minus_ref_s});                       \
+    }
+DTOF_DISPATCH_CORRECTED(corrected_depth3_kernel, ratio_depth_planes)
+DTOF_DISPATCH_CORRECTED(corrected_depth4_kernel, quadrature_planes)
+#undef DTOF_DISPATCH_CORRECTED
+
+} // namespace dispatched
 } // namespace dtof::kernels

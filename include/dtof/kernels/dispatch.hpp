@@ -41,40 +41,38 @@ void run(const plan_constants& plan, const Planes& in, const typename K::maps& o
     library_dispatcher().run<K>(plan, in, out, opt, which, args);
 }
 
-template <class Sample>
-void ratio_velocity(const plan_constants& plan, const ratio_planes<Sample>& in,
-                    const velocity_maps& out, const pixel_options& opt = {},
-                    std::optional<isa> which = std::nullopt) {
-    dispatched::run<ratio_velocity_kernel>(plan, in, out, opt, which);
-}
+// The library's kernels by name, float32 and uint16 input (defined in dispatch.cpp).
 
-template <class Sample>
-void phase_depth(const plan_constants& plan, const homodyne_planes<Sample>& in,
-                 const phase_maps& out, const pixel_options& opt = {},
-                 std::optional<isa> which = std::nullopt) {
-    dispatched::run<phase_depth_kernel>(plan, in, out, opt, which);
-}
+void ratio_velocity(const plan_constants&, const ratio_planes<float>&, const velocity_maps&,
+                    const pixel_options& = {}, std::optional<isa> which = std::nullopt);
+void ratio_velocity(const plan_constants&, const ratio_planes<std::uint16_t>&, const velocity_maps&,
+                    const pixel_options& = {}, std::optional<isa> which = std::nullopt);
 
-template <class Sample>
-void quadrature_velocity(const plan_constants& plan, const quadrature_planes<Sample>& in,
-                         const quadrature_maps& out, const pixel_options& opt = {},
-                         std::optional<isa> which = std::nullopt) {
-    dispatched::run<quadrature_velocity_kernel>(plan, in, out, opt, which);
-}
+void phase_depth(const plan_constants&, const homodyne_planes<float>&, const phase_maps&,
+                 const pixel_options& = {}, std::optional<isa> which = std::nullopt);
+void phase_depth(const plan_constants&, const homodyne_planes<std::uint16_t>&, const phase_maps&,
+                 const pixel_options& = {}, std::optional<isa> which = std::nullopt);
+
+void quadrature_velocity(const plan_constants&, const quadrature_planes<float>&,
+                         const quadrature_maps&, const pixel_options& = {},
+                         std::optional<isa> which = std::nullopt);
+void quadrature_velocity(const plan_constants&, const quadrature_planes<std::uint16_t>&,
+                         const quadrature_maps&, const pixel_options& = {},
+                         std::optional<isa> which = std::nullopt);
 
 /// mid_minus_ref_s = t_mid - t_ref [s].
-template <class Sample>
-void corrected_depth(const plan_constants& plan, const ratio_depth_planes<Sample>& in,
-                     const corrected_maps& out, double mid_minus_ref_s,
-                     const pixel_options& opt = {}, std::optional<isa> which = std::nullopt) {
-    dispatched::run<corrected_depth3_kernel>(plan, in, out, opt, which, time_shift{mid_minus_ref_s});
-}
-template <class Sample>
-void corrected_depth(const plan_constants& plan, const quadrature_planes<Sample>& in,
-                     const corrected_maps& out, double mid_minus_ref_s,
-                     const pixel_options& opt = {}, std::optional<isa> which = std::nullopt) {
-    dispatched::run<corrected_depth4_kernel>(plan, in, out, opt, which, time_shift{mid_minus_ref_s});
-}
+void corrected_depth(const plan_constants&, const ratio_depth_planes<float>&, const corrected_maps&,
+                     double mid_minus_ref_s, const pixel_options& = {},
+                     std::optional<isa> which = std::nullopt);
+void corrected_depth(const plan_constants&, const ratio_depth_planes<std::uint16_t>&,
+                     const corrected_maps&, double mid_minus_ref_s, const pixel_options& = {},
+                     std::optional<isa> which = std::nullopt);
+void corrected_depth(const plan_constants&, const quadrature_planes<float>&, const corrected_maps&,
+                     double mid_minus_ref_s, const pixel_options& = {},
+                     std::optional<isa> which = std::nullopt);
+void corrected_depth(const plan_constants&, const quadrature_planes<std::uint16_t>&,
+                     const corrected_maps&, double mid_minus_ref_s, const pixel_options& = {},
+                     std::optional<isa> which = std::nullopt);
 
 } // namespace dispatched
 } // namespace dtof::kernels
