@@ -17,3 +17,20 @@ if(TARGET dtof::io)
     target_link_libraries(dtof_reconstruct PRIVATE dtof::kernels_dispatch)
   endif()
 endif()
+
+# README "Benchmark your own kernel" (needs Google Benchmark).
+find_package(benchmark 1.5 QUIET)
+if(benchmark_FOUND)
+  add_executable(dtof_benchmark_kernel benchmark_kernel.cpp)
+  target_link_libraries(dtof_benchmark_kernel PRIVATE dtof::dtof benchmark::benchmark)
+  if(DTOF_BUILD_TESTS)
+    add_test(NAME example.benchmark_kernel COMMAND dtof_benchmark_kernel --benchmark_min_time=0.01)
+    set_tests_properties(example.benchmark_kernel PROPERTIES PASS_REGULAR_EXPRESSION "bench_kernel<")
+  endif()
+endif()
+if(DTOF_BUILD_TESTS)
+  add_test(NAME example.readme_benchmark_kernel
+           COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
+                   -DEXAMPLE=${CMAKE_CURRENT_SOURCE_DIR}/benchmark_kernel.cpp
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_matches.cmake)
+endif()

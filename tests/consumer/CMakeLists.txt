@@ -29,3 +29,17 @@ if(TARGET dtof_io AND TARGET dtof_kernels_dispatch)
   set_tests_properties(consumer.find_package_pipeline PROPERTIES LABELS consumer
                        PASS_REGULAR_EXPRESSION "pipeline consumer: .*: ok")
 endif()
+
+# A kernel of one's own built per instruction set with dtof_add_isa_sources, through an
+# installed dtof and through add_subdirectory.
+if(TARGET dtof_kernels_dispatch)
+  foreach(mode find_package_kernel add_subdirectory_kernel)
+    add_test(NAME consumer.${mode}
+      COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DPROJECT_DIR=kernel_project -DSOURCE=${PROJECT_SOURCE_DIR}
+              -DBUILD=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/${mode}
+              -DCXX=${CMAKE_CXX_COMPILER} -DGEN=${CMAKE_GENERATOR}
+              "-DFLAGS=${CMAKE_CXX_FLAGS}" "-DLDFLAGS=${CMAKE_EXE_LINKER_FLAGS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
+    set_tests_properties(consumer.${mode} PROPERTIES LABELS consumer
+                         PASS_REGULAR_EXPRESSION "kernel consumer: .*: ok")
+  endforeach()
+endif()

@@ -1,0 +1,10 @@
+# cmake -DREADME=... -DEXAMPLE=... -P readme_matches.cmake: the README shows the example's code.
+file(READ ${README} readme)
+file(READ ${EXAMPLE} example)
+string(FIND "${example}" "#include <benchmark/benchmark.h>" start)
+string(SUBSTRING "${example}" ${start} -1 code)
+string(FIND "${readme}" "${code}" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "README.md does not show ${EXAMPLE} as it is")
+endif()
+message(STATUS "README shows the example")
