@@ -93,8 +93,10 @@ template <class K, class... Ks>
 struct index_in<K, kernel_list<Ks...>> {
     static constexpr std::size_t count = (std::size_t(std::is_same_v<K, Ks>) + ... + 0);
     static constexpr std::size_t value = [] {
+        constexpr bool same[] = {std::is_same_v<K, Ks>..., false};
         std::size_t i = 0;
-        ((std::is_same_v<K, Ks> ? false : (++i, true)) && ...);
+        while (i < sizeof...(Ks) && !same[i])
+            ++i;
         return i;
     }();
 };
