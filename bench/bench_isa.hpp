@@ -4,7 +4,7 @@
 
 #include <dtof/core/plan.hpp>
 #include <dtof/kernels/kernel.hpp>
-#include <dtof/kernels/kernels.hpp>
+#include <dtof/kernels/library_kernels.hpp>
 
 namespace dtof_bench {
 namespace dk = dtof::kernels;

@@ -1,4 +1,4 @@
-// Benchmark your own kernel: any kernel descriptor (the library's, kernels.hpp,
+// Benchmark your own kernel: any kernel descriptor (the library's, library_kernels.hpp,
 // or one of your own, kernel.hpp) on a synthetic frame, header-only, with the
 // instruction set this file is compiled for. README "Benchmark your own kernel".
 #include <benchmark/benchmark.h>

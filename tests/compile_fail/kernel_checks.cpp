@@ -21,7 +21,7 @@ int main() {}
 #include <cstdint>
 
 #include <dtof/kernels/dispatcher.hpp>
-#include <dtof/kernels/kernels.hpp>
+#include <dtof/kernels/library_kernels.hpp>
 #include <dtof/kernels/pixel_kernels.hpp>
 
 using namespace dtof;

@@ -14,7 +14,7 @@
 
 #include <dtof/core/plan.hpp>
 #include <dtof/kernels/dispatch.hpp>
-#include <dtof/kernels/kernels.hpp>
+#include <dtof/kernels/library_kernels.hpp>
 #include <dtof/kernels/pixel_kernels.hpp>
 #include <dtof/kernels/reference.hpp>
 

@@ -16,7 +16,7 @@
 
 #include "dispatcher.hpp"
 #include "isa.hpp"
-#include "kernels.hpp"
+#include "library_kernels.hpp"
 #include "maps.hpp"
 #include "plan_constants.hpp"
 #include "reason.hpp"

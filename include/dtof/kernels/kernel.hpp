@@ -1,6 +1,6 @@
 #pragma once
 // The extension points of the pixel kernels. A kernel is described once, by a
-// descriptor type (see kernels.hpp for the library's own):
+// descriptor type (see library_kernels.hpp for the library's own):
 //
 //   struct my_kernel {
 //       static constexpr std::string_view name = "my_kernel";    // benchmarks, tests

@@ -30,7 +30,7 @@
 #include "detail/ops.hpp"
 #include "detail/prepare.hpp"
 #include "kernel.hpp"
-#include "kernels.hpp"
+#include "library_kernels.hpp"
 #include "maps.hpp"
 #include "plan_constants.hpp"
 #include "reason.hpp"

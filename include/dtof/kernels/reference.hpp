@@ -4,7 +4,7 @@
 // with the whole-frame functions of the library's kernels: same inputs,
 // options, outputs and reason rules as the vector kernels; it is what they are
 // tested and benchmarked against.
-#include "kernels.hpp"
+#include "library_kernels.hpp"
 #include "reference_pixels.hpp"
 
 namespace dtof::kernels::reference {
