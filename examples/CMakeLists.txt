@@ -25,6 +25,8 @@ if(benchmark_FOUND)
     add_test(NAME example.benchmark_kernel COMMAND dtof_benchmark_kernel --benchmark_min_time=0.01)
     set_tests_properties(example.benchmark_kernel PROPERTIES PASS_REGULAR_EXPRESSION "bench_kernel<")
   endif()
+else()
+  message(STATUS "dtof: Google Benchmark (libbenchmark-dev) not found; examples/benchmark_kernel.cpp is not built")
 endif()
 if(DTOF_BUILD_TESTS)
   add_test(NAME example.readme_benchmark_kernel
