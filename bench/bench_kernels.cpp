@@ -82,9 +82,8 @@ void bench_folded(benchmark::State& state, int w, int h, isa which,
                   const kernel_table<library_kernels>* t) {
     synthetic_frame<S> f(w, h, bench_plan);
     const auto pc = plan_constants::of(bench_plan);
-    const auto job =
-        make_row_job<K>(f.template planes<K>(), f.template maps<K>(), f.options, t->alignment,
-                        arguments<K>());
+    const auto job = make_row_job<K>(f.template planes<K>(), f.template maps<K>(), f.options,
+                                     t->alignment, arguments<K>());
     for (auto _ : state) {
         run_row_job<S>(t->template of<K>(), pc, job, f.options);
         benchmark::ClobberMemory();
@@ -95,8 +94,8 @@ void bench_folded(benchmark::State& state, int w, int h, isa which,
 template <class K, class S>
 void bench_roof(benchmark::State& state, int w, int h, isa which, dtof_bench::roof_fn roof) {
     synthetic_frame<S> f(w, h, bench_plan);
-    const auto job =
-        make_row_job<K>(f.template planes<K>(), f.template maps<K>(), f.options, 64, arguments<K>());
+    const auto job = make_row_job<K>(f.template planes<K>(), f.template maps<K>(), f.options, 64,
+                                     arguments<K>());
     for (auto _ : state) {
         roof(job);
         benchmark::ClobberMemory();

@@ -170,10 +170,9 @@ int main(int argc, char** argv) {
     std::string cap_noise = "on", cap_out;
     auto* cmd_capture = app.add_subcommand(
         "capture", "capture from a generator and a camera into a capture folder");
-    cmd_capture->add_option(
-        "--generator", cap.generator,
-        "emulated[:" + dtof::drivers::dialect_names("|", "|") +
-            "], usb, or usb:VID:PID (default emulated)");
+    cmd_capture->add_option("--generator", cap.generator,
+                            "emulated[:" + dtof::drivers::dialect_names("|", "|") +
+                                "], usb, or usb:VID:PID (default emulated)");
     cmd_capture->add_option("--camera", cap.camera,
                             "sim, replay:DIR, or usb:DESCRIPTOR (default sim)");
     cmd_capture->add_option("--plan", cap.plan,

@@ -263,8 +263,9 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
                                        std::to_string(width) + " x " + std::to_string(height));
             // A camera without A + B (or with a plane of another size) leaves the
             // capture without intensity planes.
-            const bool with_intensity = f.intensity_e.width == width && f.intensity_e.height == height &&
-                                   f.intensity_e.pixels.size() == plane_size;
+            const bool with_intensity = f.intensity_e.width == width &&
+                                        f.intensity_e.height == height &&
+                                        f.intensity_e.pixels.size() == plane_size;
             all_intensity = all_intensity && with_intensity;
             for (int j : g) {
                 auto& m = measured[static_cast<std::size_t>(j)];

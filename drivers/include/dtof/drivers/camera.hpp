@@ -19,9 +19,9 @@ namespace dtof::drivers {
 struct frame {
     image_buffer<float> difference_e; ///< A - B [electrons]; its size is the frame's
     image_buffer<float> intensity_e;  ///< A + B [electrons]; 0 x 0 when the camera has none
-    double exposure_s = 0.0;         ///< T [s]
-    double start_s = 0.0;            ///< exposure start after this exposure's phase sync [s]
-    std::uint64_t sequence = 0;      ///< frames delivered since start()
+    double exposure_s = 0.0;          ///< T [s]
+    double start_s = 0.0;             ///< exposure start after this exposure's phase sync [s]
+    std::uint64_t sequence = 0;       ///< frames delivered since start()
 
     int width() const { return difference_e.width; }
     int height() const { return difference_e.height; }

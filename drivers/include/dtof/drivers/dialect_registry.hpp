@@ -29,7 +29,7 @@ struct model_row {
 };
 
 struct dialect_entry {
-    generator_family family;     ///< its name, e.g. "keysight"
+    generator_family family;      ///< its name, e.g. "keysight"
     std::string_view description; ///< "Keysight/Agilent 33500B and 33600A"
     /// *IDN? manufacturers (upper case); the identity's manufacturer contains one.
     std::vector<std::string_view> manufacturers;
