@@ -47,7 +47,12 @@ struct sweep_frame {
 /// cannot determine what the method fits (too few distinct phase steps, no
 /// frequency offset, captures of another size, plan or layout than the
 /// first, residuals far above the noise).
-calibration calibrate(std::span<const capture> sweep, image_view<const float> target_depth_m,
-                      const calibrate_options& options = {});
+inline calibration calibrate(std::span<const capture> sweep, image_view<const float> target_depth_m,
+                             const calibrate_options& options = {}) {
+    (void)sweep;
+    (void)target_depth_m;
+    (void)options;
+    throw calibration_error("calibrate: not built yet");
+}
 
 } // namespace dtof
