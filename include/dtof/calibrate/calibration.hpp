@@ -17,6 +17,7 @@
 //     estimating; a 5th-order phase polynomial per pixel (measured -> true)
 //     and a Doppler gain per pixel (true / measured velocity), applied after.
 #include <cmath>
+#include <cstdint>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -86,6 +87,16 @@ struct rig_model_parameters {
     /// the sensor's harmonics with unit illumination harmonics.
     std::vector<harmonic> correlation_harmonics{{1.0, 0.0}};
     double exposure_s = 0.0; ///< the exposure the rig really integrates [s]
+    /// The static offset: harmonic k of the sensor reference integrated
+    /// against the light's constant part, which does not vanish when the
+    /// exposure is not a whole number of reference periods (about
+    /// 1 / (2 pi f T) ~ 1e-5 of the signal: centimetres per second of
+    /// velocity). Coefficient k - 1 is (amplitude, phase) per unit homodyne
+    /// magnitude hypot(m_0, m_90): subframe j's offset is
+    ///     hypot(m_0, m_90) sum_k Re{ sigma_k W_k(j) },
+    /// W_k(j) the window integral of e^{i k (2 pi f_j t + psi_j)} over the exposure.
+    /// Subtracted from the raw readings before estimating.
+    std::vector<harmonic> reference_leak;
 };
 
 /// The paper's tables (Sec. 5).
@@ -119,6 +130,16 @@ struct calibration {
     paper_parameters paper;
     std::vector<calibration_step> steps;
     calibration_residuals residuals;
+};
+
+/// One sweep capture, demultiplexed: every subframe's A - B [electrons], where
+/// it is valid, and its noise variance [electrons^2] (empty without a noise model).
+struct sweep_frame {
+    capture_meta meta; ///< as programmed: the sweep's offsets included
+    calibration_step step;
+    std::vector<image_buffer<float>> values;
+    std::vector<image_buffer<std::uint8_t>> valid;
+    std::vector<image_buffer<float>> variance;
 };
 
 namespace detail {

@@ -31,15 +31,6 @@ struct calibrate_options {
     std::string created_utc;
 };
 
-/// One sweep capture, demultiplexed: every subframe's A - B [electrons], where
-/// it is valid, and its noise variance [electrons^2] (empty without a noise model).
-struct sweep_frame {
-    capture_meta meta; ///< as programmed: the sweep's offsets included
-    calibration_step step;
-    std::vector<image_buffer<float>> values;
-    std::vector<image_buffer<std::uint8_t>> valid;
-    std::vector<image_buffer<float>> variance;
-};
 
 /// Fits a calibration from `sweep` (capture folders of a static target, read
 /// by io::read_capture) and the target's distance along every pixel's ray
