@@ -34,7 +34,8 @@ struct synthetic_rig {
         }
     }
     double ray_distance(int x, int y) const {
-        const double u = (x + 0.5 - 0.5 * width) / focal_px, v = (y + 0.5 - 0.5 * height) / focal_px;
+        const double u = (x + 0.5 - 0.5 * width) / focal_px,
+                     v = (y + 0.5 - 0.5 * height) / focal_px;
         return plane_z_m * std::sqrt(1.0 + u * u + v * v);
     }
     image_buffer<float> depth_map() const {
@@ -85,8 +86,9 @@ std::vector<sweep_frame> render_sweep(const synthetic_rig& r, const capture_meta
                         const exposure_window w{s.sensor_frequency_hz, s.phase_rad + r.delay_rad[i],
                                                 s.start_s, model.exposure_s};
                         v(x, y) = static_cast<float>(model.difference(
-                            w, received_light::colocated(r.gain[i] / std::pow(r.ray_distance(x, y), 2),
-                                                         0.0, r.ray_distance(x, y), 0.0)));
+                            w,
+                            received_light::colocated(r.gain[i] / std::pow(r.ray_distance(x, y), 2),
+                                                      0.0, r.ray_distance(x, y), 0.0)));
                     }
                 f.values.push_back(std::move(v));
                 f.valid.push_back(image_buffer<std::uint8_t>(r.width, r.height, 1));
@@ -121,11 +123,11 @@ TEST_CASE("the rig model recovers the harmonics' products, the exposure and the 
     double worst = 0.0;
     for (int y = 0; y < r.height; ++y)
         for (int x = 0; x < r.width; ++x)
-            worst = std::max(worst, std::fabs(fit.fixed_pattern_rad(x, y) -
-                                              r.delay_rad[static_cast<std::size_t>(y * r.width + x)]));
+            worst =
+                std::max(worst, std::fabs(fit.fixed_pattern_rad(x, y) -
+                                          r.delay_rad[static_cast<std::size_t>(y * r.width + x)]));
     INFO("worst fixed-pattern error " << worst << " rad");
     CHECK(worst < 1e-4);
     INFO("rms residual " << fit.residuals.rms_e);
     CHECK(fit.residuals.pixels == static_cast<std::size_t>(r.width * r.height));
 }
-

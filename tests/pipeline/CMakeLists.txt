@@ -7,3 +7,6 @@ set_tests_properties(dtof_test_pipeline PROPERTIES TIMEOUT 600)
 
 # A layout defined in the test, registered and reconstructed like a built-in one.
 dtof_add_test(dtof_test_toy_layout SOURCES test_toy_layout.cpp LIBS dtof::dtof LABELS pipeline)
+
+# Calibration: a sweep of a static target fitted, then moving targets reconstructed.
+dtof_add_test(dtof_test_calibration SOURCES test_calibration.cpp LIBS dtof::dtof LABELS pipeline)

@@ -17,8 +17,8 @@
 //     estimating; a 5th-order phase polynomial per pixel (measured -> true)
 //     and a Doppler gain per pixel (true / measured velocity), applied after.
 #include <cmath>
-#include <cstdint>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -49,8 +49,8 @@ struct calibration_plan {
     std::vector<subframe> subframes;
 
     static calibration_plan of(const capture_meta& m) {
-        return {m.width, m.height, m.layout, m.illumination_hz, m.exposure_s, m.reference_time_s,
-                m.subframes};
+        return {m.width,      m.height,           m.layout,   m.illumination_hz,
+                m.exposure_s, m.reference_time_s, m.subframes};
     }
 };
 

@@ -41,10 +41,10 @@
 namespace dtof {
 
 struct rig_model_options {
-    int harmonics = 5;         ///< correlation harmonics fitted, 1 .. 9
-    int iterations = 6;        ///< alternations of shared and per-pixel fits
-    int subset_pixels = 2048;  ///< pixels the shared parameters are fitted on
-    bool fit_exposure = true;  ///< fit the exposure error (else the programmed T)
+    int harmonics = 5;        ///< correlation harmonics fitted, 1 .. 9
+    int iterations = 6;       ///< alternations of shared and per-pixel fits
+    int subset_pixels = 2048; ///< pixels the shared parameters are fitted on
+    bool fit_exposure = true; ///< fit the exposure error (else the programmed T)
 };
 
 /// What fit_rig_model determined.
@@ -118,7 +118,8 @@ class rig_model_problem {
                 const double a = two_pi * detail::frac(kd * sensor_cycles) + kd * s.phase_rad;
                 const double b = two_pi * detail::frac(kd * rx);
                 const double gd =
-                    0.5 * detail::window_gain(detail::scaled_difference(kd, f_j, kd, f_g_) * T, 0.0, T);
+                    0.5 *
+                    detail::window_gain(detail::scaled_difference(kd, f_j, kd, f_g_) * T, 0.0, T);
                 const std::size_t q = static_cast<std::size_t>(2 * (k - 1));
                 // phase pi / 2 on the sensor: cos(x + pi / 2) = -sin(x)
                 out[r * nq + q] = gd * std::cos(a - b);
@@ -272,8 +273,8 @@ inline rig_model_fit fit_rig_model(std::span<const sweep_frame> sweep,
     double T = m0.exposure_s;
 
     auto L_of = [&](std::size_t i) {
-        return 2.0 * static_cast<double>(target_depth_m(static_cast<int>(i % W),
-                                                        static_cast<int>(i / W)));
+        return 2.0 * static_cast<double>(
+                         target_depth_m(static_cast<int>(i % W), static_cast<int>(i / W)));
     };
     // a spread subset of pixels with a finite target distance
     std::vector<std::size_t> subset;
@@ -373,10 +374,9 @@ inline rig_model_fit fit_rig_model(std::span<const sweep_frame> sweep,
             const Eigen::MatrixXd cov = d.asDiagonal() * qr.inverse() * d.asDiagonal();
             se.assign(nu, 0.0);
             for (std::size_t u = 0; u < nu; ++u)
-                se[u] = std::sqrt(std::max(cov(static_cast<Eigen::Index>(u),
-                                               static_cast<Eigen::Index>(u)),
-                                           0.0) *
-                                  rss / dof);
+                se[u] = std::sqrt(
+                    std::max(cov(static_cast<Eigen::Index>(u), static_cast<Eigen::Index>(u)), 0.0) *
+                    rss / dof);
             if (options.fit_exposure) se[nu - 1] *= T;
         }
         for (std::size_t i : subset)
@@ -400,8 +400,8 @@ inline rig_model_fit fit_rig_model(std::span<const sweep_frame> sweep,
             continue;
         }
         const bool in_subset = std::binary_search(subset.begin(), subset.end(), i);
-        px[i] = detail::fit_rig_pixel(pb, i, L, T, x, in_subset && px[i].ok ? px[i] : typical,
-                                      false);
+        px[i] =
+            detail::fit_rig_pixel(pb, i, L, T, x, in_subset && px[i].ok ? px[i] : typical, false);
         if (!px[i].ok) px[i] = detail::fit_rig_pixel(pb, i, L, T, x, {}, true);
     }
 
@@ -410,7 +410,8 @@ inline rig_model_fit fit_rig_model(std::span<const sweep_frame> sweep,
     out.parameters.exposure_s = T;
     out.parameters.correlation_harmonics.clear();
     for (int k = 0; k < K; ++k) {
-        const double re = x[static_cast<std::size_t>(2 * k)], im = x[static_cast<std::size_t>(2 * k + 1)];
+        const double re = x[static_cast<std::size_t>(2 * k)],
+                     im = x[static_cast<std::size_t>(2 * k + 1)];
         out.parameters.correlation_harmonics.push_back({std::hypot(re, im), std::atan2(im, re)});
     }
     // per unit light, the homodyne magnitude is T / 2 (the fundamental's window)
@@ -447,8 +448,8 @@ inline rig_model_fit fit_rig_model(std::span<const sweep_frame> sweep,
         n_read += n;
         ++n_pix;
         out.residuals.rms_map[i] = static_cast<float>(std::sqrt(s2 / static_cast<double>(n)));
-        out.fixed_pattern_rad[i] = static_cast<float>(two_pi * pb.illumination_hz() * px[i].dL /
-                                                      speed_of_light);
+        out.fixed_pattern_rad[i] =
+            static_cast<float>(two_pi * pb.illumination_hz() * px[i].dL / speed_of_light);
         out.light[i] = static_cast<float>(px[i].a);
     }
     out.residuals.readings = n_read;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "../align/subframe.hpp"
+#include "../calibrate/calibration.hpp"
 #include "../core/error.hpp"
 #include "../denoise/velocity.hpp"
 #include "estimator.hpp"
@@ -29,6 +30,10 @@ struct reconstruct_options {
     /// Denoise the velocity map after estimating (amplitude and depth as guides).
     bool denoise = false;
     velocity_denoise_options denoising{};
+    /// The rig's calibration (docs/calibration.md), or none. Not owned: it must
+    /// outlive the call. A calibration for another size, layout or plan is a
+    /// calibration_error.
+    const dtof::calibration* calibration = nullptr;
 };
 
 } // namespace dtof

@@ -33,6 +33,7 @@
 
 #include "../align/error.hpp"
 #include "../align/subframe.hpp"
+#include "../calibrate/rig_model.hpp"
 #include "../core/capture.hpp"
 #include "../core/error.hpp"
 #include "../denoise/velocity.hpp"
@@ -187,6 +188,68 @@ void parallel_rows(int rows, int threads, const std::function<void(double)>& pro
     if (failure) std::rethrow_exception(failure);
 }
 
+/// The rig model's static offset (calibration.hpp, rig_model_parameters::
+/// reference_leak) removed from every used subframe's A - B.
+inline void subtract_reference_leak(const calibration& cal, const capture_meta& meta,
+                                    const plan_roles& roles, const std::vector<int>& used,
+                                    std::vector<subframe_image>& values, reconstruction& out) {
+    if (cal.rig.reference_leak.empty()) return;
+    if (roles.m0 < 0 || roles.m90 < 0)
+        throw calibration_error("the calibration's static offsets scale with the homodyne "
+                                "magnitude, which needs homodyne psi = 0 and pi/2 subframes");
+    const double T = cal.rig.exposure_s;
+    const auto& m0 = values[static_cast<std::size_t>(roles.m0)].value;
+    const auto& m90 = values[static_cast<std::size_t>(roles.m90)].value;
+    // per subframe: sum_k Re{sigma_k W_k(j)} per unit homodyne magnitude
+    std::vector<double> per_magnitude(meta.subframes.size(), 0.0);
+    for (int j : used) {
+        const subframe& s = meta.subframes[static_cast<std::size_t>(j)];
+        const double sensor_cycles = fractional_cycles(s.sensor_frequency_hz, s.start_s + 0.5 * T);
+        double o = 0.0;
+        for (std::size_t k = 1; k <= cal.rig.reference_leak.size(); ++k) {
+            const double kd = static_cast<double>(k);
+            const double a = two_pi * frac(kd * sensor_cycles) + kd * s.phase_rad;
+            const harmonic& h = cal.rig.reference_leak[k - 1];
+            o += h.amplitude * window_gain(kd * s.sensor_frequency_hz * T, 0.0, T) *
+                 std::cos(a + h.phase_rad);
+        }
+        per_magnitude[static_cast<std::size_t>(j)] = o;
+    }
+    for (int j : used) {
+        auto& v = values[static_cast<std::size_t>(j)];
+        const double o = per_magnitude[static_cast<std::size_t>(j)];
+        for (std::size_t i = 0; i < v.value.pixels.size(); ++i)
+            v.value.pixels[i] -=
+                static_cast<float>(o * std::hypot(static_cast<double>(m0.pixels[i]),
+                                                  static_cast<double>(m90.pixels[i])));
+    }
+    out.calibration_applied.push_back(
+        "static offsets (the reference's leak of constant light) subtracted from the raw "
+        "readings");
+}
+
+/// Depth with each pixel's fixed-pattern phase removed; a pixel the
+/// calibration does not cover becomes no_data.
+inline void remove_fixed_pattern(const calibration& cal, const capture_meta& meta,
+                                 reconstruction& out) {
+    const double per_rad = speed_of_light / (2.0 * two_pi * meta.illumination_hz);
+    const double range = speed_of_light / (2.0 * meta.illumination_hz);
+    for (std::size_t i = 0; i < out.depth_m.pixels.size(); ++i) {
+        const float delta = cal.fixed_pattern_rad.pixels[i];
+        if (!std::isfinite(delta)) {
+            if (out.reason.pixels[i] == pixel_reason::ok)
+                out.reason.pixels[i] = pixel_reason::no_data;
+            continue;
+        }
+        float& d = out.depth_m.pixels[i];
+        if (!std::isfinite(d)) continue;
+        double c = static_cast<double>(d) - per_rad * static_cast<double>(delta);
+        c -= range * std::floor(c / range); // within the unambiguous range [0, c / 2 f_g)
+        d = static_cast<float>(c);
+    }
+    out.calibration_applied.push_back("each pixel's fixed-pattern phase removed from its depth");
+}
+
 inline double seconds_since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -225,7 +288,15 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
                            std::to_string(cap.intensity.width) + " but the raw planes " +
                            std::to_string(cap.raw.planes) + " x " + std::to_string(cap.raw.height) +
                            " x " + std::to_string(cap.raw.width));
-    const plan_roles roles = find_roles(meta);
+    plan_roles roles = find_roles(meta);
+    if (options.calibration && options.calibration->method == calibration_method::rig_model &&
+        calibration_mismatch(options.calibration->plan, meta).empty()) {
+        // The roles are the calibration plan's: a sweep's capture offsets every subframe by a
+        // common phase and frequency, which the rig model's fit takes as programmed.
+        capture_meta nominal = meta;
+        nominal.subframes = options.calibration->plan.subframes;
+        roles = find_roles(nominal);
+    }
     if (!roles.plan) throw domain_error(roles.plan_problem);
     if (!(options.min_snr >= 0) || !(options.max_speed_mps > 0))
         throw domain_error("min_snr must be >= 0 and max_speed_mps > 0");
@@ -236,6 +307,22 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     reconstruction out;
     out.plan = *roles.plan;
     out.requested = options.estimator;
+    const calibration* cal = options.calibration;
+    if (cal) {
+        const std::string why = calibration_mismatch(cal->plan, meta);
+        if (!why.empty())
+            throw calibration_error("the calibration (" + std::string(to_string(cal->method)) +
+                                    ", " + cal->created_utc +
+                                    ") does not belong to this capture: " + why);
+        if (cal->fixed_pattern_rad.width != meta.width ||
+            cal->fixed_pattern_rad.height != meta.height)
+            throw calibration_error("the calibration's fixed-pattern map is " +
+                                    std::to_string(cal->fixed_pattern_rad.width) + " x " +
+                                    std::to_string(cal->fixed_pattern_rad.height) +
+                                    ", the capture " + std::to_string(meta.width) + " x " +
+                                    std::to_string(meta.height));
+    }
+    const bool rig_calibrated = cal && cal->method == calibration_method::rig_model;
 
     // ---- which estimator ------------------------------------------------------------------
     const auto ratio_check = check_closed_form(meta, roles, false);
@@ -253,7 +340,11 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     };
     switch (options.estimator) {
     case estimator_kind::automatic:
-        if (quad_check.exact) {
+        if (rig_calibrated) {
+            // the closed forms hold for sinusoids; the calibrated rig has harmonics
+            out.used = estimator_kind::fit;
+            out.choice = "model fit: the calibration's rig model (harmonics, exposure)";
+        } else if (quad_check.exact) {
             out.used = estimator_kind::quadrature;
             out.choice = quad_check.reason;
         } else if (ratio_check.exact) {
@@ -289,6 +380,9 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         out.choice = "requested";
         break;
     }
+    if (rig_calibrated && out.used != estimator_kind::fit)
+        out.warnings.push_back("the closed forms do not use the calibration's harmonics and "
+                               "exposure; only its static offsets and fixed pattern are applied");
     if (out.used == estimator_kind::fit && meta.subframes.size() < 3)
         throw domain_error("the model fit needs at least 3 subframes; the capture has " +
                            std::to_string(meta.subframes.size()));
@@ -335,6 +429,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
             saturation[u] = detail::demultiplexed(layout, meta, saturation_raw, j, false);
     }
     out.seconds.demultiplex = detail::seconds_since(stage);
+    if (rig_calibrated) detail::subtract_reference_leak(*cal, meta, roles, used, values, out);
 
     // ---- noise: var(A - B) of every used measurement -------------------------------------
     stage = clock::now();
@@ -418,8 +513,11 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     const double t_ref = meta.reference_time_s;
     // the nominal fundamentals g_1 c_1 scale every A - B of the model
     const double gain =
-        (meta.illumination_harmonics.empty() ? 1.0 : meta.illumination_harmonics[0].amplitude) *
-        (meta.sensor_harmonics.empty() ? 1.0 : meta.sensor_harmonics[0].amplitude);
+        rig_calibrated
+            ? 1.0
+            : (meta.illumination_harmonics.empty() ? 1.0
+                                                   : meta.illumination_harmonics[0].amplitude) *
+                  (meta.sensor_harmonics.empty() ? 1.0 : meta.sensor_harmonics[0].amplitude);
     if (!(gain > 0) || !std::isfinite(gain))
         throw domain_error(
             "the fundamental amplitudes of \"illumination.harmonics\" and \"sensor_harmonics\" "
@@ -431,9 +529,18 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
 
     std::optional<pixel_fitter<harmonic_series, harmonic_series>> fitter;
     if (fitting) {
-        const measurement_model<harmonic_series, harmonic_series> model{
-            meta.illumination_hz, T, harmonic_series{meta.sensor_harmonics, 0.0},
-            harmonic_series{meta.illumination_harmonics, 0.0}, 1.0};
+        const measurement_model<harmonic_series, harmonic_series> model =
+            rig_calibrated
+                ? detail::rig_forward_model(meta.illumination_hz, cal->rig.exposure_s,
+                                            cal->rig.correlation_harmonics)
+                : measurement_model<harmonic_series, harmonic_series>{
+                      meta.illumination_hz, T, harmonic_series{meta.sensor_harmonics, 0.0},
+                      harmonic_series{meta.illumination_harmonics, 0.0}, 1.0};
+        if (rig_calibrated)
+            out.calibration_applied.push_back(
+                "the model fit uses the calibration's " +
+                std::to_string(cal->rig.correlation_harmonics.size()) +
+                " correlation harmonics and its exposure");
         std::vector<exposure_window> windows;
         for (const auto& s : meta.subframes)
             windows.push_back(model.window(s.sensor_frequency_hz, s.phase_rad, s.start_s));
@@ -632,6 +739,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         }
     });
 
+    if (cal) detail::remove_fixed_pattern(*cal, meta, out);
     for (std::size_t i = 0; i < npix; ++i) {
         const auto r = out.reason.pixels[i];
         ++out.counts[static_cast<std::size_t>(r)];

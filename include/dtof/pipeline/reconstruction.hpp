@@ -59,6 +59,8 @@ struct reconstruction : velocity_depth_maps {
     estimator_kind used = estimator_kind::automatic;
     std::string choice;                ///< why this estimator
     std::vector<std::string> warnings; ///< assumptions the chosen estimator violates
+    /// What the calibration changed, empty without one.
+    std::vector<std::string> calibration_applied;
     /// Options that were asked for but could not be applied, and why.
     std::vector<std::string> not_applied;
     frequency_plan plan{};
