@@ -6,6 +6,7 @@
 // against the geometry of the rendered targets.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include <doctest/doctest.h>
@@ -58,7 +59,8 @@ capture_meta programmed(const hidden_rig& r) {
 }
 
 /// A fronto-parallel plate at z [m] moving at v [m/s] towards the camera.
-capture render(const hidden_rig& r, const capture_meta& meta, double z, double v) {
+capture render(const hidden_rig& r, const capture_meta& meta, double z, double v,
+               double tilt_m_per_px = 0.0) {
     const measurement_model<harmonic_series, harmonic_series> model{
         meta.illumination_hz, meta.exposure_s * (1.0 + r.eps), r.sensor, r.light, 1e9};
     capture c;
@@ -72,7 +74,7 @@ capture render(const hidden_rig& r, const capture_meta& meta, double z, double v
         for (int y = 0; y < r.height; ++y)
             for (int x = 0; x < r.width; ++x) {
                 const std::size_t i = static_cast<std::size_t>(y * r.width + x);
-                const double d = z * r.ray(x, y), vr = v; // radial speed along a near-axis ray
+                const double d = (z + tilt_m_per_px * (x + 0.5 - 0.5 * r.width)) * r.ray(x, y), vr = v;
                 const exposure_window w{s.sensor_frequency_hz, s.phase_rad + r.delay_rad[i],
                                         s.start_s, model.exposure_s};
                 const auto b =
@@ -112,6 +114,7 @@ TEST_CASE(
     "a calibration fitted on a sweep corrects depth and velocity over 0.2-4.8 m and +-30 m/s") {
     const hidden_rig r;
     const capture_meta meta = programmed(r);
+    const double tilt = std::getenv("DTOF_TILT") ? std::atof(std::getenv("DTOF_TILT")) : 0.0;
     // the sweep: 8 phase offsets x {0, +4, -4} Hz of a static plate at 1.25 m
     std::vector<capture> sweep;
     for (double df : {0.0, 4.0, -4.0})
@@ -121,16 +124,19 @@ TEST_CASE(
                 s.sensor_frequency_hz += df;
                 s.phase_rad = std::fmod(s.phase_rad + two_pi * k / 8, two_pi);
             }
-            sweep.push_back(render(r, m, 1.25, 0.0));
+            sweep.push_back(render(r, m, 1.25, 0.0, tilt));
         }
     image_buffer<float> target(r.width, r.height);
     for (int y = 0; y < r.height; ++y)
         for (int x = 0; x < r.width; ++x)
-            target(x, y) = static_cast<float>(1.25 * r.ray(x, y));
+            target(x, y) = static_cast<float>((1.25 + tilt * (x + 0.5 - 0.5 * r.width)) * r.ray(x, y));
     calibrate_options co;
     co.threads = 1;
     const calibration cal = calibrate(sweep, target.view(), co);
     CHECK(cal.steps.size() == 24);
+    for (const auto& st : cal.steps) MESSAGE("DBG step " << st.phase_offset_rad << " " << st.frequency_offset_hz << ": " << st.depth_rms_m << " " << st.velocity_rms_mps << " unc " << st.uncalibrated_depth_rms_m << " " << st.uncalibrated_velocity_rms_mps);
+    for (const auto& h : cal.rig.reference_leak) MESSAGE("DBG leak " << h.amplitude << " " << h.phase_rad);
+    MESSAGE("DBG T " << cal.rig.exposure_s);
 
     double worst_depth = 0, worst_velocity = 0, raw_depth = 0;
     int judged = 0, sparse = 0;

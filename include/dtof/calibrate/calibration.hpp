@@ -83,8 +83,8 @@ struct calibration_residuals {
 struct rig_model_parameters {
     /// The correlation of illumination and sensor, harmonic by harmonic:
     /// coefficient k - 1 is (amplitude, phase) of g_k c_k relative to the
-    /// fundamental's, so the first is (1, 0). The reconstruction uses them as
-    /// the sensor's harmonics with unit illumination harmonics.
+    /// fundamental's, so the first is (1, 0). The reconstruction's model fit gives
+    /// both signals amplitudes sqrt|A_k| (the sensor the phase): the products are A_k.
     std::vector<harmonic> correlation_harmonics{{1.0, 0.0}};
     double exposure_s = 0.0; ///< the exposure the rig really integrates [s]
     /// The static offset: harmonic k of the sensor reference integrated

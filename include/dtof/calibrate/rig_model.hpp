@@ -45,6 +45,9 @@ struct rig_model_options {
     int iterations = 6;       ///< alternations of shared and per-pixel fits
     int subset_pixels = 2048; ///< pixels the shared parameters are fitted on
     bool fit_exposure = true; ///< fit the exposure error (else the programmed T)
+    /// Harmonics of the reference's leak of constant light; -1: as many as the
+    /// sweep's P distinct phase steps separate, below P / 2 (and at most `harmonics`).
+    int leak_harmonics = -1;
 };
 
 /// What fit_rig_model determined.
@@ -61,13 +64,21 @@ struct rig_model_fit {
 
 namespace detail {
 
-/// The forward model of a rig: correlation harmonics as the sensor's, the
-/// light as unit harmonics (so that harmonic k's product is A_k).
+/// The forward model of a rig from its correlation harmonics A_k: both
+/// signals get harmonic amplitudes sqrt|A_k| (the sensor also the phase), so
+/// that every matched product is A_k and the unmatched ones (k != l, which
+/// integrate to ~1e-5 of the signal) stay of the size a real rig's have.
+/// Unit light harmonics would make those cross terms as large as the
+/// fundamental's, a static offset of ~1e-5: centimetres per second.
 inline measurement_model<harmonic_series, harmonic_series>
 rig_forward_model(double illumination_hz, double exposure_s,
                   const std::vector<harmonic>& correlation) {
-    harmonic_series sensor{correlation, 0.0};
-    harmonic_series light{std::vector<harmonic>(correlation.size(), harmonic{1.0, 0.0}), 0.0};
+    harmonic_series sensor{{}, 0.0}, light{{}, 0.0};
+    for (const harmonic& h : correlation) {
+        const double a = std::sqrt(std::max(h.amplitude, 0.0));
+        sensor.coefficients.push_back({a, h.phase_rad});
+        light.coefficients.push_back({a, 0.0});
+    }
     return {illumination_hz, exposure_s, sensor, light, 1.0};
 }
 
@@ -79,8 +90,8 @@ struct rig_reading {
 
 class rig_model_problem {
   public:
-    rig_model_problem(std::span<const sweep_frame> sweep, int harmonics)
-        : sweep_(sweep), K_(harmonics) {
+    rig_model_problem(std::span<const sweep_frame> sweep, int harmonics, int leak_harmonics)
+        : sweep_(sweep), K_(harmonics), Kl_(leak_harmonics) {
         const capture_meta& m = sweep.front().meta;
         f_g_ = m.illumination_hz;
         for (std::size_t n = 0; n < sweep.size(); ++n)
@@ -91,7 +102,8 @@ class rig_model_problem {
     std::size_t reading_count() const { return readings_.size(); }
     /// Columns of the basis: 2 K correlation harmonics, then 2 K harmonics of
     /// the reference's leak of constant light.
-    std::size_t columns() const { return static_cast<std::size_t>(4 * K_); }
+    std::size_t columns() const { return static_cast<std::size_t>(2 * K_ + 2 * Kl_); }
+    int leak_harmonics() const { return Kl_; }
     int harmonics() const { return K_; }
     double illumination_hz() const { return f_g_; }
 
@@ -124,6 +136,7 @@ class rig_model_problem {
                 // phase pi / 2 on the sensor: cos(x + pi / 2) = -sin(x)
                 out[r * nq + q] = gd * std::cos(a - b);
                 out[r * nq + q + 1] = -gd * std::sin(a - b);
+                if (k > Kl_) continue;
                 const double gl = detail::window_gain(kd * f_j * T, 0.0, T);
                 out[r * nq + static_cast<std::size_t>(2 * K_) + q] = gl * std::cos(a);
                 out[r * nq + static_cast<std::size_t>(2 * K_) + q + 1] = -gl * std::sin(a);
@@ -162,7 +175,7 @@ class rig_model_problem {
 
   private:
     std::span<const sweep_frame> sweep_;
-    int K_;
+    int K_, Kl_;
     double f_g_ = 0.0;
     std::vector<rig_reading> readings_;
 };
@@ -265,7 +278,20 @@ inline rig_model_fit fit_rig_model(std::span<const sweep_frame> sweep,
     const int W = m0.width, H = m0.height;
     require_size(target_depth_m, W, H, "fit_rig_model: the target depth map");
     const std::size_t npix = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
-    const detail::rig_model_problem pb(sweep, options.harmonics);
+    // The leak does not depend on the target's distance, only on the sensor's phase, so
+    // harmonics k and P - k of it look alike over P phase steps: fit those below P / 2.
+    int leak = options.leak_harmonics;
+    if (leak < 0) {
+        std::vector<double> phases;
+        for (const auto& f : sweep) {
+            const double p = f.step.phase_offset_rad;
+            if (std::none_of(phases.begin(), phases.end(),
+                             [&](double q) { return std::fabs(std::remainder(p - q, two_pi)) < 1e-6; }))
+                phases.push_back(p);
+        }
+        leak = std::min(options.harmonics, (static_cast<int>(phases.size()) - 1) / 2);
+    }
+    const detail::rig_model_problem pb(sweep, options.harmonics, std::max(leak, 0));
     const int K = options.harmonics;
     const std::size_t nq = pb.columns();
     std::vector<double> x(nq, 0.0);
@@ -415,7 +441,7 @@ inline rig_model_fit fit_rig_model(std::span<const sweep_frame> sweep,
         out.parameters.correlation_harmonics.push_back({std::hypot(re, im), std::atan2(im, re)});
     }
     // per unit light, the homodyne magnitude is T / 2 (the fundamental's window)
-    for (int k = 0; k < K; ++k) {
+    for (int k = 0; k < pb.leak_harmonics(); ++k) {
         const double re = x[static_cast<std::size_t>(2 * K + 2 * k)] / (0.5 * T);
         const double im = x[static_cast<std::size_t>(2 * K + 2 * k + 1)] / (0.5 * T);
         out.parameters.reference_leak.push_back({std::hypot(re, im), std::atan2(im, re)});
