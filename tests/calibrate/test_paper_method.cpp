@@ -1,7 +1,10 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -117,6 +120,14 @@ struct sensor_rig {
         return d;
     }
 };
+
+// The 3-subframe plan of the paper (heterodyne psi = 0, homodyne psi = 0 and pi/2):
+// the same frames without the heterodyne psi = pi/2 subframe.
+sweep_frame without_h90(sweep_frame f) {
+    f.meta.subframes.erase(f.meta.subframes.begin() + h90);
+    f.values.erase(f.values.begin() + h90);
+    return f;
+}
 
 const sensor_rig& the_rig() {
     static const sensor_rig r;
@@ -433,4 +444,90 @@ TEST_CASE("paper method: sweeps that cannot be fitted are refused") {
     } catch (const calibration_error& e) {
         CHECK(std::string(e.what()).find("target depth map is 15 x 12") != std::string::npos);
     }
+}
+
+TEST_CASE("paper method: the 3-subframe plan and the ratio estimator") {
+    std::vector<sweep_frame> sweep;
+    for (const auto& f : the_sweep())
+        sweep.push_back(without_h90(f));
+    const paper_fit fit = fit_paper_calibration(sweep, the_rig().target_depth().view());
+    REQUIRE(fit.parameters.static_offsets.size() == 1);
+    CHECK(fit.parameters.static_offsets[0].subframe == 0);
+    // moving targets at depths away from the zero crossings of m0 (|cos phi| > 0.3
+    // everywhere: the ratio h0 / m0 is usable)
+    stats before, after;
+    for (double v : {-30.0, -10.0, 3.0, 20.0})
+        for (double d : {0.4, 1.7, 2.9, 4.1}) {
+            const auto readings = render(
+                the_rig(), [&](int x, int y) { return d + 0.01 * x + 0.007 * y; }, v);
+            image_buffer<float> h(W, H), a0(W, H), a90(W, H);
+            for (int y = 0; y < H; ++y)
+                for (int x = 0; x < W; ++x) {
+                    const auto& r = readings[static_cast<std::size_t>(y * W + x)];
+                    h(x, y) = static_cast<float>(r[h0]);
+                    a0(x, y) = static_cast<float>(r[m0]);
+                    a90(x, y) = static_cast<float>(r[m90]);
+                }
+            image_buffer<float> raw(W, H), cal(W, H);
+            for (int y = 0; y < H; ++y)
+                for (int x = 0; x < W; ++x)
+                    raw(x, y) = static_cast<float>(velocity_of_ratio(plan, h(x, y) / a0(x, y)));
+            apply_paper_static_offsets(fit.parameters, 0, h.view(), a0.view(), a90.view());
+            for (int y = 0; y < H; ++y)
+                for (int x = 0; x < W; ++x)
+                    cal(x, y) = static_cast<float>(velocity_of_ratio(plan, h(x, y) / a0(x, y)));
+            apply_paper_response(fit.parameters, plan.illumination_hz(), {}, cal.view());
+            for (int y = 0; y < H; ++y)
+                for (int x = 0; x < W; ++x) {
+                    const double phi = homodyne_phase(a0(x, y), a90(x, y)).phase_rad;
+                    if (std::fabs(std::cos(phi)) <= 0.3) continue;
+                    before.add(raw(x, y) - v);
+                    after.add(cal(x, y) - v);
+                }
+        }
+    MESSAGE("ratio plan, moving velocity error worst (rms): before "
+            << before.worst << " m/s (" << before.rms() << "), after " << after.worst << " m/s ("
+            << after.rms() << "), " << after.n << " targets");
+    // measured: 1.061 m/s (1.000 rms) before, 0.154 m/s (0.084) after
+    CHECK(before.worst > 0.9);
+    CHECK(after.worst < 0.19);
+    CHECK(after.rms() < 0.11);
+}
+
+TEST_CASE("paper method: valid masks, variances and uncalibrated pixels") {
+    auto sweep = the_sweep();
+    const double sigma = 50.0;
+    for (auto& f : sweep) {
+        f.valid.assign(4, image_buffer<std::uint8_t>(W, H, 1));
+        f.variance.assign(4, image_buffer<float>(W, H, static_cast<float>(sigma * sigma)));
+        f.valid[m90](3, 2) = 0; // pixel (3, 2) never valid
+    }
+    const paper_fit fit = fit_paper_calibration(sweep, the_rig().target_depth().view());
+    CHECK(fit.residuals.pixels == static_cast<std::size_t>(W * H - 1));
+    CHECK(std::isnan(fit.parameters.doppler_gain(3, 2)));
+    CHECK(std::isnan(fit.fixed_pattern_rad(3, 2)));
+    CHECK(std::isnan(fit.residuals.rms_map(3, 2)));
+    // equal variances: the normalised RMS is the phasor error over sigma
+    CHECK(fit.residuals.normalised_rms ==
+          doctest::Approx(fit.residuals.rms_e / sigma).epsilon(1e-6));
+    image_buffer<float> depth(W, H, 1.0f), velocity(W, H, 2.0f);
+    depth(0, 0) = std::numeric_limits<float>::quiet_NaN();
+    apply_paper_response(fit.parameters, plan.illumination_hz(), depth.view(), velocity.view());
+    CHECK(std::isnan(depth(0, 0)));
+    CHECK(std::isnan(depth(3, 2)));
+    CHECK(std::isnan(velocity(3, 2)));
+    CHECK(std::isfinite(depth(1, 0)));
+    CHECK(velocity(1, 0) == doctest::Approx(2.0 * fit.parameters.doppler_gain(1, 0)));
+    // a depth in the second ambiguity interval stays in it
+    image_buffer<float> far(W, H, static_cast<float>(1.0 + plan.unambiguous_range_m()));
+    apply_paper_response(fit.parameters, plan.illumination_hz(), far.view(), {});
+    CHECK(far(1, 0) >= plan.unambiguous_range_m());
+    CHECK(far(1, 0) == doctest::Approx(depth(1, 0) + plan.unambiguous_range_m()).epsilon(1e-6));
+    // no table for a subframe that is not heterodyne
+    image_buffer<float> h(W, H);
+    CHECK_THROWS_AS(apply_paper_static_offsets(fit.parameters, m0, h.view(), h.view(), h.view()),
+                    calibration_error);
+    image_buffer<float> small(W - 1, H);
+    CHECK_THROWS_AS(apply_paper_response(fit.parameters, plan.illumination_hz(), small.view(), {}),
+                    calibration_error);
 }
