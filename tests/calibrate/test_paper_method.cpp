@@ -398,6 +398,33 @@ TEST_CASE("paper method: depths between the 8 phase steps") {
     }
 }
 
+TEST_CASE("paper method: 16 phase steps leave the polynomial's own limit") {
+    // with 16 steps no gap is left for the polynomial to extrapolate across; what
+    // remains is the wiggle a fifth-order polynomial cannot follow. Measured over
+    // 0.2 .. 4.8 m: 49.8 mm worst (28.6 rms) after, 122.1 mm (56.9) before; 32
+    // steps give the same (48.6 mm, 28.7)
+    const auto sweep = the_rig().sweep(16);
+    const paper_fit fit = fit_paper_calibration(sweep, the_rig().target_depth().view());
+    stats before, after;
+    for (int i = 0; i <= 23; ++i) {
+        const double d = 0.2 + 0.2 * i;
+        const auto readings = render(
+            the_rig(), [&](int, int) { return d; }, 0.0);
+        const maps raw = reconstruct(readings, nullptr);
+        const maps cal = reconstruct(readings, &fit);
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x) {
+                before.add(depth_error(raw.depth(x, y), d));
+                after.add(depth_error(cal.depth(x, y), d));
+            }
+    }
+    MESSAGE("16 steps, static depth error worst (rms): before "
+            << before.worst * 1e3 << " mm (" << before.rms() * 1e3 << "), after "
+            << after.worst * 1e3 << " mm (" << after.rms() * 1e3 << ")");
+    CHECK(after.worst < 0.06);
+    CHECK(after.rms() < 0.035);
+}
+
 TEST_CASE("paper method: sweeps that cannot be fitted are refused") {
     const sensor_rig& r = the_rig();
     const auto depth = r.target_depth();
