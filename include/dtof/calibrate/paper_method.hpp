@@ -37,7 +37,6 @@
 #include "../estimate/phase.hpp"
 #include "../estimate/quadrature.hpp"
 #include "../estimate/ratio.hpp"
-#include "../pipeline/calibrate.hpp"
 #include "../pipeline/roles.hpp"
 #include "calibration.hpp"
 #include "error.hpp"
