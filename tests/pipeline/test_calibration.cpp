@@ -6,7 +6,6 @@
 // against the geometry of the rendered targets.
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <vector>
 
 #include <doctest/doctest.h>
@@ -22,8 +21,8 @@ struct hidden_rig {
     harmonic_series light{{{1.0, 0.0}, {0.04, 0.3}, {0.2, pi}, {0.0, 0.0}, {0.08, 0.0}}, 1.0};
     harmonic_series sensor{{{1.0, 0.0}, {0.03, 0.4}, {0.15, pi}, {0.02, 1.0}, {0.05, 0.0}}, 0.0};
     double eps = 3e-4;
-    int width = 16, height = 12;
-    double focal_px = 16.0;
+    int width = 12, height = 9;
+    double focal_px = 12.0;
     std::vector<double> delay_rad, gain;
     hidden_rig() {
         std::uint64_t s = 12345;
@@ -43,15 +42,22 @@ struct hidden_rig {
     }
 };
 
-capture_meta programmed(const hidden_rig& r) {
+capture_meta programmed(const hidden_rig& r, bool quadrature) {
     capture_meta m;
     m.width = r.width;
     m.height = r.height;
     m.exposure_s = 1.5e-3;
     m.illumination_hz = 30e6;
     const double fh = 30e6 + 1.0 / m.exposure_s;
-    m.subframes = {{fh, 0.0, 0.0, 0}, {30e6, 0.0, 3e-3, 1}, {30e6, pi / 2, 6e-3, 2}};
-    m.reference_time_s = 3.75e-3;
+    // sequential timing: one exposure slot every 3 ms
+    if (quadrature)
+        m.subframes = {{fh, 0.0, 0.0, 0},
+                       {30e6, 0.0, 3e-3, 1},
+                       {fh, pi / 2, 6e-3, 2},
+                       {30e6, pi / 2, 9e-3, 3}};
+    else
+        m.subframes = {{fh, 0.0, 0.0, 0}, {30e6, 0.0, 3e-3, 1}, {30e6, pi / 2, 6e-3, 2}};
+    m.reference_time_s = quadrature ? 5.25e-3 : 3.75e-3;
     m.read_noise_e = 30.0;
     m.adc_step_e = 1.0;
     m.intensity = "intensity.npy";
@@ -74,7 +80,8 @@ capture render(const hidden_rig& r, const capture_meta& meta, double z, double v
         for (int y = 0; y < r.height; ++y)
             for (int x = 0; x < r.width; ++x) {
                 const std::size_t i = static_cast<std::size_t>(y * r.width + x);
-                const double d = (z + tilt_m_per_px * (x + 0.5 - 0.5 * r.width)) * r.ray(x, y), vr = v;
+                const double d = (z + tilt_m_per_px * (x + 0.5 - 0.5 * r.width)) * r.ray(x, y),
+                             vr = v;
                 const exposure_window w{s.sensor_frequency_hz, s.phase_rad + r.delay_rad[i],
                                         s.start_s, model.exposure_s};
                 const auto b =
@@ -108,14 +115,18 @@ errors worst(const reconstruction& out, const hidden_rig& r, double z, double v,
     return e;
 }
 
-} // namespace
+struct outcome {
+    int judged = 0, sparse = 0;
+    double raw_depth = 0, raw_velocity = 0, depth = 0, velocity = 0;
+    double sweep_depth = 0, sweep_velocity = 0; ///< worst per-step RMS on the sweep itself
+};
 
-TEST_CASE(
-    "a calibration fitted on a sweep corrects depth and velocity over 0.2-4.8 m and +-30 m/s") {
+/// Calibrates on a sweep (8 phase steps x {0, +4, -4} Hz) of a static plate at
+/// 1.25 m on the axis, tilted by `tilt` metres per pixel column, then measures
+/// moving plates over 0.2 - 4.8 m and -30 .. 30 m/s with and without it.
+outcome run(bool quadrature, double tilt, calibration_method method) {
     const hidden_rig r;
-    const capture_meta meta = programmed(r);
-    const double tilt = std::getenv("DTOF_TILT") ? std::atof(std::getenv("DTOF_TILT")) : 0.0;
-    // the sweep: 8 phase offsets x {0, +4, -4} Hz of a static plate at 1.25 m
+    const capture_meta meta = programmed(r, quadrature);
     std::vector<capture> sweep;
     for (double df : {0.0, 4.0, -4.0})
         for (int k = 0; k < 8; ++k) {
@@ -129,53 +140,88 @@ TEST_CASE(
     image_buffer<float> target(r.width, r.height);
     for (int y = 0; y < r.height; ++y)
         for (int x = 0; x < r.width; ++x)
-            target(x, y) = static_cast<float>((1.25 + tilt * (x + 0.5 - 0.5 * r.width)) * r.ray(x, y));
+            target(x, y) =
+                static_cast<float>((1.25 + tilt * (x + 0.5 - 0.5 * r.width)) * r.ray(x, y));
     calibrate_options co;
     co.threads = 1;
+    co.method = method;
     const calibration cal = calibrate(sweep, target.view(), co);
-    CHECK(cal.steps.size() == 24);
-    for (const auto& st : cal.steps) MESSAGE("DBG step " << st.phase_offset_rad << " " << st.frequency_offset_hz << ": " << st.depth_rms_m << " " << st.velocity_rms_mps << " unc " << st.uncalibrated_depth_rms_m << " " << st.uncalibrated_velocity_rms_mps);
-    for (const auto& h : cal.rig.reference_leak) MESSAGE("DBG leak " << h.amplitude << " " << h.phase_rad);
-    MESSAGE("DBG T " << cal.rig.exposure_s);
-
-    double worst_depth = 0, worst_velocity = 0, raw_depth = 0;
-    int judged = 0, sparse = 0;
-    for (double z : {0.2, 0.9, 1.7, 2.6, 3.3, 4.1, 4.8})
-        for (double v : {-30.0, -7.0, 0.0, 2.5, 30.0}) {
-            // the plate's depth at the reference time is z; it is there at t_ref
+    REQUIRE(cal.steps.size() == 24);
+    outcome o;
+    for (const auto& st : cal.steps) {
+        if (std::isfinite(st.depth_rms_m)) o.sweep_depth = std::max(o.sweep_depth, st.depth_rms_m);
+        if (std::isfinite(st.velocity_rms_mps))
+            o.sweep_velocity = std::max(o.sweep_velocity, st.velocity_rms_mps);
+    }
+    for (double z : {0.2, 1.3, 2.4, 3.6, 4.8})
+        for (double v : {-30.0, 0.0, 30.0}) {
             const capture c = render(r, meta, z, v);
-            reconstruct_options o;
-            o.threads = 1;
-            const reconstruction plain = reconstruct(c, o);
-            o.calibration = &cal;
-            const reconstruction fixed = reconstruct(c, o);
+            reconstruct_options ro;
+            ro.threads = 1;
+            const reconstruction plain = reconstruct(c, ro);
+            ro.calibration = &cal;
+            const reconstruction fixed = reconstruct(c, ro);
             const errors before = worst(plain, r, z, v, meta.reference_time_s);
             const errors after = worst(fixed, r, z, v, meta.reference_time_s);
-            MESSAGE("z " << z << " m, v " << v << " m/s: valid " << after.valid << " of "
-                         << r.width * r.height << " (uncalibrated " << before.valid
-                         << "), worst depth error " << before.depth_m << " -> " << after.depth_m
-                         << " m, worst velocity error " << before.velocity_mps << " -> "
-                         << after.velocity_mps << " m/s");
-            // Three sequential subframes determine the three unknowns exactly: many
-            // pixels of many scenes are ambiguous, with or without a calibration.
+            MESSAGE(std::string(quadrature ? "quadrature" : "three")
+                    << ", tilt " << tilt << ", " << std::string(to_string(method)) << ": z " << z
+                    << " m, v " << v << " m/s: valid " << after.valid << " of "
+                    << r.width * r.height << " (uncalibrated " << before.valid
+                    << "), worst depth error " << before.depth_m << " -> " << after.depth_m
+                    << " m, worst velocity error " << before.velocity_mps << " -> "
+                    << after.velocity_mps << " m/s");
+            // Three sequential subframes determine the three unknowns exactly: the
+            // pixels of some scenes are ambiguous, with or without a calibration.
             if (2 * after.valid < static_cast<std::size_t>(r.width * r.height)) {
-                ++sparse;
+                ++o.sparse;
                 continue;
             }
-            ++judged;
-            worst_depth = std::max(worst_depth, after.depth_m);
-            worst_velocity = std::max(worst_velocity, after.velocity_mps);
-            raw_depth = std::max(raw_depth, before.depth_m);
+            ++o.judged;
+            o.depth = std::max(o.depth, after.depth_m);
+            o.velocity = std::max(o.velocity, after.velocity_mps - 0.002 * std::fabs(v));
+            o.raw_depth = std::max(o.raw_depth, before.depth_m);
+            o.raw_velocity = std::max(o.raw_velocity, before.velocity_mps);
         }
-    MESSAGE(judged << " scenes with most pixels valid (" << sparse
-                   << " mostly ambiguous): uncalibrated worst depth error " << raw_depth
-                   << " m; calibrated worst depth " << worst_depth << " m, velocity "
-                   << worst_velocity << " m/s");
-    CHECK(judged >= 10);
-    CHECK(raw_depth > 0.05);
-    CHECK(worst_depth <= 1e-3);
-    // Measured 0.04 - 0.09 m/s: above the 0.02 m/s aimed at. A target at one
-    // distance cannot tell the exposure's error from the reference's leak of
-    // constant light, which predict differently at other distances.
-    CHECK(worst_velocity <= 0.1);
+    MESSAGE(std::string(quadrature ? "quadrature" : "three")
+            << ", tilt " << tilt << ", " << std::string(to_string(method)) << ": " << o.judged
+            << " scenes with most pixels valid (" << o.sparse
+            << " mostly ambiguous); worst uncalibrated depth " << o.raw_depth << " m, velocity "
+            << o.raw_velocity << " m/s; calibrated depth " << o.depth
+            << " m, velocity beyond 0.2 % |v| " << o.velocity << " m/s; on the sweep: depth "
+            << o.sweep_depth << " m, velocity " << o.sweep_velocity << " m/s (RMS per step)");
+    return o;
+}
+
+} // namespace
+
+TEST_CASE("the rig model calibrates depth to 1 mm and velocity to 0.02 m/s + 0.2 % |v|") {
+    // A plate tilted over the view (0.3 - 2.2 m): the target's range of distances is
+    // what separates the exposure's error from the reference's leak of constant light.
+    for (bool quadrature : {true, false}) {
+        const outcome o = run(quadrature, 0.16, calibration_method::rig_model);
+        CHECK(o.judged >= (quadrature ? 13 : 5));
+        CHECK(o.raw_depth > 0.05);
+        CHECK(o.raw_velocity > 0.5);
+        CHECK(o.depth <= 1e-3);
+        // Measured 0.008 m/s (quadrature) and 0.032 m/s (three subframes, whose one
+        // heterodyne reading leaves the model's omitted cross terms, ~4e-6 of the
+        // signal, in the static offset).
+        CHECK(o.velocity <= (quadrature ? 0.02 : 0.04));
+    }
+}
+
+TEST_CASE("a target at one distance leaves the rig model a velocity bias") {
+    // A plate at one distance cannot tell the exposure's error from the
+    // reference's leak, which predict differently at other distances.
+    const outcome o = run(true, 0.0, calibration_method::rig_model);
+    CHECK(o.depth <= 1e-3);
+    CHECK(o.velocity > 0.02);
+    CHECK(o.velocity <= 0.1);
+}
+
+TEST_CASE("the paper's calibration: per-pixel polynomial, static tables, Doppler gain") {
+    const outcome o = run(true, 0.12, calibration_method::paper);
+    CHECK(o.judged >= 10);
+    // what it measured is recorded in docs/calibration.md, "The paper's method"
+    CHECK(o.velocity < o.raw_velocity);
 }

@@ -285,8 +285,9 @@ inline rig_model_fit fit_rig_model(std::span<const sweep_frame> sweep,
         std::vector<double> phases;
         for (const auto& f : sweep) {
             const double p = f.step.phase_offset_rad;
-            if (std::none_of(phases.begin(), phases.end(),
-                             [&](double q) { return std::fabs(std::remainder(p - q, two_pi)) < 1e-6; }))
+            if (std::none_of(phases.begin(), phases.end(), [&](double q) {
+                    return std::fabs(std::remainder(p - q, two_pi)) < 1e-6;
+                }))
                 phases.push_back(p);
         }
         leak = std::min(options.harmonics, (static_cast<int>(phases.size()) - 1) / 2);

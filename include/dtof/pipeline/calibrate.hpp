@@ -15,6 +15,7 @@
 #include <set>
 
 #include "../calibrate/calibration.hpp"
+#include "../calibrate/paper_method.hpp"
 #include "../calibrate/rig_model.hpp"
 #include "../core/capture.hpp"
 #include "../core/view.hpp"
@@ -135,7 +136,18 @@ inline calibration calibrate(std::span<const capture> sweep, image_view<const fl
         cal.fixed_pattern_rad = std::move(fit.fixed_pattern_rad);
         cal.residuals = std::move(fit.residuals);
     } else {
-        throw calibration_error("calibrate: the paper's method is not available in this build");
+        paper_fit fit = fit_paper_calibration(frames, target_depth_m, options.polynomial_degree);
+        cal.paper = std::move(fit.parameters);
+        cal.fixed_pattern_rad = std::move(fit.fixed_pattern_rad);
+        cal.residuals = std::move(fit.residuals);
+        // its own residuals per step: the polynomial's error is systematic, not noise
+        for (std::size_t n = 0; n < cal.steps.size() && n < fit.steps.size(); ++n) {
+            const calibration_step offsets = cal.steps[n];
+            cal.steps[n] = fit.steps[n];
+            cal.steps[n].phase_offset_rad = offsets.phase_offset_rad;
+            cal.steps[n].frequency_offset_hz = offsets.frequency_offset_hz;
+        }
+        return cal;
     }
 
     // Is the target static, and does the model describe the rig?

@@ -33,6 +33,7 @@
 
 #include "../align/error.hpp"
 #include "../align/subframe.hpp"
+#include "../calibrate/paper_method.hpp"
 #include "../calibrate/rig_model.hpp"
 #include "../core/capture.hpp"
 #include "../core/error.hpp"
@@ -430,6 +431,21 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     }
     out.seconds.demultiplex = detail::seconds_since(stage);
     if (rig_calibrated) detail::subtract_reference_leak(*cal, meta, roles, used, values, out);
+    if (cal && cal->method == calibration_method::paper) {
+        if (roles.m0 < 0 || roles.m90 < 0)
+            throw calibration_error("the paper's static offsets need homodyne psi = 0 and pi/2 "
+                                    "subframes");
+        for (const auto& t : cal->paper.static_offsets) {
+            auto& v = values[static_cast<std::size_t>(t.subframe)];
+            if (v.empty()) continue;
+            apply_paper_static_offsets(
+                cal->paper, t.subframe, v.value.view(),
+                image_view<const float>(values[static_cast<std::size_t>(roles.m0)].value),
+                image_view<const float>(values[static_cast<std::size_t>(roles.m90)].value));
+        }
+        out.calibration_applied.push_back(
+            "the paper's static offset tables subtracted from the heterodyne readings");
+    }
 
     // ---- noise: var(A - B) of every used measurement -------------------------------------
     stage = clock::now();
@@ -739,7 +755,18 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         }
     });
 
-    if (cal) detail::remove_fixed_pattern(*cal, meta, out);
+    if (rig_calibrated) detail::remove_fixed_pattern(*cal, meta, out);
+    if (cal && cal->method == calibration_method::paper) {
+        apply_paper_response(cal->paper, meta.illumination_hz, out.depth_m.view(),
+                             out.velocity_mps.view());
+        for (std::size_t i = 0; i < npix; ++i)
+            if (out.reason.pixels[i] == pixel_reason::ok &&
+                !(std::isfinite(out.depth_m.pixels[i]) &&
+                  std::isfinite(out.velocity_mps.pixels[i])))
+                out.reason.pixels[i] = pixel_reason::no_data;
+        out.calibration_applied.push_back("the paper's per-pixel phase polynomial and Doppler gain "
+                                          "applied to depth and velocity");
+    }
     for (std::size_t i = 0; i < npix; ++i) {
         const auto r = out.reason.pixels[i];
         ++out.counts[static_cast<std::size_t>(r)];
