@@ -62,23 +62,56 @@ struct rig_model_fit {
     std::vector<double> standard_errors;
 };
 
+namespace detail {} // namespace detail
+
+/// One of the two signals of a rig model (rig_forward_model): the sensor's
+/// carries the correlation harmonics A_k, the light's unit ones. Only matched
+/// harmonics of the two correlate, through their difference frequency: the
+/// rig model describes A_k, not the two waveforms, so it cannot predict the
+/// cross terms k != l or the sum-frequency terms (each ~1 / (2 pi f T) ~ 4e-6
+/// of the signal); leaving them out of the reconstruction as out of the
+/// calibration keeps the two consistent.
+struct rig_harmonics : harmonic_series {};
+
+/// The correlation integral of a rig model (see rig_harmonics): the
+/// difference-frequency term of `correlate` for every matched harmonic k.
+inline double correlate(const rig_harmonics& sensor, const rig_harmonics& light,
+                        double illumination_hz, const exposure_window& w, const received_light& s) {
+    const double T = w.exposure_s;
+    const double t_mid = w.midpoint_s();
+    const double f_j = w.sensor_frequency_hz;
+    const double f_g = illumination_hz;
+    const double rate = s.path_rate_mps / speed_of_light;
+    const double rx_cycles =
+        detail::frac(detail::fractional_cycles(f_g, t_mid) -
+                     detail::fractional_cycles(f_g, s.path_length_at(t_mid) / speed_of_light));
+    const double sensor_cycles = detail::fractional_cycles(f_j, t_mid);
+    double total = 0.0;
+    const std::size_t n = std::min(sensor.harmonic_count(), light.harmonic_count());
+    for (std::size_t k = 1; k <= n; ++k) {
+        const double c = sensor.amplitude(k) * light.amplitude(k);
+        if (c == 0.0) continue;
+        const double kd = static_cast<double>(k);
+        const double a =
+            two_pi * detail::frac(kd * sensor_cycles) + kd * w.phase_rad + sensor.phase(k);
+        const double b = two_pi * detail::frac(kd * rx_cycles) + light.phase(k);
+        const double shift_half = kd * pi * f_g * rate * T;
+        const double diff_cycles = detail::scaled_difference(kd, f_j, kd, f_g) * T;
+        total += 0.5 * s.amplitude * c * detail::window_gain(diff_cycles, shift_half, T) *
+                 std::cos(a - b);
+    }
+    return total;
+}
+
 namespace detail {
 
-/// The forward model of a rig from its correlation harmonics A_k: both
-/// signals get harmonic amplitudes sqrt|A_k| (the sensor also the phase), so
-/// that every matched product is A_k and the unmatched ones (k != l, which
-/// integrate to ~1e-5 of the signal) stay of the size a real rig's have.
-/// Unit light harmonics would make those cross terms as large as the
-/// fundamental's, a static offset of ~1e-5: centimetres per second.
-inline measurement_model<harmonic_series, harmonic_series>
+/// The forward model of a rig from its correlation harmonics A_k.
+inline measurement_model<rig_harmonics, rig_harmonics>
 rig_forward_model(double illumination_hz, double exposure_s,
                   const std::vector<harmonic>& correlation) {
-    harmonic_series sensor{{}, 0.0}, light{{}, 0.0};
-    for (const harmonic& h : correlation) {
-        const double a = std::sqrt(std::max(h.amplitude, 0.0));
-        sensor.coefficients.push_back({a, h.phase_rad});
-        light.coefficients.push_back({a, 0.0});
-    }
+    rig_harmonics sensor, light;
+    sensor.coefficients = correlation;
+    light.coefficients.assign(correlation.size(), harmonic{1.0, 0.0});
     return {illumination_hz, exposure_s, sensor, light, 1.0};
 }
 

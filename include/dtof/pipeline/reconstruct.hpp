@@ -544,22 +544,8 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
                                         : static_cast<int>(std::thread::hardware_concurrency()));
 
     std::optional<pixel_fitter<harmonic_series, harmonic_series>> fitter;
+    std::optional<pixel_fitter<rig_harmonics, rig_harmonics>> rig_fitter; ///< calibrated rig
     if (fitting) {
-        const measurement_model<harmonic_series, harmonic_series> model =
-            rig_calibrated
-                ? detail::rig_forward_model(meta.illumination_hz, cal->rig.exposure_s,
-                                            cal->rig.correlation_harmonics)
-                : measurement_model<harmonic_series, harmonic_series>{
-                      meta.illumination_hz, T, harmonic_series{meta.sensor_harmonics, 0.0},
-                      harmonic_series{meta.illumination_harmonics, 0.0}, 1.0};
-        if (rig_calibrated)
-            out.calibration_applied.push_back(
-                "the model fit uses the calibration's " +
-                std::to_string(cal->rig.correlation_harmonics.size()) +
-                " correlation harmonics and its exposure");
-        std::vector<exposure_window> windows;
-        for (const auto& s : meta.subframes)
-            windows.push_back(model.window(s.sensor_frequency_hz, s.phase_rad, s.start_s));
         fit_options fo;
         fo.max_speed_mps = options.max_speed_mps;
         // measurements are divided by each pixel's sigma, so unit noise fits them all
@@ -568,7 +554,26 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
             out.not_applied.push_back(
                 "the fit's noise test: without a noise model it accepts only solutions that "
                 "explain the data exactly, so noisy pixels come out not_converged");
-        fitter.emplace(model, std::move(windows), t_ref, fo);
+        auto windows_of = [&](const auto& model) {
+            std::vector<exposure_window> windows;
+            for (const auto& s : meta.subframes)
+                windows.push_back(model.window(s.sensor_frequency_hz, s.phase_rad, s.start_s));
+            return windows;
+        };
+        if (rig_calibrated) {
+            const auto model = detail::rig_forward_model(meta.illumination_hz, cal->rig.exposure_s,
+                                                         cal->rig.correlation_harmonics);
+            rig_fitter.emplace(model, windows_of(model), t_ref, fo);
+            out.calibration_applied.push_back(
+                "the model fit uses the calibration's " +
+                std::to_string(cal->rig.correlation_harmonics.size()) +
+                " correlation harmonics and its exposure");
+        } else {
+            const measurement_model<harmonic_series, harmonic_series> model{
+                meta.illumination_hz, T, harmonic_series{meta.sensor_harmonics, 0.0},
+                harmonic_series{meta.illumination_harmonics, 0.0}, 1.0};
+            fitter.emplace(model, windows_of(model), t_ref, fo);
+        }
     }
 
     constexpr float nan = std::numeric_limits<float>::quiet_NaN();
@@ -668,7 +673,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
                 y[k] /= scale;
                 var[k] /= scale * scale;
             }
-            const fit_result f = fitter->fit(y);
+            const fit_result f = rig_fitter ? rig_fitter->fit(y) : fitter->fit(y);
             switch (f.status) {
             case fit_status::ok:
                 break;
@@ -691,8 +696,9 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
             if (have_noise) {
                 for (double& v : var)
                     v = std::sqrt(v); // the noise std of each scaled measurement
-                const estimate_sigma sg = fit_sigma(
-                    fitter->model(), {f.amplitude, f.phase_ref_rad, f.doppler_shift_rad_s}, var);
+                const pixel_parameters at{f.amplitude, f.phase_ref_rad, f.doppler_shift_rad_s};
+                const estimate_sigma sg = rig_fitter ? fit_sigma(rig_fitter->model(), at, var)
+                                                     : fit_sigma(fitter->model(), at, var);
                 out.velocity_sigma_mps.pixels[i] = static_cast<float>(sg.velocity_mps);
                 out.depth_sigma_m.pixels[i] = static_cast<float>(sg.depth_m);
             } else if (out.noise.source == noise_source::exact) {
