@@ -6,6 +6,7 @@
 // against the geometry of the rendered targets.
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <vector>
 
 #include <doctest/doctest.h>
@@ -65,10 +66,14 @@ capture_meta programmed(const hidden_rig& r, bool quadrature) {
 }
 
 /// A fronto-parallel plate at z [m] moving at v [m/s] towards the camera.
+/// With `noise`, A - B gets Gaussian noise of its shot and read noise.
 capture render(const hidden_rig& r, const capture_meta& meta, double z, double v,
-               double tilt_m_per_px = 0.0) {
+               double tilt_m_per_px = 0.0, std::mt19937_64* noise = nullptr,
+               double electrons_per_unit = 1e9) {
     const measurement_model<harmonic_series, harmonic_series> model{
-        meta.illumination_hz, meta.exposure_s * (1.0 + r.eps), r.sensor, r.light, 1e9};
+        meta.illumination_hz, meta.exposure_s * (1.0 + r.eps), r.sensor, r.light,
+        electrons_per_unit};
+    std::normal_distribution<double> normal;
     capture c;
     c.meta = meta;
     const int J = static_cast<int>(meta.subframes.size());
@@ -87,7 +92,11 @@ capture render(const hidden_rig& r, const capture_meta& meta, double z, double v
                 const auto b =
                     model.buckets(w, received_light::colocated(r.gain[i] / (d * d), 0.0, d, vr,
                                                                meta.reference_time_s));
-                c.raw.plane(j)[i] = static_cast<float>(b.difference());
+                const double sd =
+                    noise ? std::sqrt(b.sum() + 2.0 * *meta.read_noise_e * *meta.read_noise_e)
+                          : 0.0;
+                c.raw.plane(j)[i] =
+                    static_cast<float>(b.difference() + (noise ? sd * normal(*noise) : 0.0));
                 c.intensity.plane(j)[i] = static_cast<float>(b.sum());
             }
     }
@@ -224,4 +233,105 @@ TEST_CASE("the paper's calibration: per-pixel polynomial, static tables, Doppler
     CHECK(o.judged >= 10);
     // what it measured is recorded in docs/calibration.md, "The paper's method"
     CHECK(o.velocity < o.raw_velocity);
+}
+
+namespace {
+
+/// A sweep of `repeats` x 8 phase steps x {0, +4, -4} Hz of the tilted plate with
+/// noise, about 1e5 electrons of A + B per pixel.
+std::vector<capture> noisy_sweep(const hidden_rig& r, const capture_meta& meta, int repeats,
+                                 std::uint64_t seed, double speed_mps = 0.0) {
+    std::mt19937_64 rng(seed);
+    std::vector<capture> sweep;
+    for (int rep = 0; rep < repeats; ++rep)
+        for (double df : {0.0, 4.0, -4.0})
+            for (int k = 0; k < 8; ++k) {
+                capture_meta m = meta;
+                for (auto& s : m.subframes) {
+                    s.sensor_frequency_hz += df;
+                    s.phase_rad = std::fmod(s.phase_rad + two_pi * k / 8, two_pi);
+                }
+                sweep.push_back(render(r, m, 1.25, speed_mps, 0.16, &rng, 6e7));
+            }
+    return sweep;
+}
+
+image_buffer<float> tilted_target(const hidden_rig& r) {
+    image_buffer<float> target(r.width, r.height);
+    for (int y = 0; y < r.height; ++y)
+        for (int x = 0; x < r.width; ++x)
+            target(x, y) =
+                static_cast<float>((1.25 + 0.16 * (x + 0.5 - 0.5 * r.width)) * r.ray(x, y));
+    return target;
+}
+
+struct rms_errors {
+    double depth_m = 0, velocity_mps = 0;
+};
+
+/// RMS over the valid pixels of a noise-free capture: what the calibration gets wrong.
+rms_errors rms(const reconstruction& out, const hidden_rig& r, double z, double v) {
+    double sd = 0, sv = 0;
+    int n = 0;
+    for (int y = 0; y < r.height; ++y)
+        for (int x = 0; x < r.width; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y * r.width + x);
+            if (out.reason.pixels[i] != pixel_reason::ok) continue;
+            sd += std::pow(out.depth_m.pixels[i] - z * r.ray(x, y), 2);
+            sv += std::pow(out.velocity_mps.pixels[i] - v, 2);
+            ++n;
+        }
+    return {n ? std::sqrt(sd / n) : 1e9, n ? std::sqrt(sv / n) : 1e9};
+}
+
+} // namespace
+
+TEST_CASE("with noise, the calibration's error shrinks as the sweep gets longer") {
+    const hidden_rig r;
+    const capture_meta meta = programmed(r, true);
+    const image_buffer<float> target = tilted_target(r);
+    // a different scene: a plate at 3.1 m approaching at 12 m/s, noise-free
+    const capture scene = render(r, meta, 3.1, 12.0, 0.0, nullptr, 6e7);
+    reconstruct_options ro;
+    ro.threads = 1;
+    const rms_errors raw = rms(reconstruct(scene, ro), r, 3.1, 12.0);
+    std::vector<rms_errors> curve;
+    for (int repeats : {1, 4}) {
+        const auto sweep = noisy_sweep(r, meta, repeats, 100 + static_cast<std::uint64_t>(repeats));
+        calibrate_options co;
+        co.threads = 1;
+        co.step_residuals = false;
+        const calibration cal = calibrate(sweep, target.view(), co);
+        ro.calibration = &cal;
+        const rms_errors e = rms(reconstruct(scene, ro), r, 3.1, 12.0);
+        MESSAGE(24 * repeats << " sweep captures at ~1e5 electrons: normalised residual "
+                             << cal.residuals.normalised_rms << "; on an independent scene "
+                             << "depth RMS " << e.depth_m << " m, velocity RMS " << e.velocity_mps
+                             << " m/s (uncalibrated " << raw.depth_m << " m, " << raw.velocity_mps
+                             << " m/s)");
+        CHECK(cal.residuals.normalised_rms < 1.2);
+        // Measured at 24 / 96 captures: depth 1.9 / 0.8 mm, velocity 0.36 / 0.20 m/s.
+        // The velocity's part is the static heterodyne offset, known to
+        // sigma(h / |M|) ~ 6e-3 / sqrt(readings): 108 pixels give ~2600 heterodyne
+        // readings per 24 captures; a 160 x 120 sensor would give 180 times more.
+        CHECK(e.depth_m < 0.1 * raw.depth_m);
+        CHECK(e.velocity_mps < 0.6 * raw.velocity_mps);
+        curve.push_back(e);
+    }
+    // four times the captures: half the error expected
+    CHECK(curve[1].depth_m < 0.75 * curve[0].depth_m);
+    CHECK(curve[1].velocity_mps < 0.75 * curve[0].velocity_mps);
+}
+
+TEST_CASE("a sweep of a moving target is refused") {
+    const hidden_rig r;
+    const capture_meta meta = programmed(r, true);
+    // 20 m/s: a heterodyne reading of ~3e-3 of the homodyne, ten noise sigmas
+    const auto sweep = noisy_sweep(r, meta, 1, 7, 20.0);
+    calibrate_options co;
+    co.threads = 1;
+    co.step_residuals = false;
+    const image_buffer<float> target = tilted_target(r);
+    CHECK_THROWS_WITH_AS(calibrate(sweep, target.view(), co), doctest::Contains("the target moved"),
+                         calibration_error);
 }

@@ -48,6 +48,9 @@ struct rig_model_options {
     /// Harmonics of the reference's leak of constant light; -1: as many as the
     /// sweep's P distinct phase steps separate, below P / 2 (and at most `harmonics`).
     int leak_harmonics = -1;
+    /// Scale of the leak coefficients' prior (per unit light, against the
+    /// fundamental's window): see fit_rig_model.
+    double leak_prior = 10.0;
 };
 
 /// What fit_rig_model determined.
@@ -411,6 +414,17 @@ inline rig_model_fit fit_rig_model(std::span<const sweep_frame> sweep,
             }
         }
         if (nu > 0) {
+            // A weak prior on the leak, |x| ~ leak_prior: physically it is about
+            // (the light's constant part / its fundamental) times the sensor's
+            // harmonic, of order 1; without the prior, noise trades it against the
+            // exposure's error along their near-degenerate direction. In chi^2
+            // units when the readings have variances.
+            const double prior = 1.0 / (options.leak_prior * options.leak_prior);
+            for (std::size_t q = static_cast<std::size_t>(2 * K); q < nq; ++q) {
+                const auto u = static_cast<Eigen::Index>(q - 2);
+                N(u, u) += prior;
+                g(u) -= prior * x[q];
+            }
             // equilibrate, then a rank-revealing solve
             Eigen::VectorXd d = N.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
             const Eigen::MatrixXd Ns = d.asDiagonal() * N * d.asDiagonal();

@@ -35,6 +35,9 @@ struct calibrate_options {
     /// or the rig is not what the model can describe.
     double max_normalised_rms = 4.0;
     int threads = 0; ///< 0: one per core
+    /// Reconstruct every sweep capture with and without the calibration to
+    /// report its residual per step (calibration_step).
+    bool step_residuals = true;
     /// Written into the calibration; empty: the current UTC time.
     std::string created_utc;
 };
@@ -180,7 +183,7 @@ inline calibration calibrate(std::span<const capture> sweep, image_view<const fl
 
     // residuals of every step, reconstructed with and without the calibration
     const double range = speed_of_light / (2.0 * first.illumination_hz);
-    for (std::size_t n = 0; n < sweep.size(); ++n) {
+    for (std::size_t n = 0; options.step_residuals && n < sweep.size(); ++n) {
         calibration_step& st = cal.steps[n];
         reconstruct_options with;
         with.threads = options.threads;
