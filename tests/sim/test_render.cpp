@@ -226,7 +226,7 @@ TEST_CASE("an exposure error breaks orthogonality: a static wall reads v = -eps 
     // heterodyne over T (1 + eps): the beat integrates to about (T eps / 2) cos(phi)
     // while the homodyne gives (T / 2) cos(phi), so r ~ eps and v ~ -eps D c / (2 w_g).
     device d = small_device();
-    d.sensor.exposure_error = 2e-4;
+    d.hidden.exposure_error = 2e-4;
     const auto sc = make_scene("wall");
     const auto meta = meta_for(d, plan_kind::three, "sequential", true); // all at t = 0
     render_options o;

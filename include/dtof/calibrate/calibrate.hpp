@@ -1,7 +1,8 @@
 #pragma once
 // Calibration of a Doppler ToF rig (docs/calibration.md): the static
 // heterodyne offset of non-orthogonal exposures and harmonics, and the phase
-// response (wiggling) with its fixed-pattern part.
+// response (wiggling) with its fixed-pattern part, and the sweep that
+// images a static target for it.
 #include "error.hpp"
 #include "fourier.hpp"
 #include "periodic_table.hpp"
@@ -9,3 +10,4 @@
 #include "polynomial.hpp"
 #include "scope.hpp"
 #include "static_offset.hpp"
+#include "sweep.hpp"

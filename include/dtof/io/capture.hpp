@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -362,9 +363,12 @@ inline void check_truth(const std::string& where, const capture_truth& t, const 
 /// `truth` is given. An existing folder is replaced only with `overwrite` and
 /// only if it is a capture folder (has meta.json) or empty. Keys of `extra`
 /// that the format does not define are written into meta.json as they are.
-inline void write_capture(const std::filesystem::path& dir, const capture& cap,
-                          const capture_truth* truth = nullptr, bool overwrite = false,
-                          const nlohmann::json& extra = nlohmann::json::object()) {
+/// `more_files`, if given, writes further files into the staging folder
+/// (durably), so they appear with the capture or not at all.
+inline void write_capture(
+    const std::filesystem::path& dir, const capture& cap, const capture_truth* truth = nullptr,
+    bool overwrite = false, const nlohmann::json& extra = nlohmann::json::object(),
+    const std::function<void(const std::filesystem::path& staging)>& more_files = {}) {
     capture_meta m = cap.meta;
     const bool has_intensity = !cap.intensity.pixels.empty();
     if (has_intensity && !m.intensity) m.intensity = "intensity.npy";
@@ -399,6 +403,7 @@ inline void write_capture(const std::filesystem::path& dir, const capture& cap,
                                        true);
             }
             if (truth) detail::write_truth_files(staging, *truth);
+            if (more_files) more_files(staging);
         },
         {overwrite, meta_file, "capture"});
 }

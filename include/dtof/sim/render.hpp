@@ -4,7 +4,9 @@
 // evaluated at that subframe's start time (objects move between subframes),
 // each of the pixel's N x N rays gives the path length L and its rate L' (the
 // motion is linear within one exposure, model.md), the exact forward model
-// gives the expected bucket contents, and the sensor adds its noise.
+// gives the expected bucket contents, and the sensor adds its noise. The
+// device's rig (rig.hpp) supplies what the capture does not describe: the
+// true waveforms, the real exposure, each pixel's reference delay and gain.
 //
 // Radiometry: a Lambertian surface of albedo rho at distance d from the
 // source, lit at incidence angle i, sends a pixel
@@ -34,6 +36,7 @@
 #include "../model/forward.hpp"
 #include "camera.hpp"
 #include "random.hpp"
+#include "rig.hpp"
 #include "scene.hpp"
 #include "sensor.hpp"
 
@@ -57,11 +60,13 @@ struct simulation {
     ground_truth truth;
 };
 
-/// The camera, sensor and light that render a capture.
+/// The camera, sensor and light that render a capture, and the rig's hidden
+/// physics (rig.hpp; default: nothing hidden).
 struct device {
     camera_model camera;
     sensor_model sensor;
     illumination_model light;
+    rig hidden{};
 };
 
 namespace detail {
@@ -186,11 +191,19 @@ simulation render(const scene& sc, const device& dev, const capture_meta& meta,
     const int planes = meta.plane_count();
     layout.validate(meta, planes);
 
-    const double T = meta.exposure_s * (1.0 + dev.sensor.exposure_error);
+    validate(dev.hidden);
+    const rig& hidden = dev.hidden;
+    const double T = meta.exposure_s * (1.0 + hidden.exposure_error);
+    const auto& sensor_waves =
+        hidden.sensor_harmonics.empty() ? meta.sensor_harmonics : hidden.sensor_harmonics;
+    const auto& light_waves = hidden.illumination_harmonics.empty() ? meta.illumination_harmonics
+                                                                    : hidden.illumination_harmonics;
     const measurement_model<harmonic_series, harmonic_series> model{
         meta.illumination_hz, T,
-        detail::scaled_series(meta.sensor_harmonics, dev.sensor.demodulation_contrast, 0.0),
-        detail::scaled_series(meta.illumination_harmonics, dev.light.modulation_depth, 1.0), 1.0};
+        detail::scaled_series(sensor_waves, dev.sensor.demodulation_contrast, 0.0),
+        detail::scaled_series(light_waves, dev.light.modulation_depth, 1.0), 1.0};
+    const image_buffer<float> delay = fixed_pattern_map(hidden, meta.width, meta.height);
+    const image_buffer<float> gain = gain_map(hidden, meta.width, meta.height);
 
     simulation out;
     out.cap.meta = meta;
@@ -223,7 +236,13 @@ simulation render(const scene& sc, const device& dev, const capture_meta& meta,
                 const int j = layout.subframe_at(meta, p, x, y);
                 if (j < 0) continue; // an unmeasured sample stays 0
                 const auto& sf = meta.subframes[static_cast<std::size_t>(j)];
-                const exposure_window w{sf.sensor_frequency_hz, sf.phase_rad, sf.start_s, T};
+                // The pixel's reference is f_j(t - tau_p), tau_p = delta_p / (2 pi f_g):
+                // its phase psi_j becomes psi_j - 2 pi f_j tau_p (rig.hpp).
+                const double delta = delay(x, y);
+                const double psi = delta == 0.0 ? sf.phase_rad
+                                                : sf.phase_rad - delta * (sf.sensor_frequency_hz /
+                                                                          meta.illumination_hz);
+                const exposure_window w{sf.sensor_frequency_hz, psi, sf.start_s, T};
                 // The sample's footprint on the sensor-0 grid: its centre and,
                 // for supersampling, the images of the pixel's unit steps.
                 const auto c = layout.scene_position(meta, j, x, y);
@@ -248,6 +267,9 @@ simulation render(const scene& sc, const device& dev, const capture_meta& meta,
                         expected.a += b.a;
                         expected.b += b.b;
                     }
+                const double g = gain(x, y);
+                expected.a *= g;
+                expected.b *= g;
                 const auto reading = read_buckets(dev.sensor, expected, T, noise);
                 const std::size_t i = static_cast<std::size_t>(y) * meta.width + x;
                 raw[i] = static_cast<float>(reading.difference_e);

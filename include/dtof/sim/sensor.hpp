@@ -44,9 +44,7 @@ struct sensor_model {
     /// How much of the photo-current the pixel's gates steer (|f| <= contrast).
     double demodulation_contrast = 0.7;
     harmonic_series waveform{{{1.0, 0.0}}, 0.0}; ///< nominal sensor reference harmonics
-    /// The real exposure is T (1 + exposure_error): the orthogonality of the
-    /// plan breaks by about that much (model.md, "Orthogonal frequency design").
-    double exposure_error = 0.0;
+    // The exposure error, true waveforms, fixed pattern and gain: rig.hpp.
 
     /// The largest electron count a bucket can report: the full well, or the
     /// ADC's top code if that comes first.
