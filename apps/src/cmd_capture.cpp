@@ -30,6 +30,7 @@
 
 #include "commands.hpp"
 #include "hardware.hpp"
+#include "rig_options.hpp"
 
 namespace dtof::tool {
 
@@ -156,6 +157,21 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
         if (!sim_camera && !replay_camera_spec && !usb_camera_spec)
             throw usage_error("--camera " + opt.camera +
                               ": expected sim, replay:DIR or usb:DESCRIPTOR");
+        const bool rig_chosen = opt.rig.rig != "ideal" || opt.rig.fixed_pattern_rad ||
+                                opt.rig.gain_spread || opt.rig.exposure_error != 0.0 ||
+                                opt.rig.rig_seed || opt.target.distance_m || opt.target.speed_mps;
+        if (rig_chosen && !sim_camera)
+            throw usage_error("--rig, --fixed-pattern, --gain-spread, --exposure-error, "
+                              "--rig-seed, --target-distance and --target-speed describe the "
+                              "simulated camera; they need --camera sim");
+        std::vector<sweep_step> steps{sweep_step{}};
+        if (!opt.sweep.empty()) steps = sweep_steps(opt.sweep);
+        sim::rig hidden;
+        sim::scene scene;
+        if (sim_camera && !opt.renderer) {
+            hidden = make_rig(opt.rig);
+            scene = make_target_scene(opt.scene, opt.target);
+        }
 
         sequencer_config cfg = opt.sequencer.value_or(sequencer_config{});
         if (!opt.sequencer && (sim_camera || replay_camera_spec)) {
@@ -208,7 +224,8 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
                 found = find_generators(context(), opt.generator);
             } catch (const driver_error& e) {
                 throw usage_error("--generator " + opt.generator +
-                                  ": expected emulated[:" + dialect_names("|", "|") + "], usb, usb:VID:PID, "
+                                  ": expected emulated[:" + dialect_names("|", "|") +
+                                  "], usb, usb:VID:PID, "
                                   "or serial numbers / bus paths; " +
                                   e.what());
             }
@@ -216,7 +233,8 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
                 throw usage_error(
                     "--generator " + opt.generator + ": names " + std::to_string(found.size()) +
                     " generator(s), the capture needs " + std::to_string(generators_needed) +
-                    " (expected emulated[:" + dialect_names("|", "|") + "], usb, usb:VID:PID, "
+                    " (expected emulated[:" + dialect_names("|", "|") +
+                    "], usb, usb:VID:PID, "
                     "or serial numbers / bus paths separated by ',')");
             for (std::size_t i = 0; i < generators_needed; ++i)
                 transports.push_back(usb_transport::open_usbtmc(context(), found[i]));
@@ -240,8 +258,8 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
             const int width = preset.camera.width, height = preset.camera.height;
             if (!render) {
                 simulator_setup s;
-                s.scene = sim::make_scene(opt.scene);
-                s.device = sim::device{preset.camera, preset.sensor, preset.light};
+                s.scene = scene;
+                s.device = sim::device{preset.camera, preset.sensor, preset.light, hidden};
                 s.illumination_hz = plan.illumination_hz();
                 s.layout = layout;
                 s.options.noise = opt.noise;
@@ -299,12 +317,41 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
             rig.generators.push_back(g.get());
         for (auto& c : cameras)
             rig.cameras.push_back(c.get());
-        const auto acquired = acquire(plan, subframes, layout, cfg, rig);
-        write_acquired(opt.out, acquired, opt.overwrite);
-        out << "wrote " << opt.out.string() << ": " << acquired.cap.meta.subframes.size()
-            << " subframes, " << acquired.cap.raw.planes << " planes of " << acquired.cap.meta.width
-            << " x " << acquired.cap.meta.height
-            << ", f_g = " << format_scpi_number(plan.illumination_hz())
+        if (opt.sweep.empty()) {
+            const auto acquired = acquire(plan, subframes, layout, cfg, rig);
+            write_acquired(opt.out, acquired, opt.overwrite);
+            out << "wrote " << opt.out.string() << ": " << acquired.cap.meta.subframes.size()
+                << " subframes, " << acquired.cap.raw.planes << " planes of "
+                << acquired.cap.meta.width << " x " << acquired.cap.meta.height
+                << ", f_g = " << format_scpi_number(plan.illumination_hz())
+                << " Hz, T = " << format_scpi_number(plan.exposure_s(), 9) << " s, layout "
+                << layout << "\n";
+            return 0;
+        }
+        // A sweep: the same subframes, offset per step, on the same rig.
+        capture_meta nominal;
+        nominal.subframes = subframes;
+        write_sweep_folder(opt.out, opt.overwrite, opt.sweep, steps,
+                           [&](std::size_t i, const std::filesystem::path& dir) {
+                               capture_meta stepped;
+                               try {
+                                   stepped = apply_sweep_step(nominal, steps[i]);
+                               } catch (const dtof::domain_error& e) {
+                                   throw usage_error(std::string("--sweep: ") + e.what());
+                               }
+                               sequencer_config c = cfg;
+                               c.off_plan_sensor_frequencies = steps[i].frequency_offset_hz != 0.0;
+                               const auto acquired =
+                                   acquire(plan, stepped.subframes, layout, c, rig);
+                               nlohmann::json extra = nlohmann::json::object();
+                               extra["acquisition"] = acquisition_json(acquired.log);
+                               extra["sweep_step"] = sweep_step_json(i, steps[i]);
+                               dtof::io::write_capture(dir, acquired.cap, nullptr, false, extra);
+                           });
+        out << "wrote " << opt.out.string() << ": sweep of " << steps.size() << " steps ("
+            << step_folder_name(0, steps.size()) << " to "
+            << step_folder_name(steps.size() - 1, steps.size()) << "), " << subframes.size()
+            << " subframes each, f_g = " << format_scpi_number(plan.illumination_hz())
             << " Hz, T = " << format_scpi_number(plan.exposure_s(), 9) << " s, layout " << layout
             << "\n";
         return 0;

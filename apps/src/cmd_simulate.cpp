@@ -1,8 +1,11 @@
 // dtof simulate: render a named scene with a camera preset into a capture
-// folder, with its ground truth.
+// folder, with its ground truth; with --sweep, one capture folder per step
+// of a calibration sweep (rig_options.hpp).
 #include <cmath>
+#include <filesystem>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -11,6 +14,7 @@
 #include "dtof/sim/sim.hpp"
 #include "dtof/sim/write.hpp"
 #include "progress.hpp"
+#include "rig_options.hpp"
 
 namespace dtof::tool {
 
@@ -21,20 +25,20 @@ int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err) {
     if (a.spacing_s && !(*a.spacing_s > 0))
         throw usage_error("--spacing must be a positive number of seconds, got " +
                           std::to_string(*a.spacing_s));
-    if (!(std::fabs(a.exposure_error) < 0.1))
-        throw usage_error("--exposure-error must be a small relative error (|eps| < 0.1), got " +
-                          std::to_string(a.exposure_error));
 
     sim::camera_preset preset;
     sim::scene scene;
     sim::plan_kind plan_kind{};
     try {
         preset = sim::preset(a.preset);
-        scene = sim::make_scene(a.scene);
         plan_kind = sim::plan_kind_of(a.plan);
     } catch (const domain_error& e) {
         throw usage_error(e.what());
     }
+    scene = make_target_scene(a.scene, a.target);
+    const sim::rig rig = make_rig(a.rig);
+    std::vector<sweep_step> steps{sweep_step{}};
+    if (!a.sweep.empty()) steps = sweep_steps(a.sweep);
     const double frequency = a.frequency_hz.value_or(preset.frequency_hz);
     const double exposure = a.exposure_s.value_or(preset.exposure_s);
     frequency_plan plan;
@@ -43,8 +47,7 @@ int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err) {
     } catch (const plan_error& e) {
         throw usage_error(e.what());
     }
-    sim::device dev{preset.camera, preset.sensor, preset.light};
-    dev.sensor.exposure_error = a.exposure_error;
+    sim::device dev{preset.camera, preset.sensor, preset.light, rig};
     try {
         if (a.adc_bits) {
             if (*a.adc_bits < 8 || *a.adc_bits > 16)
@@ -90,30 +93,57 @@ int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err) {
     sim::render_options options;
     options.supersampling = a.supersampling;
     options.noise = a.noise;
-    options.seed = a.seed;
     options.intensity = a.intensity;
-    progress_meter meter(err, "simulate: rendering");
-    options.progress = [&](double f) { meter(f); };
-    const sim::simulation result = sim::render(scene, dev, meta, layout, options);
-    meter.finish();
 
+    // What the user programmed; the rig's hidden physics goes to the truth files.
     nlohmann::json extra;
-    extra["simulation"] = {{"scene", a.scene},
-                           {"preset", a.preset},
-                           {"plan", a.plan},
-                           {"noise", a.noise},
-                           {"seed", a.seed},
-                           {"supersampling", a.supersampling},
-                           {"waveform", a.waveform},
-                           {"simultaneous", a.simultaneous},
-                           {"exposure_error", a.exposure_error}};
-    sim::write_simulation(a.out, result, dev, a.overwrite, extra);
+    extra["simulation"] = {{"scene", a.scene},       {"preset", a.preset},
+                           {"plan", a.plan},         {"noise", a.noise},
+                           {"seed", a.seed},         {"supersampling", a.supersampling},
+                           {"waveform", a.waveform}, {"simultaneous", a.simultaneous}};
+    if (a.target.distance_m) extra["simulation"]["target_distance_m"] = *a.target.distance_m;
+    if (a.target.speed_mps) extra["simulation"]["target_speed_mps"] = *a.target.speed_mps;
+
+    const auto render_step = [&](std::size_t i, const std::filesystem::path& dir, bool overwrite) {
+        capture_meta step_meta;
+        try {
+            step_meta = apply_sweep_step(meta, steps[i]);
+        } catch (const domain_error& e) {
+            throw usage_error(std::string("--sweep: ") + e.what());
+        }
+        options.seed = a.seed + i; // independent noise per step, the same rig
+        const std::string what = a.sweep.empty()
+                                     ? std::string("simulate: rendering")
+                                     : "simulate: rendering step " + std::to_string(i + 1) +
+                                           " of " + std::to_string(steps.size());
+        progress_meter meter(err, what);
+        options.progress = [&](double f) { meter(f); };
+        const sim::simulation result = sim::render(scene, dev, step_meta, layout, options);
+        meter.finish();
+        nlohmann::json keys = extra;
+        keys["simulation"]["seed"] = options.seed;
+        if (!a.sweep.empty()) keys["sweep_step"] = sweep_step_json(i, steps[i]);
+        sim::write_simulation(dir, result, dev, overwrite, keys);
+    };
+    if (a.sweep.empty())
+        render_step(0, a.out, a.overwrite);
+    else
+        write_sweep_folder(
+            a.out, a.overwrite, a.sweep, steps,
+            [&](std::size_t i, const std::filesystem::path& dir) { render_step(i, dir, false); });
+
     out << "wrote " << a.out << ": scene " << a.scene << ", " << a.preset << " " << meta.width
         << " x " << meta.height << ", plan " << a.plan << " (" << meta.subframes.size()
         << " subframes, f_g = " << plan.illumination_hz() / 1e6
         << " MHz, T = " << plan.exposure_s() * 1e3 << " ms), layout " << a.layout
         << (a.simultaneous ? " (simultaneous)" : "") << ", noise " << (a.noise ? "on" : "off")
-        << " (seed " << a.seed << ")\n";
+        << " (seed " << a.seed << ")";
+    if (!a.sweep.empty())
+        out << "; sweep of " << steps.size() << " steps in step_"
+            << std::string(step_folder_name(0, steps.size()).size() - 5, 'N') << " (seeds "
+            << a.seed << " to " << a.seed + steps.size() - 1 << ")";
+    if (a.rig.rig != "ideal") out << ", rig " << a.rig.rig;
+    out << "\n";
     return 0;
 }
 

@@ -27,6 +27,21 @@ struct design_args {
 };
 int run_design(const design_args& a, std::ostream& out);
 
+/// The rig's hidden physics as the user chose it; unset values come from the preset.
+struct rig_args {
+    std::string rig = "ideal";               ///< ideal | square_ish
+    std::optional<double> fixed_pattern_rad; ///< max |delta_p| [rad]
+    std::optional<double> gain_spread;       ///< gain 1 + uniform in [-spread, spread]
+    double exposure_error = 0.0;             ///< the real exposure is T (1 + eps)
+    std::optional<std::uint64_t> rig_seed;   ///< fixed pattern seed; the gain's is seed + 1
+};
+
+/// The flat target of the scenes "wall" and "plane".
+struct target_args {
+    std::optional<double> distance_m;
+    std::optional<double> speed_mps;
+};
+
 struct simulate_args {
     std::string scene;
     std::string preset;
@@ -38,7 +53,9 @@ struct simulate_args {
     int supersampling = 2;
     std::optional<double> spacing_s;
     bool simultaneous = false;
-    double exposure_error = 0.0;
+    rig_args rig;       ///< the hidden physics (--rig, --fixed-pattern, ...)
+    target_args target; ///< --target-distance, --target-speed
+    std::string sweep;  ///< --sweep SPEC; empty: one capture
     std::string waveform = "sine";
     std::optional<double> frequency_hz;
     std::optional<double> exposure_s;

@@ -18,6 +18,8 @@
 #include <dtof/drivers/emulated_generator.hpp>
 #include <dtof/drivers/simulated_camera.hpp>
 
+#include "commands.hpp"
+
 namespace dtof::tool {
 
 /// Lists the USB devices that are supported generators, other instruments
@@ -49,6 +51,13 @@ struct capture_args {
     std::string preset = "pmd19k";
     bool noise = true;
     std::uint64_t seed = 1;
+    /// --camera sim: the rig's hidden physics and the flat target (as dtof simulate).
+    rig_args rig;
+    target_args target;
+    /// A calibration sweep (calibrate/sweep.hpp): every step programs the
+    /// sensor channels with the step's phase and frequency offsets and writes
+    /// OUT/step_NNN (OUT/sweep.json lists them). Empty: one capture.
+    std::string sweep;
     /// The subframes; unset: default_subframes(plan, layout).
     std::optional<std::vector<subframe>> subframes;
     /// Sequencer settings; unset: defaults chosen for the rig (a simulated or

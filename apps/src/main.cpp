@@ -15,6 +15,7 @@
 #include "dtof/core/error.hpp"
 #include "dtof/core/quantity.hpp"
 #include "dtof/sim/presets.hpp"
+#include "dtof/sim/rig.hpp"
 #include "dtof/sim/scenes.hpp"
 
 #ifdef DTOF_TOOL_HAVE_DRIVERS
@@ -42,6 +43,41 @@ CLI::Validator as_quantity(const dtof::quantity_unit& unit) {
             return std::string();
         },
         "NUMBER [UNIT]", "quantity");
+}
+
+/// The options of the simulated rig, the flat target and the sweep (dtof
+/// simulate, and dtof capture --camera sim).
+void add_rig_options(CLI::App* cmd, dtof::tool::rig_args& rig, dtof::tool::target_args& target,
+                     std::string& sweep, const std::string& for_sim) {
+    cmd->add_option("--rig", rig.rig,
+                    for_sim +
+                        "hidden rig physics: ideal (none) or square_ish (nearly square waveforms, "
+                        "per-pixel delay and gain; default ideal)")
+        ->check(CLI::IsMember(dtof::sim::rig_names()));
+    cmd->add_option(
+        "--exposure-error", rig.exposure_error,
+        for_sim + "relative exposure error eps: the real exposure is T (1 + eps) (default 0)");
+    cmd->add_option("--fixed-pattern", rig.fixed_pattern_rad,
+                    for_sim +
+                        "largest per-pixel delay of the sensor reference [rad of the fundamental] "
+                        "(default: ideal 0, square_ish 0.1)");
+    cmd->add_option(
+        "--gain-spread", rig.gain_spread,
+        for_sim + "per-pixel gain 1 + uniform in [-X, X] (default: ideal 0, square_ish 0.02)");
+    cmd->add_option("--rig-seed", rig.rig_seed,
+                    for_sim +
+                        "seed of the fixed pattern (the gain's is the seed + 1; default 101, 202)");
+    cmd->add_option("--target-distance", target.distance_m,
+                    for_sim +
+                        "scenes wall and plane: distance of the flat target along the optical "
+                        "axis at t = 0 [m] (default wall 2, plane 1.5)");
+    cmd->add_option("--target-speed", target.speed_mps,
+                    for_sim + "scene plane: its speed along the optical axis, towards the camera "
+                              "positive [m/s; units m/s, km/s, mm/s] (default 0)")
+        ->transform(as_quantity(dtof::speed_unit));
+    cmd->add_option("--sweep", sweep,
+                    "calibration sweep, e.g. phases=8,frequency_offsets_hz=0,4,-4: writes "
+                    "OUT/sweep.json and OUT/step_000, OUT/step_001, ... (one capture per step)");
 }
 
 } // namespace
@@ -103,8 +139,7 @@ int main(int argc, char** argv) {
                             ->transform(as_quantity(dtof::time_unit));
     cmd_sim->add_flag("--simultaneous", sim.simultaneous,
                       "every subframe starts at t = 0 (an idealised multi-sensor rig)");
-    cmd_sim->add_option("--exposure-error", sim.exposure_error,
-                        "relative exposure error eps: the real exposure is T (1 + eps)");
+    add_rig_options(cmd_sim, sim.rig, sim.target, sim.sweep, "");
     cmd_sim
         ->add_option("--waveform", sim.waveform,
                      "modulation waveform: sine or square (5 harmonics) (default sine)")
@@ -189,6 +224,7 @@ int main(int argc, char** argv) {
         ->add_option("--noise", cap_noise, "--camera sim: sensor noise on or off (default on)")
         ->check(CLI::IsMember({"on", "off"}));
     cmd_capture->add_option("--seed", cap.seed, "--camera sim: noise seed (default 1)");
+    add_rig_options(cmd_capture, cap.rig, cap.target, cap.sweep, "--camera sim: ");
 #endif
 
     const std::string prefix = "dtof";

@@ -34,6 +34,28 @@ struct camera_guard {
     }
 };
 
+/// The phase [rad, in (-pi, pi]] that a channel at `frequency_hz`, restarted
+/// by a phase sync, lags a free-running one started at the first sync by,
+/// `whole_exposures` exposures of `exposure_s` later: 2 pi f n T modulo 2 pi.
+/// 0 when f T is a whole number of periods (to the generator's 1e-9), the
+/// case of every orthogonal plan. Computed from the fractional periods per
+/// exposure so that long captures lose no precision.
+double restart_lag_rad(double frequency_hz, double exposure_s, long long whole_exposures) {
+    const double hi = frequency_hz * exposure_s;
+    const double lo = std::fma(frequency_hz, exposure_s, -hi);
+    const double whole = std::round(hi);
+    const double frac = (hi - whole) + lo; // f T minus the nearest integer
+    if (std::fabs(frac) <= 1e-9 * std::max(1.0, whole) || whole_exposures == 0) return 0.0;
+    const double cycles = static_cast<double>(whole_exposures) * frac;
+    return two_pi * (cycles - std::round(cycles));
+}
+
+/// x wrapped into [0, 2 pi).
+double wrap_turn(double x) {
+    double r = x - two_pi * std::floor(x / two_pi);
+    return (r >= two_pi || r < 0.0) ? 0.0 : r;
+}
+
 int input_of(const subframe& s, const std::string& layout) {
     if (layout == "dual_sensor") return s.sensor;
     return s.pixels == pixel_set::odd ? 1 : 0;
@@ -207,21 +229,39 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
         const auto& g = groups[i];
         std::map<std::size_t, std::vector<channel_program>> programs;
         std::set<std::pair<std::size_t, int>> outputs;
-        const auto add = [&](const output_route& r, const sine_setting& s,
-                             const std::string& what) {
+        const auto add = [&](const output_route& r, const sine_setting& s, const std::string& what,
+                             bool whole_periods = true) {
             if (!outputs.insert({r.generator, r.channel}).second)
                 throw sequence_error(
                     "capture: " + what + " and another signal are both routed to generator " +
                     std::to_string(r.generator) + " channel " + std::to_string(r.channel));
-            programs[r.generator].push_back({r.channel, s});
+            programs[r.generator].push_back({r.channel, s, whole_periods});
         };
+        // The capture's time axis runs on from the first sync, but every sync
+        // restarts the channels: a sensor frequency that does not make whole
+        // periods per exposure (a calibration sweep's offset) lags by
+        // restart_lag_rad. With a simulated clock the lag is known before
+        // programming and the phase is programmed ahead by it, so the signal
+        // is the free-running cos(2 pi f t + psi) the subframe describes; with
+        // the host clock it is known after the sync, and the subframe's
+        // phase in meta.json is corrected by it instead.
+        const auto whole_exposures = [&](double since) {
+            return static_cast<long long>(std::llround(since / T));
+        };
+        const long long planned_n =
+            cfg.simulated_spacing_s
+                ? whole_exposures(static_cast<double>(i) * *cfg.simulated_spacing_s)
+                : 0;
         const auto& il = cfg.illumination;
         add(il, {plan.illumination_hz(), il.amplitude_vpp, il.offset_v, 0.0}, "the illumination");
         for (int j : g) {
             const auto& s = subframes[static_cast<std::size_t>(j)];
             const auto& r = cfg.sensor_inputs[static_cast<std::size_t>(input_of(s, layout))];
-            add(r, {s.sensor_frequency_hz, r.amplitude_vpp, r.offset_v, s.phase_rad},
-                "subframe " + std::to_string(j));
+            const double lead = restart_lag_rad(s.sensor_frequency_hz, T, planned_n);
+            add(r,
+                {s.sensor_frequency_hz, r.amplitude_vpp, r.offset_v,
+                 lead == 0.0 ? s.phase_rad : wrap_turn(s.phase_rad + lead)},
+                "subframe " + std::to_string(j), !cfg.off_plan_sensor_frequencies);
         }
         for (auto& [gen, p] : programs)
             rig.generators[gen]->program(p, T);
@@ -235,7 +275,8 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
         const double since_first = cfg.simulated_spacing_s
                                        ? static_cast<double>(i) * *cfg.simulated_spacing_s
                                        : seconds_between(first_sync, origin);
-        const double shift = std::round(since_first / T) * T;
+        const long long n_i = whole_exposures(since_first);
+        const double shift = static_cast<double>(n_i) * T;
         exposure_request req;
         req.planned_start_s = tau;
         req.phase_origin = origin;
@@ -244,6 +285,11 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
         for (int j : g) {
             subframe s = subframes[static_cast<std::size_t>(j)];
             s.start_s = shift + tau;
+            if (!cfg.simulated_spacing_s) {
+                const double lag = restart_lag_rad(s.sensor_frequency_hz, T, n_i);
+                if (lag != 0.0) s.phase_rad = wrap_turn(s.phase_rad - lag);
+                measured[static_cast<std::size_t>(j)].phase_rad = s.phase_rad;
+            }
             req.subframes.push_back(s);
             group_sensors.insert(s.sensor);
         }

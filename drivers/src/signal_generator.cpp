@@ -158,7 +158,8 @@ void signal_generator::program(std::span<const channel_program> channels, double
                                    "); lower the frequency plan or use a faster model");
         const double periods = p.sine.frequency_hz * exposure_s;
         const double n = std::round(periods);
-        if (!(n >= 1) || std::fabs(periods - n) > opt_.orthogonality_tolerance * n)
+        if (!(n >= 1) ||
+            (p.whole_periods && std::fabs(periods - n) > opt_.orthogonality_tolerance * n))
             throw dtof::plan_error(
                 "channel " + std::to_string(p.channel) + ": " + num(p.sine.frequency_hz) +
                 " Hz times the exposure " + num(exposure_s, 12) + " s is " + num(periods, 9) +
@@ -184,7 +185,9 @@ void signal_generator::program(std::span<const channel_program> channels, double
 
 void signal_generator::verify(const channel_program& p, double exposure_s) {
     const auto r = read_back(p.channel);
-    const double n = std::round(p.sine.frequency_hz * exposure_s);
+    // Whole periods: against the integer the plan needs; else against the setting.
+    const double n = p.whole_periods ? std::round(p.sine.frequency_hz * exposure_s)
+                                     : p.sine.frequency_hz * exposure_s;
     const double err_periods = std::fabs(r.frequency_hz.value * exposure_s - n);
     const double allowed =
         std::max(opt_.orthogonality_tolerance * n, r.frequency_hz.resolution * exposure_s);
@@ -199,8 +202,8 @@ void signal_generator::verify(const channel_program& p, double exposure_s) {
         bad.push_back("frequency reads back as " + num(r.frequency_hz.value) + " Hz, set " +
                       num(p.sine.frequency_hz) +
                       " Hz: " + num(r.frequency_hz.value * exposure_s, 9) +
-                      " periods per exposure instead of " + num(n, 0) + " (tolerance " +
-                      num(allowed, 9) + " periods)");
+                      " periods per exposure instead of " + num(n, p.whole_periods ? 0 : 9) +
+                      " (tolerance " + num(allowed, 9) + " periods)");
     const double want_deg = generator_phase_deg(p.sine.phase_rad, dialect_->phase_sign());
     const double dphi = angle_distance_deg(r.phase_deg.value, want_deg);
     // The instrument keeps the phase to its resolution: half a step is exact.

@@ -15,6 +15,12 @@ target_compile_definitions(dtof_test_cli_align PRIVATE DTOF_TOOL="$<TARGET_FILE:
                                                        DTOF_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_align")
 add_dependencies(dtof_test_cli_align dtof_tool)
 
+# A rig's hidden physics, sweeps of `dtof simulate` and `dtof capture`.
+dtof_add_test(dtof_test_cli_rig SOURCES test_cli_rig.cpp LIBS dtof::io LABELS cli)
+target_compile_definitions(dtof_test_cli_rig PRIVATE DTOF_TOOL="$<TARGET_FILE:dtof_tool>"
+                                                     DTOF_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_rig")
+add_dependencies(dtof_test_cli_rig dtof_tool)
+
 # The demo path, small: what scripts/demo runs, at the pmd19k size, checked
 # by a CMake script (exit statuses, files, the error table).
 add_test(NAME dtof_cli_demo_path

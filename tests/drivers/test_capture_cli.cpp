@@ -1,10 +1,12 @@
 // The entry points of `dtof devices` and `dtof capture` (apps/src/hardware.hpp)
-// and the end-to-end path through the simulator: `dtof devices` on a machine without instruments, plan parsing,
-// `dtof capture` with the emulated generator and the simulated camera (and
-// its replay), usage errors, a device lost mid-capture leaving no folder,
-// and a noise-free capture equal to the simulator's direct rendering.
+// and the end-to-end path through the simulator: `dtof devices` on a machine without instruments,
+// plan parsing, `dtof capture` with the emulated generator and the simulated camera (and its
+// replay), usage errors, a device lost mid-capture leaving no folder, a noise-free capture
+// equal to the simulator's direct rendering, and calibration sweeps through every dialect.
 #include <doctest/doctest.h>
 
+#include <dtof/calibrate/sweep.hpp>
+#include <dtof/core/constants.hpp>
 #include <dtof/drivers/capture_sequencer.hpp>
 #include <dtof/drivers/emulated_generator.hpp>
 #include <dtof/drivers/sim_renderer.hpp>
@@ -16,6 +18,7 @@
 #include <dtof/sim/scenes.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
@@ -23,11 +26,11 @@
 #include "temp_folder.hpp"
 
 using namespace dtof::drivers;
+using dtof::drivers::test::temp_folder;
 using dtof::tool::capture_args;
 using dtof::tool::parse_plan_text;
 using dtof::tool::run_capture;
 using dtof::tool::run_devices;
-using dtof::drivers::test::temp_folder;
 
 namespace {
 bool contains(const std::string& s, const std::string& part) {
@@ -199,4 +202,50 @@ TEST_CASE("noise-free: the driver path equals the simulator's direct rendering")
     MESSAGE("largest |driver - direct| = " << worst << " e of " << scale << " e");
     CHECK(scale > 100.0);
     CHECK(worst <= 1e-5 * scale);
+}
+
+TEST_CASE("dtof capture --sweep: every dialect reads back the offset frequencies and phases") {
+    temp_folder tmp;
+    for (const char* g : {"emulated:keysight", "emulated:rigol", "emulated:siglent"}) {
+        CAPTURE(g);
+        auto o = small_sim(tmp.path / (std::string("sweep_") + (g + 9)));
+        o.generator = g;
+        o.preset = "mini";
+        o.rig.rig = "square_ish";
+        o.target.distance_m = 1.3;
+        o.sweep = "phases=4,frequency_offsets_hz=0,4.5,-3";
+        std::ostringstream out, err;
+        REQUIRE_MESSAGE(run_capture(o, out, err) == 0, err.str());
+        CHECK(contains(out.str(), "sweep of 12 steps"));
+        const auto steps = dtof::parse_sweep_spec(o.sweep).steps();
+        const auto plan = parse_plan_text(o.plan);
+        const auto nominal = default_subframes(plan, "sequential");
+        for (std::size_t i = 0; i < steps.size(); ++i) {
+            CAPTURE(i);
+            char name[16];
+            std::snprintf(name, sizeof name, "step_%03zu", i);
+            const auto m = dtof::io::read_capture_meta(o.out / name);
+            REQUIRE(m.subframes.size() == 3);
+            for (std::size_t j = 0; j < 3; ++j) {
+                CHECK(m.subframes[j].sensor_frequency_hz ==
+                      nominal[j].sensor_frequency_hz + steps[i].frequency_offset_hz);
+                CHECK(m.subframes[j].phase_rad ==
+                      doctest::Approx(std::fmod(nominal[j].phase_rad + steps[i].phase_offset_rad,
+                                                dtof::two_pi)));
+            }
+            CHECK(m.illumination_hz == plan.illumination_hz());
+        }
+    }
+    // a rig needs the simulated camera; a bad sweep is a usage error
+    auto replay = small_sim(tmp.path / "r");
+    replay.camera = "replay:" + (tmp.path / "sweep_rigol" / "step_000").string();
+    replay.rig.rig = "square_ish";
+    std::ostringstream out, err;
+    CHECK(run_capture(replay, out, err) == 2);
+    CHECK(contains(err.str(), "--camera sim"));
+    auto bad = small_sim(tmp.path / "b");
+    bad.sweep = "phases=4,frequency_offsets_hz=1,1";
+    CHECK(run_capture(bad, out, err) == 2);
+    CHECK(contains(err.str(), "listed twice"));
+    CHECK_FALSE(std::filesystem::exists(tmp.path / "b"));
 }

@@ -167,6 +167,63 @@ TEST_CASE("host clock: a real settle wait, bounded") {
         sequence_error);
 }
 
+TEST_CASE("sensor frequencies off the plan: refused unless asked, then phased on the common axis") {
+    // A calibration sweep's +4 Hz: 45000.006 periods per exposure. Restarted
+    // by each sync, the channel would lag a free-running one by 2 pi 4 Hz n T
+    // after n exposures; the sequencer programs it ahead by that much.
+    auto subframes = default_subframes(plan, "sequential");
+    for (auto& s : subframes)
+        s.sensor_frequency_hz += 4.0;
+    const double T = plan.exposure_s();
+    {
+        bench b(1, 1);
+        CHECK_THROWS_AS(acquire(plan, subframes, "sequential", simulated_clock(plan), b.rig),
+                        dtof::plan_error);
+    }
+    bench nominal(1, 1), offset(1, 1);
+    auto cfg = simulated_clock(plan);
+    (void)acquire(plan, default_subframes(plan, "sequential"), "sequential", cfg, nominal.rig);
+    cfg.off_plan_sensor_frequencies = true;
+    const auto a = acquire(plan, subframes, "sequential", cfg, offset.rig);
+    // meta.json describes cos(2 pi f t + psi) on the common axis: the nominal phases
+    for (std::size_t j = 0; j < 3; ++j) {
+        CHECK(a.cap.meta.subframes[j].phase_rad == subframes[j].phase_rad);
+        CHECK(a.cap.meta.subframes[j].sensor_frequency_hz == subframes[j].sensor_frequency_hz);
+    }
+    CHECK(offset.emus[0]->channel(2).frequency_hz == doctest::Approx(30e6 + 4.0).epsilon(1e-12));
+    CHECK(offset.emus[0]->channel(1).frequency_hz == doctest::Approx(30e6));
+    // the last exposure starts 4 T after the first: programmed 2 pi 4 Hz 4 T ahead
+    const double lead_deg = 360.0 * 4.0 * 4.0 * T;
+    double d = offset.emus[0]->channel(2).phase_deg - nominal.emus[0]->channel(2).phase_deg;
+    d = std::remainder(d, 360.0);
+    CHECK(std::fabs(d) == doctest::Approx(lead_deg).epsilon(1e-3));
+    CHECK(offset.emus[0]->queued_errors() == 0);
+}
+
+TEST_CASE("sensor frequencies off the plan, host clock: meta.json records the restarted phase") {
+    bench b(1, 1);
+    auto subframes = default_subframes(plan, "sequential");
+    for (auto& s : subframes)
+        s.sensor_frequency_hz -= 3.0;
+    sequencer_config cfg;
+    cfg.settle = std::chrono::microseconds(0);
+    cfg.off_plan_sensor_frequencies = true;
+    const auto a = acquire(plan, subframes, "sequential", cfg, b.rig);
+    const double T = plan.exposure_s();
+    for (std::size_t j = 0; j < 3; ++j) {
+        CAPTURE(j);
+        const auto& m = a.cap.meta.subframes[j];
+        const double n = std::round((m.start_s - a.log.tau_s) / T);
+        // f T = whole + frac; the restart lag is 2 pi frac n
+        const double periods = m.sensor_frequency_hz * T;
+        const double lag = dtof::two_pi * n * (periods - std::round(periods));
+        const double want = std::remainder(subframes[j].phase_rad - lag, dtof::two_pi);
+        CHECK(std::remainder(m.phase_rad - want, dtof::two_pi) == doctest::Approx(0.0).scale(1.0));
+        // the renderer got the same phase the capture records
+        CHECK(b.rendered[j][0].phase_rad == m.phase_rad);
+    }
+}
+
 TEST_CASE("checkerboard: both modulations at once on the two sensor inputs") {
     bench b(2, 1);
     const auto a = acquire(plan, default_subframes(plan, "checkerboard"), "checkerboard",
@@ -315,8 +372,9 @@ TEST_CASE("write_acquired writes the folder the sequencer wrote itself, byte for
         ++files;
     }
     CHECK(files >= 3); // meta.json, raw.npy, intensity.npy
-    CHECK(static_cast<std::size_t>(std::distance(std::filesystem::directory_iterator(tmp.path / "now"),
-                                                 std::filesystem::directory_iterator())) == files);
+    CHECK(static_cast<std::size_t>(
+              std::distance(std::filesystem::directory_iterator(tmp.path / "now"),
+                            std::filesystem::directory_iterator())) == files);
     const auto meta = nlohmann::json::parse(file_bytes(tmp.path / "now" / "meta.json"));
     CHECK(meta.at("read_noise_e") == 30.0);
     CHECK(meta.at("acquisition").at("tau_s") == a.log.tau_s);

@@ -1,6 +1,7 @@
-# The simulator on its own: random variates, scene geometry, the renderer and sensor.
+# The simulator on its own: random variates, scene geometry, the renderer and sensor,
+# the rig's hidden physics, and the calibration sweep's description.
 dtof_add_test(dtof_test_sim
-  SOURCES test_random.cpp test_objects.cpp test_render.cpp
+  SOURCES test_random.cpp test_objects.cpp test_render.cpp test_rig.cpp test_sweep.cpp
   LIBS dtof::dtof
   LABELS sim)
 

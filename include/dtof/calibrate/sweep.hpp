@@ -50,7 +50,7 @@ struct sweep_step {
 };
 
 struct sweep_spec {
-    int phases = 8;                               ///< phase steps over one turn
+    int phases = 8;                                ///< phase steps over one turn
     std::vector<double> frequency_offsets_hz{0.0}; ///< sensor frequency offsets [Hz]
 
     /// Every step, frequency-major (see the header comment); phases * offsets steps.
@@ -150,8 +150,8 @@ inline sweep_spec parse_sweep_spec(std::string_view text) {
             const char* last = value.data() + value.size();
             const auto r = std::from_chars(first, last, n);
             if (r.ec != std::errc() || r.ptr != last)
-                detail::sweep_fail(text, "phases \"" + std::string(value) +
-                                             "\" is not a whole number");
+                detail::sweep_fail(text,
+                                   "phases \"" + std::string(value) + "\" is not a whole number");
             if (n < 1)
                 detail::sweep_fail(text, "phases must be at least 1, got " + std::to_string(n));
             if (n > 100000)
@@ -187,9 +187,9 @@ inline capture_meta apply_sweep_step(const capture_meta& nominal, const sweep_st
         sf.phase_rad = detail::wrap_turn(sf.phase_rad + s.phase_offset_rad);
         const double f = sf.sensor_frequency_hz + s.frequency_offset_hz;
         if (!(f > 0.0))
-            throw domain_error("apply_sweep_step: the frequency offset " +
-                               std::to_string(s.frequency_offset_hz) + " Hz makes a sensor frequency " +
-                               std::to_string(f) + " Hz, not positive");
+            throw domain_error(
+                "apply_sweep_step: the frequency offset " + std::to_string(s.frequency_offset_hz) +
+                " Hz makes a sensor frequency " + std::to_string(f) + " Hz, not positive");
         sf.sensor_frequency_hz = f;
     }
     return m;

@@ -365,10 +365,11 @@ inline void check_truth(const std::string& where, const capture_truth& t, const 
 /// that the format does not define are written into meta.json as they are.
 /// `more_files`, if given, writes further files into the staging folder
 /// (durably), so they appear with the capture or not at all.
-inline void write_capture(
-    const std::filesystem::path& dir, const capture& cap, const capture_truth* truth = nullptr,
-    bool overwrite = false, const nlohmann::json& extra = nlohmann::json::object(),
-    const std::function<void(const std::filesystem::path& staging)>& more_files = {}) {
+inline void
+write_capture(const std::filesystem::path& dir, const capture& cap,
+              const capture_truth* truth = nullptr, bool overwrite = false,
+              const nlohmann::json& extra = nlohmann::json::object(),
+              const std::function<void(const std::filesystem::path& staging)>& more_files = {}) {
     capture_meta m = cap.meta;
     const bool has_intensity = !cap.intensity.pixels.empty();
     if (has_intensity && !m.intensity) m.intensity = "intensity.npy";

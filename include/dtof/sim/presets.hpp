@@ -5,6 +5,8 @@
 //    (large 45 um pixels), 30 MHz, 1.5 ms exposures, about 60 degrees across.
 //  - vga: 640 x 480, smaller pixels (smaller full well, less read noise),
 //    30 MHz, 1.5 ms exposures, the same field of view.
+//  - mini: the pmd19k at 24 x 18 pixels, the same field of view: quick tries
+//    and tests.
 // The numbers are plausible for such devices, not a datasheet's.
 #include <string>
 #include <string_view>
@@ -67,15 +69,24 @@ inline camera_preset vga() {
     return p;
 }
 
+inline camera_preset mini() {
+    camera_preset p = pmd19k();
+    p.name = "mini";
+    p.camera = camera_model{24, 18, pinhole{21.0, 11.5, 8.5}, {}};
+    return p;
+}
+
 inline std::vector<std::string> preset_names() {
-    return {"pmd19k", "vga"};
+    return {"pmd19k", "vga", "mini"};
 }
 
 /// The preset called `name`; throws dtof::domain_error listing the known ones.
 inline camera_preset preset(std::string_view name) {
     if (name == "pmd19k") return pmd19k();
     if (name == "vga") return vga();
-    throw domain_error("unknown camera preset \"" + std::string(name) + "\"; known: pmd19k, vga");
+    if (name == "mini") return mini();
+    throw domain_error("unknown camera preset \"" + std::string(name) +
+                       "\"; known: pmd19k, vga, mini");
 }
 
 } // namespace dtof::sim

@@ -54,7 +54,9 @@ struct rig {
 };
 
 /// Nothing hidden: the nominal waveforms, the exact exposure, no fixed pattern, unit gain.
-inline rig ideal_rig() { return {}; }
+inline rig ideal_rig() {
+    return {};
+}
 
 /// Nearly square waveforms, as a laser driver and a pixel's gates produce
 /// them: a weak 2nd harmonic (the duty cycle is not quite 50 %), a strong
@@ -70,7 +72,9 @@ inline rig square_ish_rig() {
     return r;
 }
 
-inline std::vector<std::string> rig_names() { return {"ideal", "square_ish"}; }
+inline std::vector<std::string> rig_names() {
+    return {"ideal", "square_ish"};
+}
 
 /// The rig called `name`; throws dtof::domain_error listing the known ones.
 inline rig rig_preset(std::string_view name) {

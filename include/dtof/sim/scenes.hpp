@@ -16,6 +16,14 @@
 //  - box:             a hand-sized box at 0.7 m swinging 5 cm back and forth along
 //                     the optical axis at 1.5 Hz (peak speed 0.47 m/s)
 //  - wall:            the background alone, static (a calibration target)
+//  - plane:           a plain flat plate filling the view, perpendicular to the
+//                     optical axis at 1.5 m, static; flat_target() and
+//                     make_scene(name, target_settings) set its distance and speed
+// On axis a flat target's range is its distance; along a ray at angle theta to
+// the axis the range is distance / cos(theta) and the radial speed
+// speed / cos(theta) (the truth maps give both per pixel).
+#include <cmath>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,7 +35,58 @@
 namespace dtof::sim {
 
 inline std::vector<std::string> scene_names() {
-    return {"target", "target_sideways", "fan", "pellet", "pingpong", "box", "wall"};
+    return {"target", "target_sideways", "fan", "pellet", "pingpong", "box", "wall", "plane"};
+}
+
+/// A plain (albedo `albedo`), unbounded flat plate perpendicular to the
+/// optical axis, `distance_m` from the camera at t = 0 (the capture's time
+/// origin), moving along the axis at `radial_speed_mps` (towards the camera
+/// positive): its distance is distance_m - radial_speed_mps t. Named "plane".
+inline scene flat_target(double distance_m, double radial_speed_mps = 0.0, double albedo = 0.6) {
+    if (!(distance_m > 0.0) || !std::isfinite(distance_m))
+        throw domain_error("flat_target: the distance must be a positive number of metres, got " +
+                           std::to_string(distance_m));
+    if (!std::isfinite(radial_speed_mps))
+        throw domain_error("flat_target: the speed must be a finite number of m/s");
+    if (!(albedo > 0.0) || !(albedo <= 1.0))
+        throw domain_error("flat_target: the albedo must be in (0, 1], got " +
+                           std::to_string(albedo));
+    scene s;
+    s.name = "plane";
+    plate p;
+    p.path = trajectory::uniform({0.0, 0.0, distance_m}, {0.0, 0.0, -radial_speed_mps});
+    p.albedo = albedo_pattern::plain(albedo);
+    s.add("plane", p);
+    return s;
+}
+
+/// Where a flat target is, for the scenes that are one ("wall", "plane").
+struct target_settings {
+    std::optional<double> distance_m; ///< unset: the scene's own (wall 2 m, plane 1.5 m)
+    std::optional<double> speed_mps;  ///< radial, towards the camera positive; "plane" only
+};
+
+inline scene make_scene(std::string_view name);
+
+/// The scene `name` with its flat target placed by `t`: "wall" takes a
+/// distance (it is static), "plane" a distance and a speed; any other scene
+/// takes neither. Throws dtof::domain_error otherwise.
+inline scene make_scene(std::string_view name, const target_settings& t) {
+    if (!t.distance_m && !t.speed_mps) return make_scene(name);
+    if (name == "plane") return flat_target(t.distance_m.value_or(1.5), t.speed_mps.value_or(0.0));
+    if (name == "wall") {
+        if (t.speed_mps && *t.speed_mps != 0.0)
+            throw domain_error("the scene \"wall\" is static; a moving flat target is the scene "
+                               "\"plane\"");
+        (void)flat_target(*t.distance_m); // checks the distance
+        scene s;
+        s.name = "wall";
+        s.add("wall", wall_at(*t.distance_m, albedo_pattern::plain(0.6)));
+        return s;
+    }
+    throw domain_error("the scene \"" + std::string(name) +
+                       "\" has no flat target to place; a target distance and speed are for "
+                       "the scenes \"wall\" and \"plane\"");
 }
 
 inline scene make_scene(std::string_view name) {
@@ -86,6 +145,8 @@ inline scene make_scene(std::string_view name) {
         s.add("box", b).add("wall", wall_at(2.0));
     } else if (name == "wall") {
         s.add("wall", wall_at(2.0, albedo_pattern::plain(0.6)));
+    } else if (name == "plane") {
+        return flat_target(1.5);
     } else {
         std::string known;
         for (const auto& n : scene_names())

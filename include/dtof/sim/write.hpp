@@ -71,8 +71,8 @@ inline nlohmann::json describe_rig(const device& dev, const capture_meta& meta) 
     j["version"] = 1;
     j["illumination_harmonics"] = detail::harmonics_json(
         r.illumination_harmonics.empty() ? meta.illumination_harmonics : r.illumination_harmonics);
-    j["sensor_harmonics"] = detail::harmonics_json(r.sensor_harmonics.empty() ? meta.sensor_harmonics
-                                                                              : r.sensor_harmonics);
+    j["sensor_harmonics"] = detail::harmonics_json(
+        r.sensor_harmonics.empty() ? meta.sensor_harmonics : r.sensor_harmonics);
     j["exposure_error"] = r.exposure_error;
     j["fixed_pattern"] = {
         {"max_rad", r.fixed_pattern_max_rad},

@@ -22,7 +22,13 @@
 // sync rounded to whole exposures: shifting an exposure by whole multiples
 // of T changes no signal phase (f T is an integer for every channel), so the
 // signal model is exact while the scene is evaluated at nearly the right
-// time. The rounding and the host's timing jitter are the limits of a
+// time. A sensor frequency off the plan (a calibration sweep) does not make
+// whole periods per exposure, so each restart would move its phase on the
+// common axis: the sequencer programs the phase ahead by that amount (a
+// simulated clock, where it is known in advance) or records the phase the
+// signal had on the axis (the host clock), so that a subframe's phase_rad
+// always describes cos(2 pi f t + psi) on the common axis. The rounding and
+// the host's timing jitter are the limits of a
 // software-timed rig; the exact host times are kept in meta.json under
 // "acquisition".
 #include <chrono>
@@ -62,6 +68,11 @@ struct sequencer_config {
     std::optional<double> simulated_spacing_s;
     std::vector<harmonic> illumination_harmonics{{1.0, 0.0}};
     std::vector<harmonic> sensor_harmonics{{1.0, 0.0}};
+    /// A calibration sweep's frequency offsets: the sensor channels may run at
+    /// frequencies that do not make whole periods per exposure (the plan's
+    /// orthogonality broken on purpose); their read-back is checked against
+    /// the frequency set. The illumination must still make whole periods.
+    bool off_plan_sensor_frequencies = false;
     std::optional<pinhole> camera_intrinsics;
     /// dual_sensor: sensor-1 -> sensor-0 pixel map (identity if unset).
     std::optional<affine2> registration;

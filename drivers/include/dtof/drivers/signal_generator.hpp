@@ -49,6 +49,10 @@ struct generator_options {
 struct channel_program {
     int channel = 1;
     sine_setting sine;
+    /// The frequency must make whole periods per exposure (an orthogonal
+    /// plan). false: any frequency (a calibration sweep's offset), read back
+    /// against the frequency set.
+    bool whole_periods = true;
 };
 
 /// What a channel reads back.
@@ -76,7 +80,8 @@ class signal_generator {
 
     /// Programs `channels` for an exposure of `exposure_s` seconds and verifies
     /// them. Throws dtof::plan_error before sending anything when a frequency
-    /// is not an integer number of periods per exposure; instrument_error for
+    /// is not an integer number of periods per exposure (and its
+    /// channel_program asks for whole periods); instrument_error for
     /// a queued error; readback_mismatch for a read-back beyond tolerance.
     void program(std::span<const channel_program> channels, double exposure_s);
 
