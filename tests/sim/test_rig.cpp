@@ -127,7 +127,7 @@ TEST_CASE("square_ish rig: a pixel's A - B and A + B against brute-force integra
     const wave light{dev.hidden.illumination_harmonics}, sensor{dev.hidden.sensor_harmonics};
     const double dark = dev.sensor.dark_current_e_per_s * T * (1 + dev.hidden.exposure_error);
     int checked = 0;
-    for (const auto [x, y] : {std::pair{17, 5}, std::pair{3, 14}, std::pair{12, 9}}) {
+    for (const auto& [x, y] : {std::pair{17, 5}, std::pair{3, 14}, std::pair{12, 9}}) {
         CAPTURE(x);
         CAPTURE(y);
         const double delta = delay(x, y), g = gain(x, y);
@@ -151,10 +151,17 @@ TEST_CASE("square_ish rig: a pixel's A - B and A + B against brute-force integra
             const double rendered = out.cap.raw.plane(sf.plane)[i];
             const double rendered_sum = out.cap.intensity.plane(sf.plane)[i];
             const double scale = g * a * T * 0.5; // the size of a full-contrast A - B
-            MESSAGE("A - B rendered " << rendered << ", brute force " << g * bf.difference);
             CHECK(std::fabs(rendered - g * bf.difference) <= 2e-6 * scale + 1e-3);
             CHECK(rendered_sum ==
                   doctest::Approx(g * bf.total + 2.0 * dark).epsilon(2e-6)); // A + B, dark in both
+            if (sf.sensor_frequency_hz != f_h) {
+                // the delay's sign matters: a reference advanced instead is far off
+                const auto wrong = brute_force(
+                    light, sensor, dev.light.modulation_depth, dev.sensor.demodulation_contrast,
+                    f_g, sf.sensor_frequency_hz, sf.phase_rad, -tau, sf.start_s,
+                    T * (1 + dev.hidden.exposure_error), a, b, range, range_rate, 20000);
+                CHECK(std::fabs(rendered - g * wrong.difference) > 1e3 * (2e-6 * scale));
+            }
             ++checked;
         }
     }
