@@ -106,7 +106,7 @@ TEST_CASE("a rig's capture: meta.json holds what was programmed, the truth files
     const auto v = npy(dir / "truth_velocity.npy");
     for (float x : v) {
         CHECK(x <= -3.0f + 1e-5f);
-        CHECK(x >= -3.0f * 1.2f);
+        CHECK(x >= -3.0f * 1.25f); // 1 / cos of the corner ray: 1.21
     }
 
     SUBCASE("the options are checked") {
@@ -201,7 +201,7 @@ TEST_CASE("a 24-step sweep: the offsets asked for, the same rig, independent noi
     CHECK(s11 > 0);
     const double correlation = s01 / std::sqrt(s00 * s11);
     MESSAGE("noise correlation between steps 0 and 1: " << correlation);
-    CHECK(std::fabs(correlation) < 0.1); // independent (1296 samples)
+    CHECK(std::fabs(correlation) < 0.15); // independent: 1296 samples, sigma 0.03
 
     SUBCASE("an existing sweep is replaced only when asked") {
         const auto again = run_tool(common + "--sweep phases=2 --out " + quoted(dir.string()));
