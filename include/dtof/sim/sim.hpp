@@ -1,7 +1,8 @@
 #pragma once
 // The simulator: scenes with analytic geometry and motion, a pinhole camera,
 // a two-bucket sensor with noise, and the renderer that produces captures
-// through any sensor layout policy. Core dependencies only.
+// through any sensor layout policy, with a rig's hidden physics (rig.hpp).
+// Core dependencies only.
 // Not included here: write.hpp (the capture-folder writer; needs dtof::io).
 #include "albedo.hpp"
 #include "camera.hpp"
@@ -11,6 +12,7 @@
 #include "presets.hpp"
 #include "random.hpp"
 #include "render.hpp"
+#include "rig.hpp"
 #include "scene.hpp"
 #include "scenes.hpp"
 #include "sensor.hpp"
