@@ -29,11 +29,11 @@ struct wave {
 };
 
 struct brute_result {
-    double difference = 0.0; ///< integral of f(t - tau) s(t)
+    double difference = 0.0; ///< integral of f(t + tau) s(t)
     double total = 0.0;      ///< integral of s(t)
 };
 
-/// Midpoint rule over [t0, t0 + T_true] of the pixel's delayed reference
+/// Midpoint rule over [t0, t0 + T_true] of the pixel's reference f(t + tau)
 /// times the received light, L(t) = 2 s(t) for a co-located source.
 brute_result brute_force(const wave& light, const wave& sensor, double modulation_depth,
                          double contrast, double f_g, double f_j, double psi, double tau, double t0,
@@ -47,7 +47,7 @@ brute_result brute_force(const wave& light, const wave& sensor, double modulatio
         const double tr = t - L / speed_of_light;
         const double g = 1.0 + modulation_depth * light.at(two_pi * f_g * tr);
         const double s = a * g + b;
-        const double f = contrast * sensor.at(two_pi * f_j * (t - tau) + psi);
+        const double f = contrast * sensor.at(two_pi * f_j * (t + tau) + psi);
         r.difference += f * s * h;
         r.total += s * h;
     }
@@ -142,7 +142,7 @@ TEST_CASE("square_ish rig: a pixel's A - B and A + B against brute-force integra
             const double qe = dev.sensor.quantum_efficiency;
             const double a = qe * dev.light.photons_per_s_at_1m * 0.6 * n.z / (range * range);
             const double b = qe * dev.light.ambient_photons_per_s * 0.6;
-            const double tau = delta / (two_pi * f_g); // the pixel's reference is f(t - tau)
+            const double tau = delta / (two_pi * f_g); // the pixel's reference is f(t + tau)
             const auto bf = brute_force(
                 light, sensor, dev.light.modulation_depth, dev.sensor.demodulation_contrast, f_g,
                 sf.sensor_frequency_hz, sf.phase_rad, tau, sf.start_s,
@@ -155,7 +155,7 @@ TEST_CASE("square_ish rig: a pixel's A - B and A + B against brute-force integra
             CHECK(rendered_sum ==
                   doctest::Approx(g * bf.total + 2.0 * dark).epsilon(2e-6)); // A + B, dark in both
             if (sf.sensor_frequency_hz != f_h) {
-                // the delay's sign matters: a reference advanced instead is far off
+                // the sign matters: a reference delayed instead is far off
                 const auto wrong = brute_force(
                     light, sensor, dev.light.modulation_depth, dev.sensor.demodulation_contrast,
                     f_g, sf.sensor_frequency_hz, sf.phase_rad, -tau, sf.start_s,
@@ -213,4 +213,41 @@ TEST_CASE("flat targets: distance and radial speed as asked, errors named") {
     CHECK_THROWS_WITH_AS(make_scene("fan", target_settings{2.0, std::nullopt}),
                          doctest::Contains("no flat target"), dtof::domain_error);
     CHECK_THROWS_AS(flat_target(-1.0), dtof::domain_error);
+}
+
+TEST_CASE("a positive fixed-pattern delta_p: the pixel reads its phase delta_p late") {
+    // Sine waveforms, a static wall, the homodyne pair psi = 0 and pi/2 at
+    // once: phibar = atan2(-m_90, m_0) (model.md) grows by delta_p.
+    device plain = mini_device();
+    device delayed = plain;
+    delayed.hidden.fixed_pattern_max_rad = 0.3;
+    capture_meta meta;
+    meta.width = plain.camera.width;
+    meta.height = plain.camera.height;
+    meta.exposure_s = 1.5e-3;
+    meta.illumination_hz = 30e6;
+    meta.layout = "sequential";
+    subframe m0, m90;
+    m0.sensor_frequency_hz = m90.sensor_frequency_hz = 30e6;
+    m90.phase_rad = pi / 2;
+    m90.plane = 1;
+    meta.subframes = {m0, m90};
+    render_options o;
+    o.noise = false;
+    o.supersampling = 1;
+    const auto sc = make_scene("wall", target_settings{1.6, std::nullopt});
+    const auto a = render(sc, plain, meta, sequential{}, o);
+    const auto b = render(sc, delayed, meta, sequential{}, o);
+    const auto delta = fixed_pattern_map(delayed.hidden, meta.width, meta.height);
+    double worst = 0.0;
+    for (int y = 0; y < meta.height; ++y)
+        for (int x = 0; x < meta.width; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * meta.width + x;
+            const double pa = std::atan2(-a.cap.raw.plane(1)[i], a.cap.raw.plane(0)[i]);
+            const double pb = std::atan2(-b.cap.raw.plane(1)[i], b.cap.raw.plane(0)[i]);
+            const double d = std::remainder(pb - pa, two_pi);
+            worst = std::max(worst, std::fabs(d - delta(x, y)));
+        }
+    MESSAGE("largest |phase change - delta_p| = " << worst << " rad");
+    CHECK(worst < 1e-5);
 }

@@ -94,7 +94,7 @@ inline constexpr const char* sweep_expected =
 }
 
 /// phase + offset wrapped into [0, 2 pi).
-inline double wrap_turn(double x) {
+inline double sweep_wrap_turn(double x) {
     double r = x - two_pi * std::floor(x / two_pi);
     if (!(r < two_pi)) r = 0.0;
     if (r < 0.0) r = 0.0;
@@ -184,7 +184,7 @@ inline capture_meta apply_sweep_step(const capture_meta& nominal, const sweep_st
         throw domain_error("apply_sweep_step: the offsets must be finite");
     capture_meta m = nominal;
     for (auto& sf : m.subframes) {
-        sf.phase_rad = detail::wrap_turn(sf.phase_rad + s.phase_offset_rad);
+        sf.phase_rad = detail::sweep_wrap_turn(sf.phase_rad + s.phase_offset_rad);
         const double f = sf.sensor_frequency_hz + s.frequency_offset_hz;
         if (!(f > 0.0))
             throw domain_error(

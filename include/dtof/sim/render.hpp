@@ -236,13 +236,13 @@ simulation render(const scene& sc, const device& dev, const capture_meta& meta,
                 const int j = layout.subframe_at(meta, p, x, y);
                 if (j < 0) continue; // an unmeasured sample stays 0
                 const auto& sf = meta.subframes[static_cast<std::size_t>(j)];
-                // The pixel's reference is f_j(t - tau_p), tau_p = delta_p / (2 pi f_g):
-                // its phase psi_j becomes psi_j - 2 pi f_j tau_p (rig.hpp).
+                // The pixel's reference is f_j(t + tau_p), tau_p = delta_p / (2 pi f_g):
+                // its phase psi_j becomes psi_j + 2 pi f_j tau_p (rig.hpp).
                 const double delta = delay(x, y);
                 const double psi =
                     delta == 0.0
                         ? sf.phase_rad
-                        : sf.phase_rad - delta * (sf.sensor_frequency_hz / meta.illumination_hz);
+                        : sf.phase_rad + delta * (sf.sensor_frequency_hz / meta.illumination_hz);
                 const exposure_window w{sf.sensor_frequency_hz, psi, sf.start_s, T};
                 // The sample's footprint on the sensor-0 grid: its centre and,
                 // for supersampling, the images of the pixel's unit steps.

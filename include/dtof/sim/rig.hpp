@@ -9,15 +9,18 @@
 //    fundamental, n = 1, 2, ...), used instead of the capture's nominal
 //    illumination_harmonics / sensor_harmonics when not empty.
 //  - Exposure error: the real exposure is T (1 + exposure_error).
-//  - Fixed-pattern delay: pixel p's sensor reference is delayed in time,
-//        f_j,p(t) = f_j(t - tau_p),   tau_p = delta_p / (2 pi f_g),
-//    with f_g the capture's illumination frequency and delta_p [rad of the
-//    fundamental] drawn uniform in [-max, max] from its own seed. Harmonic m
-//    of a subframe at sensor frequency f_j is therefore shifted by
-//    -m * delta_p * f_j / f_g: its phase psi_j becomes psi_j - delta_p f_j / f_g
-//    (so delta_p f_j / f_g = delta_p up to (f_j - f_g) / f_g, 2e-5 at 30 MHz,
-//    1.5 ms). A positive delta_p is a later reference, i.e. a smaller measured
-//    phase delay: the pixel reads closer than it is.
+//  - Fixed-pattern delay: pixel p reads its phase delta_p [rad of the
+//    fundamental] late, as if its light had come c tau_p further. Its sensor
+//    reference runs tau_p ahead in time,
+//        f_j,p(t) = f_j(t + tau_p),   tau_p = delta_p / (2 pi f_g),
+//    with f_g the capture's illumination frequency and delta_p drawn uniform
+//    in [-max, max] from its own seed. Harmonic m of a subframe at sensor
+//    frequency f_j, cos(m (w_j t + psi_j) + eta_m), is therefore turned by
+//    +m delta_p f_j / f_g: its phase psi_j becomes psi_j + delta_p f_j / f_g
+//    (delta_p f_j / f_g = delta_p up to (f_j - f_g) / f_g, 2e-5 at 30 MHz,
+//    1.5 ms). Since a reading depends on psi_j + phi (model.md), a positive
+//    delta_p is a larger measured phase delay: the pixel reads
+//    delta_p c / (4 pi f_g) farther than it is (co-located source).
 //  - Gain: pixel p converts (1 + u_p) times the light, u_p uniform in
 //    [-spread, spread] from its own seed; A + B and A - B alike (dark current
 //    and read noise are not scaled).

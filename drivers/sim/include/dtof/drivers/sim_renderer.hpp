@@ -17,6 +17,9 @@ namespace dtof::drivers {
 
 struct simulator_setup {
     sim::scene scene;
+    /// The camera, sensor and light, and in device.hidden the rig's hidden
+    /// physics (dtof/sim/rig.hpp): its fixed pattern and gain depend on the
+    /// rig alone, so they are the same in every exposure and every capture.
     sim::device device;
     double illumination_hz = 0.0;
     std::string layout = "sequential";
