@@ -48,6 +48,7 @@ int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err) {
         throw usage_error(e.what());
     }
     sim::device dev{preset.camera, preset.sensor, preset.light, rig};
+    dev.light.inverse_square_falloff = !a.no_falloff;
     try {
         if (a.adc_bits) {
             if (*a.adc_bits < 8 || *a.adc_bits > 16)
@@ -103,6 +104,7 @@ int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err) {
                            {"waveform", a.waveform}, {"simultaneous", a.simultaneous}};
     if (a.target.distance_m) extra["simulation"]["target_distance_m"] = *a.target.distance_m;
     if (a.target.speed_mps) extra["simulation"]["target_speed_mps"] = *a.target.speed_mps;
+    if (a.no_falloff) extra["simulation"]["falloff"] = false;
 
     const auto render_step = [&](std::size_t i, const std::filesystem::path& dir, bool overwrite) {
         capture_meta step_meta;

@@ -62,6 +62,7 @@ struct simulate_args {
     bool overwrite = false;
     bool intensity = true;
     std::optional<double> light_electrons; ///< A + B per exposure from white at 1 m
+    bool no_falloff = false; ///< every surface lit as if 1 m from the source (no 1 / d^2)
     std::optional<double> full_well_e;
     std::optional<int> adc_bits;
 };

@@ -154,6 +154,9 @@ int main(int argc, char** argv) {
     cmd_sim->add_option("--light-electrons", sim.light_electrons,
                         "light level: A + B electrons per exposure from a white surface at 1 m "
                         "(default the preset's light)");
+    cmd_sim->add_flag("--no-falloff", sim.no_falloff,
+                      "light every surface as if 1 m from the source (no 1 / d^2): the amplitude "
+                      "of a moving object stays constant between subframes");
     cmd_sim->add_option("--full-well", sim.full_well_e,
                         "bucket capacity [electrons]; the ADC gain follows so its top code is "
                         "the full well (default the preset's)");

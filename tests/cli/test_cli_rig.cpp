@@ -130,6 +130,24 @@ TEST_CASE("a rig's capture: meta.json holds what was programmed, the truth files
     }
 }
 
+TEST_CASE("a moving flat plate at a chosen distance and speed reconstructs to its truth") {
+    const fs::path dir = work_dir() / "plate_q", res = work_dir() / "plate_q_result";
+    const auto r = run_tool("simulate --scene plane --target-distance 1.25 --target-speed -3 "
+                            "--plan quadrature --preset mini --noise off --supersampling 1 "
+                            "--no-falloff --out " +
+                            quoted(dir.string()));
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    const auto rec =
+        run_tool("reconstruct " + quoted(dir.string()) + " --quiet --out " + quoted(res.string()));
+    REQUIRE_MESSAGE(rec.status == 0, rec.err);
+    const auto e = read_json(res / "result.json")["errors"];
+    CHECK(e["valid_pixels"].get<int>() == 24 * 18);
+    CHECK(e["velocity_mps"]["max_abs"].get<double>() < 1e-5);
+    CHECK(e["depth_m"]["max_abs"].get<double>() < 1e-5);
+    const auto v = npy(res / "velocity.npy");
+    CHECK(v[9 * 24 + 12] == doctest::Approx(-3.0).epsilon(0.01)); // near the axis
+}
+
 TEST_CASE("a 24-step sweep: the offsets asked for, the same rig, independent noise") {
     const fs::path dir = work_dir() / "sweep24";
     const std::string common = "simulate --scene wall --target-distance 1.5 --preset mini "
