@@ -18,6 +18,7 @@
 
 #include "commands.hpp"
 #include "dtof/calibrate/sweep.hpp"
+#include "dtof/core/constants.hpp"
 #include "dtof/io/atomic_folder.hpp"
 #include "dtof/io/file.hpp"
 #include "dtof/sim/rig.hpp"
@@ -38,7 +39,7 @@ inline sim::rig make_rig(const rig_args& a) {
                           std::to_string(a.exposure_error));
     r.exposure_error = a.exposure_error;
     if (a.fixed_pattern_rad) {
-        if (!(*a.fixed_pattern_rad >= 0.0) || !(*a.fixed_pattern_rad <= 3.14159))
+        if (!(*a.fixed_pattern_rad >= 0.0) || !(*a.fixed_pattern_rad <= pi))
             throw usage_error("--fixed-pattern must be a largest delay of 0 to pi rad, got " +
                               std::to_string(*a.fixed_pattern_rad));
         r.fixed_pattern_max_rad = *a.fixed_pattern_rad;
