@@ -1,8 +1,7 @@
 #pragma once
 // Calibration of a Doppler ToF rig (docs/calibration.md): the static
 // heterodyne offset of non-orthogonal exposures and harmonics, and the phase
-// response (wiggling) with its fixed-pattern part, and the sweep that
-// images a static target for it.
+// response (wiggling) with its fixed-pattern part.
 #include "error.hpp"
 #include "fourier.hpp"
 #include "periodic_table.hpp"
