@@ -74,12 +74,12 @@ inline nlohmann::json describe_rig(const device& dev, const capture_meta& meta) 
     j["sensor_harmonics"] = detail::harmonics_json(
         r.sensor_harmonics.empty() ? meta.sensor_harmonics : r.sensor_harmonics);
     j["exposure_error"] = r.exposure_error;
-    j["fixed_pattern"] = {
-        {"max_rad", r.fixed_pattern_max_rad},
-        {"seed", r.fixed_pattern_seed},
-        {"file", truth_fixed_pattern_file},
-        {"meaning", "the pixel reads its phase delta_p late: its sensor reference is "
-                    "f_j(t + tau_p), tau_p = delta_p / (2 pi illumination_hz)"}};
+    j["fixed_pattern"] = {{"max_rad", r.fixed_pattern_max_rad},
+                          {"seed", r.fixed_pattern_seed},
+                          {"file", truth_fixed_pattern_file},
+                          {"meaning",
+                           "the pixel reads its phase delta_p late: its sensor reference is "
+                           "f_j(t + tau_p), tau_p = delta_p / (2 pi illumination_hz)"}};
     j["gain"] = {{"spread", r.gain_spread}, {"seed", r.gain_seed}, {"file", truth_gain_file}};
     j["device"] = describe_device(dev);
     return j;
