@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -27,6 +29,7 @@
 #include <dtof/io/capture.hpp>
 #include <dtof/sim/presets.hpp>
 #include <dtof/sim/scenes.hpp>
+#include <dtof/sim/write.hpp>
 
 #include "commands.hpp"
 #include "hardware.hpp"
@@ -317,9 +320,26 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
             rig.generators.push_back(g.get());
         for (auto& c : cameras)
             rig.cameras.push_back(c.get());
+        // The simulated camera's rig, written beside its captures as the
+        // simulator does (capture-format.md, "Ground truth"); none for others.
+        std::optional<sim::device> simulated;
+        if (sim_camera && !opt.renderer) {
+            const auto preset = sim::preset(opt.preset);
+            simulated = sim::device{preset.camera, preset.sensor, preset.light, hidden};
+        }
+        const auto write_one = [&](const std::filesystem::path& dir, const acquired_capture& a,
+                                   bool overwrite, nlohmann::json extra) {
+            extra["acquisition"] = acquisition_json(a.log);
+            std::function<void(const std::filesystem::path&)> truth;
+            if (simulated)
+                truth = [&](const std::filesystem::path& staging) {
+                    sim::write_rig_truth(staging, *simulated, a.cap.meta);
+                };
+            dtof::io::write_capture(dir, a.cap, nullptr, overwrite, extra, truth);
+        };
         if (opt.sweep.empty()) {
             const auto acquired = acquire(plan, subframes, layout, cfg, rig);
-            write_acquired(opt.out, acquired, opt.overwrite);
+            write_one(opt.out, acquired, opt.overwrite, nlohmann::json::object());
             out << "wrote " << opt.out.string() << ": " << acquired.cap.meta.subframes.size()
                 << " subframes, " << acquired.cap.raw.planes << " planes of "
                 << acquired.cap.meta.width << " x " << acquired.cap.meta.height
@@ -344,9 +364,8 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
                                const auto acquired =
                                    acquire(plan, stepped.subframes, layout, c, rig);
                                nlohmann::json extra = nlohmann::json::object();
-                               extra["acquisition"] = acquisition_json(acquired.log);
                                extra["sweep_step"] = sweep_step_json(i, steps[i]);
-                               dtof::io::write_capture(dir, acquired.cap, nullptr, false, extra);
+                               write_one(dir, acquired, false, extra);
                            });
         out << "wrote " << opt.out.string() << ": sweep of " << steps.size() << " steps ("
             << step_folder_name(0, steps.size()) << " to "

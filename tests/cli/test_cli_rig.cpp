@@ -267,6 +267,12 @@ TEST_CASE(
                 CHECK(c.meta.subframes[j].start_s ==
                       doctest::Approx(s.meta.subframes[j].start_s).epsilon(1e-12));
             }
+            // the simulated camera's rig is written beside its capture, as the simulator's
+            CHECK(slurp(cap / name / "truth_fixed_pattern_rad.npy") ==
+                  slurp(sim / name / "truth_fixed_pattern_rad.npy"));
+            CHECK(slurp(cap / name / "truth_gain.npy") == slurp(sim / name / "truth_gain.npy"));
+            CHECK(read_json(cap / name / "truth_rig.json") ==
+                  read_json(sim / name / "truth_rig.json"));
             REQUIRE(c.raw.pixels.size() == s.raw.pixels.size());
             double worst = 0, scale = 0;
             for (std::size_t k = 0; k < s.raw.pixels.size(); ++k) {

@@ -85,6 +85,22 @@ inline nlohmann::json describe_rig(const device& dev, const capture_meta& meta) 
     return j;
 }
 
+/// Writes truth_rig.json, truth_fixed_pattern_rad.npy and truth_gain.npy of
+/// a capture `meta` rendered by `dev` into `folder` (durably: a staging folder).
+inline void write_rig_truth(const std::filesystem::path& folder, const device& dev,
+                            const capture_meta& meta) {
+    const std::string rig_text = describe_rig(dev, meta).dump(2) + "\n";
+    const auto delay = fixed_pattern_map(dev.hidden, meta.width, meta.height);
+    const auto gain = gain_map(dev.hidden, meta.width, meta.height);
+    const std::vector<std::size_t> hw{static_cast<std::size_t>(meta.height),
+                                      static_cast<std::size_t>(meta.width)};
+    io::write_file(folder / truth_rig_file, {rig_text}, true);
+    io::detail::write_npy_file(folder / truth_fixed_pattern_file, hw,
+                               std::span<const float>(delay.pixels), true);
+    io::detail::write_npy_file(folder / truth_gain_file, hw, std::span<const float>(gain.pixels),
+                               true);
+}
+
 /// Writes the capture and its truth into `dir` atomically; `extra` keys are
 /// merged into meta.json (keep hidden physics out of them).
 inline void write_simulation(const std::filesystem::path& dir, const simulation& sim,
@@ -94,20 +110,9 @@ inline void write_simulation(const std::filesystem::path& dir, const simulation&
     if (extra.is_object())
         for (auto it = extra.begin(); it != extra.end(); ++it)
             keys[it.key()] = it.value();
-    const capture_meta& meta = sim.cap.meta;
-    const std::string rig_text = describe_rig(dev, meta).dump(2) + "\n";
-    const auto delay = fixed_pattern_map(dev.hidden, meta.width, meta.height);
-    const auto gain = gain_map(dev.hidden, meta.width, meta.height);
-    io::write_capture(dir, sim.cap, &sim.truth, overwrite, keys,
-                      [&](const std::filesystem::path& staging) {
-                          const std::vector<std::size_t> hw{static_cast<std::size_t>(meta.height),
-                                                            static_cast<std::size_t>(meta.width)};
-                          io::write_file(staging / truth_rig_file, {rig_text}, true);
-                          io::detail::write_npy_file(staging / truth_fixed_pattern_file, hw,
-                                                     std::span<const float>(delay.pixels), true);
-                          io::detail::write_npy_file(staging / truth_gain_file, hw,
-                                                     std::span<const float>(gain.pixels), true);
-                      });
+    io::write_capture(
+        dir, sim.cap, &sim.truth, overwrite, keys,
+        [&](const std::filesystem::path& staging) { write_rig_truth(staging, dev, sim.cap.meta); });
 }
 
 } // namespace dtof::sim
