@@ -11,3 +11,4 @@
 #include "polynomial.hpp"
 #include "scope.hpp"
 #include "static_offset.hpp"
+#include "sweep.hpp"
