@@ -3,6 +3,7 @@
 // reason out (docs/pipeline.md). Header-only; link dtof::kernels_dispatch
 // (find_package(dtof COMPONENTS kernels)) for the run-time dispatched SIMD
 // kernels, else the header-only kernels run.
+#include "calibrate.hpp"
 #include "compare.hpp"
 #include "estimator.hpp"
 #include "noise.hpp"
