@@ -18,20 +18,6 @@ namespace dtof::tool {
 
 namespace {
 
-void refuse_non_result_folder(const std::string& out) {
-    // Refuse an output the result writer would refuse, before the work (the
-    // writer checks again, and writes the folder whole or not at all).
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    const fs::path target(out);
-    if (!fs::exists(target, ec)) return;
-    if (!fs::is_directory(target, ec))
-        throw io_error(out + ": exists and is not a folder; not replacing it");
-    if (!fs::is_empty(target, ec) && !fs::exists(target / io::result_file, ec))
-        throw io_error(out + ": refusing to replace it: not a result folder (it has no " +
-                       std::string(io::result_file) + ")");
-}
-
 std::string format_stats_row(const char* name, const error_stats& s) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "  %-16s %12.4g %12.4g %12.4g %12.4g %8.3g\n", name,
@@ -131,7 +117,9 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
     options.threads = a.threads;
     options.align = a.align;
     options.denoise = a.denoise;
-    refuse_non_result_folder(a.out);
+    // Refuse an output the result writer would refuse, before the work (the
+    // writer checks again, and writes the folder whole or not at all).
+    io::check_writable_folder(a.out, {true, io::result_file, "result"});
 
     const capture cap = io::read_capture(a.capture);
     const auto truth = io::read_capture_truth(a.capture);

@@ -64,7 +64,33 @@ inline void remove_quietly(const std::filesystem::path& p) {
     std::filesystem::remove_all(p, ec);
 }
 
+/// Whether `t` exists and `policy` allows replacing it; throws io_error when
+/// it exists and may not be replaced.
+inline bool replaceable(const std::filesystem::path& t, const replace_policy& policy) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const auto st = fs::symlink_status(t, ec);
+    if (ec || !fs::exists(st)) return false;
+    if (!fs::is_directory(fs::status(t, ec)))
+        throw io_error(t.string() + ": exists and is not a folder; not replacing it");
+    if (!policy.allow)
+        throw io_error(t.string() + ": already exists (allow overwriting to replace it)");
+    const bool empty = fs::is_empty(t, ec);
+    if (!empty && !policy.marker_file.empty() && !fs::exists(t / policy.marker_file, ec))
+        throw io_error(t.string() + ": refusing to replace it: not a " + policy.kind +
+                       " folder (it has no " + policy.marker_file + ")");
+    return true;
+}
+
 } // namespace detail
+
+/// Throws io_error, as write_folder_atomically would, when `target` exists
+/// and `policy` does not allow replacing it: lets a caller refuse an output
+/// before the work that produces it.
+inline void check_writable_folder(const std::filesystem::path& target,
+                                  const replace_policy& policy = {}) {
+    (void)detail::replaceable(detail::normalised_target(target), policy);
+}
 
 /// Calls `fill(staging)` to write the folder's files into an empty staging
 /// folder (use durable writes, e.g. write_file(..., true)), then moves it to
@@ -82,19 +108,7 @@ inline void write_folder_atomically(const std::filesystem::path& target,
     fs::create_directories(parent, ec);
     if (ec) throw io_error(parent.string() + ": cannot create the parent folder: " + ec.message());
 
-    auto check_replaceable = [&] {
-        const auto st = fs::symlink_status(t, ec);
-        if (ec || !fs::exists(st)) return false;
-        if (!fs::is_directory(fs::status(t, ec)))
-            throw io_error(t.string() + ": exists and is not a folder; not replacing it");
-        if (!policy.allow)
-            throw io_error(t.string() + ": already exists (allow overwriting to replace it)");
-        const bool empty = fs::is_empty(t, ec);
-        if (!empty && !policy.marker_file.empty() && !fs::exists(t / policy.marker_file, ec))
-            throw io_error(t.string() + ": refusing to replace it: not a " + policy.kind +
-                           " folder (it has no " + policy.marker_file + ")");
-        return true;
-    };
+    auto check_replaceable = [&] { return detail::replaceable(t, policy); };
     check_replaceable();
 
     const std::string base = "." + t.filename().string();

@@ -436,6 +436,56 @@ inline std::optional<std::vector<harmonic>> parse_harmonics(const fields& f, std
     return out;
 }
 
+/// One subframe object of meta.json ("subframes[j]" is `base`), every
+/// problem reported; missing members keep their defaults.
+inline subframe parse_subframe(problem_list& problems, const nlohmann::json& so,
+                               const std::string& base) {
+    const fields fs(problems, so, base + ".");
+    subframe s;
+    if (auto x = fs.number("sensor_frequency_hz", true, fields::sign::positive, "Hz"))
+        s.sensor_frequency_hz = *x;
+    if (auto x = fs.number("phase_rad", true, fields::sign::any, "rad")) s.phase_rad = *x;
+    if (auto x = fs.number("start_s", true, fields::sign::any, "s")) s.start_s = *x;
+    if (auto x = fs.integer("plane", true, 0, 1 << 24, "a non-negative integer (raw plane index)"))
+        s.plane = static_cast<int>(*x);
+    if (auto px = fs.string("pixels", false, "\"all\", \"even\" or \"odd\"")) {
+        if (*px == "all")
+            s.pixels = pixel_set::all;
+        else if (*px == "even")
+            s.pixels = pixel_set::even;
+        else if (*px == "odd")
+            s.pixels = pixel_set::odd;
+        else
+            problems.add(base + ".pixels",
+                         "must be \"all\", \"even\" or \"odd\", got " + json_quoted(*px));
+    }
+    if (auto x = fs.integer("sensor", false, 0, 1, "0 or 1")) s.sensor = static_cast<int>(*x);
+    return s;
+}
+
+/// A subframe as meta.json writes it: "pixels" and "sensor" where they are
+/// not the default or the layout needs them.
+inline nlohmann::json subframe_to_json(const subframe& s, const std::string& layout) {
+    nlohmann::json o = {{"sensor_frequency_hz", s.sensor_frequency_hz},
+                        {"phase_rad", s.phase_rad},
+                        {"start_s", s.start_s},
+                        {"plane", s.plane}};
+    if (s.pixels != pixel_set::all || layout == "checkerboard")
+        o["pixels"] = s.pixels == pixel_set::even  ? "even"
+                      : s.pixels == pixel_set::odd ? "odd"
+                                                   : "all";
+    if (s.sensor != 0 || layout == "dual_sensor") o["sensor"] = s.sensor;
+    return o;
+}
+
+/// Harmonics as [[amplitude, phase_rad], ...].
+inline nlohmann::json harmonics_to_json(const std::vector<harmonic>& hs) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& h : hs)
+        a.push_back(nlohmann::json::array({h.amplitude, h.phase_rad}));
+    return a;
+}
+
 /// A path inside the capture folder: relative, without "..", without NUL
 /// (which the file system would take as the end of the name).
 inline bool is_inside_folder(const std::string& name) {
@@ -571,31 +621,7 @@ inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& 
                                  std::string("must be an object, got ") + detail::json_kind(so));
                     continue;
                 }
-                const fields fs(problems, so, base + ".");
-                subframe s;
-                if (auto x = fs.number("sensor_frequency_hz", true, fields::sign::positive, "Hz"))
-                    s.sensor_frequency_hz = *x;
-                if (auto x = fs.number("phase_rad", true, fields::sign::any, "rad"))
-                    s.phase_rad = *x;
-                if (auto x = fs.number("start_s", true, fields::sign::any, "s")) s.start_s = *x;
-                if (auto x = fs.integer("plane", true, 0, 1 << 24,
-                                        "a non-negative integer (raw plane index)"))
-                    s.plane = static_cast<int>(*x);
-                if (auto px = fs.string("pixels", false, "\"all\", \"even\" or \"odd\"")) {
-                    if (*px == "all")
-                        s.pixels = pixel_set::all;
-                    else if (*px == "even")
-                        s.pixels = pixel_set::even;
-                    else if (*px == "odd")
-                        s.pixels = pixel_set::odd;
-                    else
-                        problems.add(base + ".pixels",
-                                     "must be \"all\", \"even\" or \"odd\", got " +
-                                         detail::json_quoted(*px));
-                }
-                if (auto x = fs.integer("sensor", false, 0, 1, "0 or 1"))
-                    s.sensor = static_cast<int>(*x);
-                m.subframes.push_back(s);
+                m.subframes.push_back(detail::parse_subframe(problems, so, base));
             }
         }
     }
@@ -797,30 +823,14 @@ inline nlohmann::json capture_meta_to_json(const capture_meta& m,
     doc["width"] = m.width;
     doc["height"] = m.height;
     doc["exposure_s"] = m.exposure_s;
-    auto harmonics = [](const std::vector<harmonic>& hs) {
-        json a = json::array();
-        for (const auto& h : hs)
-            a.push_back(json::array({h.amplitude, h.phase_rad}));
-        return a;
-    };
     doc["illumination"] = {{"frequency_hz", m.illumination_hz},
-                           {"harmonics", harmonics(m.illumination_harmonics)}};
-    doc["sensor_harmonics"] = harmonics(m.sensor_harmonics);
+                           {"harmonics", detail::harmonics_to_json(m.illumination_harmonics)}};
+    doc["sensor_harmonics"] = detail::harmonics_to_json(m.sensor_harmonics);
     doc["layout"] = m.layout;
     doc["reference_time_s"] = m.reference_time_s;
     json subs = json::array();
-    for (const auto& s : m.subframes) {
-        json o = {{"sensor_frequency_hz", s.sensor_frequency_hz},
-                  {"phase_rad", s.phase_rad},
-                  {"start_s", s.start_s},
-                  {"plane", s.plane}};
-        if (s.pixels != pixel_set::all || m.layout == "checkerboard")
-            o["pixels"] = s.pixels == pixel_set::even  ? "even"
-                          : s.pixels == pixel_set::odd ? "odd"
-                                                       : "all";
-        if (s.sensor != 0 || m.layout == "dual_sensor") o["sensor"] = s.sensor;
-        subs.push_back(std::move(o));
-    }
+    for (const auto& s : m.subframes)
+        subs.push_back(detail::subframe_to_json(s, m.layout));
     doc["subframes"] = std::move(subs);
     if (m.camera)
         doc["camera"] = {
