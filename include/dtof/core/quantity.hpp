@@ -9,7 +9,8 @@
 // Units are matched without regard to case ("30mhz" is 30 MHz, "1.5MS" is
 // 1.5 ms), so the prefixes of one unit never differ only by case: a unit
 // lists the prefixes it accepts (frequency_unit: Hz, kHz, MHz, GHz;
-// time_unit: s, ms, us, ns; speed_unit: m/s, km/s, mm/s).
+// time_unit: s, ms, us, ns; speed_unit: m/s, km/s, mm/s; length_unit: m,
+// cm, mm).
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -30,15 +31,15 @@ struct unit_prefix {
 
 /// A unit and the prefixes written before it.
 struct quantity_unit {
-    std::string_view symbol;              ///< "Hz", "s"
+    std::string_view symbol;               ///< "Hz", "s"
     std::span<const unit_prefix> prefixes; ///< every accepted spelling; include {"", 1}
 };
 
 inline constexpr unit_prefix hertz_prefixes[] = {{"", 1.0}, {"k", 1e3}, {"M", 1e6}, {"G", 1e9}};
-inline constexpr unit_prefix second_prefixes[] = {
-    {"", 1.0}, {"m", 1e-3}, {"u", 1e-6}, {"n", 1e-9}};
+inline constexpr unit_prefix second_prefixes[] = {{"", 1.0}, {"m", 1e-3}, {"u", 1e-6}, {"n", 1e-9}};
 
 inline constexpr unit_prefix speed_prefixes[] = {{"", 1.0}, {"k", 1e3}, {"m", 1e-3}};
+inline constexpr unit_prefix metre_prefixes[] = {{"", 1.0}, {"c", 1e-2}, {"m", 1e-3}};
 
 /// Frequency: Hz, kHz, MHz, GHz.
 inline constexpr quantity_unit frequency_unit{"Hz", hertz_prefixes};
@@ -46,6 +47,8 @@ inline constexpr quantity_unit frequency_unit{"Hz", hertz_prefixes};
 inline constexpr quantity_unit time_unit{"s", second_prefixes};
 /// Speed: m/s, km/s, mm/s.
 inline constexpr quantity_unit speed_unit{"m/s", speed_prefixes};
+/// Length: m, cm, mm.
+inline constexpr quantity_unit length_unit{"m", metre_prefixes};
 
 /// A quantity split into its number and its unit as written ("30MHz": 30, "MHz").
 struct quantity {
@@ -117,7 +120,8 @@ inline quantity split_quantity(std::string_view text, std::string_view what = {}
         throw domain_error(detail::naming(t, what) + " is not a number with a unit");
     quantity q;
     q.value = v;
-    q.unit = std::string(detail::trim_spaces(std::string_view(r.ptr, num.data() + num.size() - r.ptr)));
+    q.unit =
+        std::string(detail::trim_spaces(std::string_view(r.ptr, num.data() + num.size() - r.ptr)));
     return q;
 }
 
