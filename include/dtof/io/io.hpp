@@ -1,7 +1,9 @@
 #pragma once
-// Everything of the I/O layer: .npy files, capture and result folders, PNG colour maps.
+// Everything of the I/O layer: .npy files, capture, result and calibration folders, PNG
+// colour maps.
 // Not included here: reconstruction.hpp (writes a pipeline result; pulls in dtof/pipeline).
 #include "atomic_folder.hpp"
+#include "calibration.hpp"
 #include "capture.hpp"
 #include "colormap.hpp"
 #include "error.hpp"
