@@ -1,11 +1,14 @@
 // dtof info: what a capture folder holds, whether it is valid, and which
-// estimator `reconstruct --estimator auto` would use for it.
+// estimator `reconstruct --estimator auto` would use for it; or what a
+// calibration folder holds.
+#include <filesystem>
 #include <ostream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "dtof/io/calibration.hpp"
 #include "dtof/io/capture.hpp"
 #include "dtof/layout/registry.hpp"
 #include "dtof/pipeline/roles.hpp"
@@ -13,6 +16,15 @@
 namespace dtof::tool {
 
 int run_info(const std::string& dir, std::ostream& out, std::ostream& err) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::exists(fs::path(dir) / io::calibration_file, ec) &&
+        !fs::exists(fs::path(dir) / io::meta_file, ec)) {
+        // read_calibration checks every file; it throws for an invalid folder.
+        out << io::describe_calibration(io::read_calibration(dir));
+        out << "valid: yes\n";
+        return 0;
+    }
     nlohmann::json extra = nlohmann::json::object();
     const capture_meta meta = io::read_capture_meta(dir, &extra); // throws if meta.json is unusable
     out << io::describe(meta);

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "dtof/io/calibration.hpp"
 #include "dtof/io/capture.hpp"
 #include "dtof/io/reconstruction.hpp"
 #include "dtof/pipeline/pipeline.hpp"
@@ -17,6 +18,17 @@
 namespace dtof::tool {
 
 namespace {
+
+/// Hands `cal` to the reconstruction through reconstruct_options::calibration;
+/// refuses when this build's reconstruction has no such option.
+template <class Options>
+void apply_calibration(Options& options, const calibration& cal) {
+    if constexpr (requires { options.calibration = &cal; })
+        options.calibration = &cal;
+    else
+        throw error("this build of the reconstruction cannot apply a calibration "
+                    "(reconstruct_options has no calibration)");
+}
 
 std::string format_stats_row(const char* name, const error_stats& s) {
     char buf[200];
@@ -121,8 +133,21 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
     // writer checks again, and writes the folder whole or not at all).
     io::check_writable_folder(a.out, {true, io::result_file, "result"});
 
+    // The calibration first: a missing or broken one fails before the work.
+    std::optional<calibration> cal;
+    std::optional<io::calibration_use> cal_use;
+    if (!a.calibration.empty()) {
+        cal = io::read_calibration(a.calibration);
+        cal_use = io::calibration_use{a.calibration, cal->method, cal->created_utc};
+    }
     const capture cap = io::read_capture(a.capture);
     const auto truth = io::read_capture_truth(a.capture);
+    if (cal) {
+        if (const std::string why = calibration_mismatch(cal->plan, cap.meta); !why.empty())
+            throw error(a.calibration + ": the calibration does not belong to " + a.capture + ": " +
+                        why);
+        apply_calibration(options, *cal);
+    }
 
     std::optional<progress_meter> meter;
     if (!a.quiet) {
@@ -137,7 +162,7 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
         comparison = compare(r, io::truth_of(*truth));
         if (r.denoising.applied) before = compare(r, io::truth_of(*truth), &r.raw_velocity_mps);
     }
-    nlohmann::json info = io::describe(r, options, comparison);
+    nlohmann::json info = io::describe(r, options, comparison, cal_use);
     if (before) info["errors_before_denoise"] = io::describe(*before);
     info["capture"] = a.capture;
     io::write_reconstruction(a.out, r, info);

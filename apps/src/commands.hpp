@@ -6,6 +6,7 @@
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "dtof/core/error.hpp"
 
@@ -76,10 +77,23 @@ struct reconstruct_args {
     double max_speed_mps = 150.0;
     int threads = 0;
     bool quiet = false;
-    bool align = false;   ///< warp the subframes onto the reference subframe first
-    bool denoise = false; ///< denoise the velocity map afterwards
+    bool align = false;      ///< warp the subframes onto the reference subframe first
+    bool denoise = false;    ///< denoise the velocity map afterwards
+    std::string calibration; ///< a calibration folder to apply; empty: none
 };
 int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& err);
+
+struct calibrate_args {
+    std::vector<std::string> captures; ///< the sweep, one capture folder a step
+    std::optional<double> target_depth_m;
+    std::string target_depth_map; ///< float32 [height, width] .npy [m]
+    std::string out;
+    std::string method = "rig_model";
+    int harmonics = 5;
+    int polynomial_degree = 5;
+    bool overwrite = false;
+};
+int run_calibrate(const calibrate_args& a, std::ostream& out, std::ostream& err);
 
 int run_info(const std::string& capture, std::ostream& out, std::ostream& err);
 

@@ -1,7 +1,7 @@
 // dtof: design frequency plans, simulate captures, reconstruct velocity and
-// depth, inspect capture folders (and, with the driver library, capture from
-// hardware). Exit status: 0 success, 1 bad data, 2 bad usage; every failure
-// prints one line on stderr.
+// depth, fit calibrations, inspect capture and calibration folders (and, with the driver library,
+// capture from hardware). Exit status: 0 success, 1 bad data, 2 bad usage; every failure prints one
+// line on stderr.
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
@@ -191,13 +191,38 @@ int main(int argc, char** argv) {
                       "intensity planes before estimating (lateral motion between subframes)");
     cmd_rec->add_flag("--denoise", rec.denoise,
                       "denoise the velocity map after estimating (binning non-local means)");
+    cmd_rec->add_option("--calibration", rec.calibration,
+                        "calibration folder (dtof calibrate) to apply; it must belong to the "
+                        "capture's sensor, layout and plan");
     cmd_rec->add_flag("--quiet", rec.quiet, "print nothing on success");
+
+    // ---- calibrate -----------------------------------------------------------------------------
+    calibrate_args cal;
+    double target_depth = 0.0;
+    auto* cmd_cal = app.add_subcommand(
+        "calibrate", "fit a calibration from a sweep of captures of a static target");
+    cmd_cal->add_option("captures", cal.captures, "the sweep's capture folders")->required();
+    auto* opt_depth = cmd_cal
+                          ->add_option("--target-depth", target_depth,
+                                       "the target's distance along every pixel's ray [m; units "
+                                       "m, cm, mm]")
+                          ->transform(as_quantity(dtof::length_unit));
+    cmd_cal->add_option("--target-depth-map", cal.target_depth_map,
+                        "the target's distance per pixel: float32 [height, width] .npy [m]");
+    cmd_cal->add_option("--out", cal.out, "calibration folder to write")->required();
+    cmd_cal->add_option("--method", cal.method, "rig_model or paper (default rig_model)")
+        ->check(CLI::IsMember({"rig_model", "paper"}));
+    cmd_cal->add_option("--harmonics", cal.harmonics,
+                        "rig_model: correlation harmonics fitted, 1 to 9 (default 5)");
+    cmd_cal->add_option("--polynomial-degree", cal.polynomial_degree,
+                        "paper: degree of the per-pixel phase polynomial, 1 to 9 (default 5)");
+    cmd_cal->add_flag("--overwrite", cal.overwrite, "replace an existing calibration folder");
 
     // ---- info ----------------------------------------------------------------------------------
     std::string info_dir;
-    auto* cmd_info =
-        app.add_subcommand("info", "what a capture folder holds, and whether it is valid");
-    cmd_info->add_option("capture", info_dir, "capture folder")->required();
+    auto* cmd_info = app.add_subcommand(
+        "info", "what a capture or calibration folder holds, and whether it is valid");
+    cmd_info->add_option("folder", info_dir, "capture or calibration folder")->required();
 
 #ifdef DTOF_TOOL_HAVE_DRIVERS
     // ---- hardware (the driver library)
@@ -260,6 +285,11 @@ int main(int argc, char** argv) {
         if (cmd_rec->parsed()) {
             where += " reconstruct";
             return run_reconstruct(rec, std::cout, std::cerr);
+        }
+        if (cmd_cal->parsed()) {
+            where += " calibrate";
+            if (opt_depth->count()) cal.target_depth_m = target_depth;
+            return run_calibrate(cal, std::cout, std::cerr);
         }
         if (cmd_info->parsed()) {
             where += " info";

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../calibrate/calibration.hpp"
 #include "../pipeline/compare.hpp"
 #include "../pipeline/options.hpp"
 #include "../pipeline/reconstruction.hpp"
@@ -47,9 +48,21 @@ inline nlohmann::json describe(const truth_comparison& c) {
             {"valid_fraction", c.valid_fraction()}};
 }
 
-/// result.json's content.
+/// The calibration a reconstruction applied, as result.json names it.
+struct calibration_use {
+    std::string path; ///< the calibration folder
+    calibration_method method = calibration_method::rig_model;
+    std::string created_utc;
+};
+
+inline nlohmann::json describe(const calibration_use& u) {
+    return {{"path", u.path}, {"method", to_string(u.method)}, {"created_utc", u.created_utc}};
+}
+
+/// result.json's content; "calibration" names the calibration applied, if any.
 inline nlohmann::json describe(const reconstruction& r, const reconstruct_options& o,
-                               const std::optional<truth_comparison>& c = std::nullopt) {
+                               const std::optional<truth_comparison>& c = std::nullopt,
+                               const std::optional<calibration_use>& calibration = std::nullopt) {
     nlohmann::json j;
     j["format"] = "dtof-result";
     j["version"] = 1;
@@ -146,6 +159,7 @@ inline nlohmann::json describe(const reconstruction& r, const reconstruct_option
                   {"depth_sigma", "m, 1-sigma"},
                   {"reason", "uint8 codes, see pixels.reason_codes"}};
     if (c) j["errors"] = describe(*c);
+    if (calibration) j["calibration"] = describe(*calibration);
     return j;
 }
 
