@@ -430,13 +430,8 @@ inline calibration read_calibration(const std::filesystem::path& dir) {
 /// the method, the plan, the date, what was fitted, the sweep and the
 /// residuals. Without `per_step`, the subframe and step tables are left out.
 inline std::string describe_calibration(const calibration& c, bool per_step = true) {
-    std::string out;
-    char buf[320];
-    auto line = [&](const char* fmt, auto... args) {
-        std::snprintf(buf, sizeof buf, fmt, args...);
-        out += buf;
-        out += '\n';
-    };
+    detail::text_lines line;
+    std::string& out = line.text;
     const auto& pl = c.plan;
     line("calibration: method %s, created %s (format version %d)", to_string(c.method),
          c.created_utc.empty() ? "(no date)" : c.created_utc.c_str(), c.version);
@@ -449,9 +444,7 @@ inline std::string describe_calibration(const calibration& c, bool per_step = tr
              "sensor f [Hz]", "phase [rad]", "start [s]");
         for (std::size_t j = 0; j < pl.subframes.size(); ++j) {
             const auto& s = pl.subframes[j];
-            const char* px = s.pixels == pixel_set::all    ? "all"
-                             : s.pixels == pixel_set::even ? "even"
-                                                           : "odd";
+            const char* px = detail::pixel_set_name(s.pixels);
             line("  %-3zu %-5d %-6s %-6d %-22.17g %-12.6f %.9g", j, s.plane, px, s.sensor,
                  s.sensor_frequency_hz, s.phase_rad, s.start_s);
         }
@@ -459,14 +452,8 @@ inline std::string describe_calibration(const calibration& c, bool per_step = tr
 
     // What was fitted.
     if (c.method == calibration_method::rig_model) {
-        std::string h = "correlation harmonics (amplitude, phase relative to the fundamental):";
-        for (std::size_t n = 0; n < c.rig.correlation_harmonics.size(); ++n) {
-            std::snprintf(buf, sizeof buf, " n=%zu (%.4g, %.4f rad)", n + 1,
-                          c.rig.correlation_harmonics[n].amplitude,
-                          c.rig.correlation_harmonics[n].phase_rad);
-            h += buf;
-        }
-        out += h + "\n";
+        out += "correlation harmonics (amplitude, phase relative to the fundamental):" +
+               detail::harmonics_text(c.rig.correlation_harmonics) + "\n";
         const double rel = pl.exposure_s > 0 ? c.rig.exposure_s / pl.exposure_s - 1.0 : 0.0;
         line("exposure: %.12g s integrated, %+.3g (%+.4g ppm) relative to the programmed %.9g s",
              c.rig.exposure_s, rel, rel * 1e6, pl.exposure_s);
@@ -501,9 +488,8 @@ inline std::string describe_calibration(const calibration& c, bool per_step = tr
         std::string t = "static offset tables:";
         if (c.paper.static_offsets.empty()) t += " none";
         for (const auto& tab : c.paper.static_offsets) {
-            std::snprintf(buf, sizeof buf, " subframe %d (%zu entries over [0, 2 pi))",
-                          tab.subframe, tab.per_magnitude.size());
-            t += buf;
+            t += detail::text_lines::format(" subframe %d (%zu entries over [0, 2 pi))",
+                                            tab.subframe, tab.per_magnitude.size());
         }
         out += t + "\n";
         line("phase polynomial: degree %d per pixel (true phase = sum c_i phi^i)",

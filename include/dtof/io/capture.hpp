@@ -442,15 +442,39 @@ inline void write_capture_dn(const std::filesystem::path& dir, const capture_met
                             {overwrite, meta_file, "capture"});
 }
 
+namespace detail {
+
+/// Text for people, built line by line with printf formats.
+struct text_lines {
+    std::string text;
+    /// One formatted piece (at most 319 characters).
+    template <class... A>
+    static std::string format(const char* fmt, A... args) {
+        char buf[320];
+        std::snprintf(buf, sizeof buf, fmt, args...);
+        return buf;
+    }
+    /// Appends one formatted line.
+    template <class... A>
+    void operator()(const char* fmt, A... args) {
+        text += format(fmt, args...);
+        text += '\n';
+    }
+};
+
+/// Harmonics as " n=1 (amplitude, phase rad) n=2 (...)".
+inline std::string harmonics_text(const std::vector<harmonic>& hs) {
+    std::string s;
+    for (std::size_t n = 0; n < hs.size(); ++n)
+        s += text_lines::format(" n=%zu (%.4g, %.4g rad)", n + 1, hs[n].amplitude, hs[n].phase_rad);
+    return s;
+}
+
+} // namespace detail
+
 /// A human-readable summary of a capture's metadata (what `dtof info` prints).
 inline std::string describe(const capture_meta& m) {
-    std::string out;
-    char buf[256];
-    auto line = [&](const char* fmt, auto... args) {
-        std::snprintf(buf, sizeof buf, fmt, args...);
-        out += buf;
-        out += '\n';
-    };
+    detail::text_lines line;
     line("capture: %d x %d pixels, layout \"%s\", %zu subframes on %d planes", m.width, m.height,
          m.layout.c_str(), m.subframes.size(), m.plane_count());
     const double k = m.illumination_hz * m.exposure_s;
@@ -461,13 +485,7 @@ inline std::string describe(const capture_meta& m) {
             line("%s: a single harmonic (sinusoid), amplitude %.6g", what, hs[0].amplitude);
             return;
         }
-        std::string s = std::string(what) + ":";
-        for (std::size_t n = 0; n < hs.size(); ++n) {
-            std::snprintf(buf, sizeof buf, " n=%zu (%.4g, %.4g rad)", n + 1, hs[n].amplitude,
-                          hs[n].phase_rad);
-            s += buf;
-        }
-        out += s + "\n";
+        line.text += std::string(what) + ":" + detail::harmonics_text(hs) + "\n";
     };
     harmonics("illumination harmonics", m.illumination_harmonics);
     harmonics("sensor harmonics", m.sensor_harmonics);
@@ -476,9 +494,7 @@ inline std::string describe(const capture_meta& m) {
          "sensor f [Hz]", "f - f_g [Hz]", "f T - k", "phase [rad]", "start [s]");
     for (std::size_t j = 0; j < m.subframes.size(); ++j) {
         const auto& s = m.subframes[j];
-        const char* px = s.pixels == pixel_set::all    ? "all"
-                         : s.pixels == pixel_set::even ? "even"
-                                                       : "odd";
+        const char* px = detail::pixel_set_name(s.pixels);
         line("%-3zu %-5d %-6s %-6d %-22.17g %-14.6g %-10.4f %-12.6f %.9g", j, s.plane, px, s.sensor,
              s.sensor_frequency_hz, s.sensor_frequency_hz - m.illumination_hz,
              s.sensor_frequency_hz * m.exposure_s - k, s.phase_rad, s.start_s);
@@ -498,7 +514,7 @@ inline std::string describe(const capture_meta& m) {
         line("registration (sensor 1 -> 0): [[%.6g, %.6g, %.6g], [%.6g, %.6g, %.6g]]", a[0], a[1],
              a[2], a[3], a[4], a[5]);
     }
-    return out;
+    return line.text;
 }
 
 } // namespace dtof::io

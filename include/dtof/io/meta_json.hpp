@@ -463,6 +463,11 @@ inline subframe parse_subframe(problem_list& problems, const nlohmann::json& so,
     return s;
 }
 
+/// A pixel set as meta.json names it: "all", "even", "odd".
+inline const char* pixel_set_name(pixel_set p) {
+    return p == pixel_set::even ? "even" : p == pixel_set::odd ? "odd" : "all";
+}
+
 /// A subframe as meta.json writes it: "pixels" and "sensor" where they are
 /// not the default or the layout needs them.
 inline nlohmann::json subframe_to_json(const subframe& s, const std::string& layout) {
@@ -471,9 +476,7 @@ inline nlohmann::json subframe_to_json(const subframe& s, const std::string& lay
                         {"start_s", s.start_s},
                         {"plane", s.plane}};
     if (s.pixels != pixel_set::all || layout == "checkerboard")
-        o["pixels"] = s.pixels == pixel_set::even  ? "even"
-                      : s.pixels == pixel_set::odd ? "odd"
-                                                   : "all";
+        o["pixels"] = pixel_set_name(s.pixels);
     if (s.sensor != 0 || layout == "dual_sensor") o["sensor"] = s.sensor;
     return o;
 }
