@@ -21,6 +21,12 @@ target_compile_definitions(dtof_test_cli_rig PRIVATE DTOF_TOOL="$<TARGET_FILE:dt
                                                      DTOF_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_rig")
 add_dependencies(dtof_test_cli_rig dtof_tool)
 
+# dtof calibrate, dtof info on a calibration folder, reconstruct --calibration.
+dtof_add_test(dtof_test_cli_calibration SOURCES test_cli_calibration.cpp LIBS dtof::io LABELS cli)
+target_compile_definitions(dtof_test_cli_calibration PRIVATE DTOF_TOOL="$<TARGET_FILE:dtof_tool>"
+                                                             DTOF_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_calibration")
+add_dependencies(dtof_test_cli_calibration dtof_tool)
+
 # The demo path, small: what scripts/demo runs, at the pmd19k size, checked
 # by a CMake script (exit statuses, files, the error table).
 add_test(NAME dtof_cli_demo_path

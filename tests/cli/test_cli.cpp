@@ -23,13 +23,6 @@ using namespace cli_test;
 
 namespace {
 
-int lines(const std::string& s) {
-    int n = 0;
-    for (char c : s)
-        n += c == '\n';
-    return n;
-}
-
 /// A small noise-free capture (simultaneous quadrature on two sensors).
 fs::path small_capture() {
     static const fs::path dir = [] {

@@ -35,6 +35,14 @@ inline fs::path work_dir() {
     return dir;
 }
 
+/// Lines in s (its newlines).
+inline int lines(const std::string& s) {
+    int n = 0;
+    for (char c : s)
+        n += c == '\n';
+    return n;
+}
+
 /// s in single quotes for the shell.
 inline std::string quoted(const std::string& s) {
     std::string q = "'";

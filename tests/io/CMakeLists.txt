@@ -4,6 +4,6 @@ endif()
 
 dtof_add_test(dtof_test_io
   SOURCES test_npy.cpp test_capture.cpp test_atomic.cpp test_png.cpp png_second_tu.cpp
-          test_hostile_input.cpp
+          test_hostile_input.cpp test_calibration.cpp
   LIBS dtof::io
   LABELS io)

@@ -16,20 +16,12 @@
 namespace io = dtof::io;
 namespace fs = std::filesystem;
 using dtof_test::entries;
+using dtof_test::error_of;
 using dtof_test::slurp;
 using dtof_test::spit;
 using dtof_test::temp_dir;
 
 namespace {
-
-std::string error_of(auto&& f) {
-    try {
-        f();
-    } catch (const std::exception& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
 
 dtof::capture small_capture(float value) {
     dtof::capture c;
