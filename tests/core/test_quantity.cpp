@@ -31,6 +31,12 @@ TEST_CASE("quantity: numbers, SI prefixes and the bare unit") {
     CHECK(parse_quantity("250mm/s", dtof::speed_unit) == 0.25);
     CHECK_THROWS_AS(parse_quantity("150m", dtof::speed_unit), dtof::domain_error);
     CHECK_THROWS_AS(parse_quantity("150m/ss", dtof::speed_unit), dtof::domain_error);
+    CHECK(parse_quantity("1.2m", dtof::length_unit) == 1.2);
+    CHECK(parse_quantity("1.2", dtof::length_unit) == 1.2);
+    CHECK(parse_quantity("120cm", dtof::length_unit) == doctest::Approx(1.2).epsilon(1e-15));
+    CHECK(parse_quantity("1200 mm", dtof::length_unit) == doctest::Approx(1.2).epsilon(1e-15));
+    CHECK_THROWS_AS(parse_quantity("1.2km", dtof::length_unit), dtof::domain_error);
+    CHECK_THROWS_AS(parse_quantity("1.2m/s", dtof::length_unit), dtof::domain_error);
 }
 
 TEST_CASE("quantity: junk is refused with the text, the quantity and the units") {
