@@ -58,6 +58,7 @@ dtof::calibration sample(dtof::calibration_method method) {
     c.fixed_pattern_rad[4] = std::numeric_limits<float>::denorm_min();
     c.rig.correlation_harmonics = {{1.0, 0.0}, {0.1 + 0.2, -2.0 / 3.0}, {1e-300, 3.0}};
     c.rig.exposure_s = 1.5e-3 * (1 + 1e-5 / 3);
+    c.rig.reference_leak = {{2e-5 / 3, 0.25}, {1e-6, -1.0 / 7}};
     for (int j = 0; j < 6; ++j) {
         dtof::calibration_step s;
         s.phase_offset_rad = 2.0 * 3.141592653589793 * (j % 3) / 3.0;
@@ -106,6 +107,7 @@ void check_same(const dtof::calibration& a, const dtof::calibration& b) {
     CHECK(a.plan.subframes == b.plan.subframes);
     CHECK(a.rig.correlation_harmonics == b.rig.correlation_harmonics);
     CHECK(same_double(a.rig.exposure_s, b.rig.exposure_s));
+    CHECK(a.rig.reference_leak == b.rig.reference_leak);
     CHECK(same_bits(a.fixed_pattern_rad.pixels, b.fixed_pattern_rad.pixels));
     CHECK(a.fixed_pattern_rad.width == b.fixed_pattern_rad.width);
     CHECK(a.fixed_pattern_rad.height == b.fixed_pattern_rad.height);
@@ -285,6 +287,11 @@ TEST_CASE("calibration folder: a broken or partial folder is refused, naming the
               "calibration.json: \"steps[0].phase_offset_rad\" must be a finite number [rad]"));
     CHECK(has(json_error(rig, [](json& j) { j["plan"]["subframes"][1].erase("start_s"); }),
               "calibration.json: \"plan.subframes[1].start_s\" is missing"));
+    CHECK(has(json_error(rig, [](json& j) { j["rig"].erase("reference_leak"); }),
+              "calibration.json: \"rig.reference_leak\" is missing"));
+    CHECK(has(json_error(rig, [](json& j) { j["rig"]["reference_leak"][1] = {1.0}; }),
+              "calibration.json: \"rig.reference_leak[1]\" must be an [amplitude, phase_rad] "
+              "pair"));
     CHECK(has(json_error(rig, [](json& j) { j["rig"]["correlation_harmonics"] = json::array(); }),
               "calibration.json: \"rig.correlation_harmonics\" must be a non-empty array"));
     CHECK(has(json_error(paper, [](json& j) { j["paper"]["static_offsets"][1]["subframe"] = 3; }),
@@ -387,6 +394,8 @@ TEST_CASE("calibration folder: describe_calibration says what was fitted") {
     CHECK(has(rig, "n=2 (0.3, -0.6667 rad)"));
     CHECK(has(rig, "+3.33e-06 (+3.333 ppm) relative to the programmed 0.0015 s"));
     CHECK(has(rig, "1 of 20 pixels NaN"));
+    CHECK(has(rig, "reference leak (static offset, per unit homodyne magnitude): n=1 (6.667e-06, "
+                   "0.25 rad) n=2 (1e-06, -0.1429 rad)"));
     CHECK(has(rig, "sweep: 6 steps, 3 distinct phase offsets, 2 distinct frequency offsets"));
     CHECK(has(rig, "residuals: RMS 17.25 e- over 12345678901 readings of 19 pixels"));
     CHECK(has(rig, "calibrated"));

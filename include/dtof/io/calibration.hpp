@@ -60,7 +60,8 @@ inline nlohmann::json calibration_to_json(const calibration& c) {
                    {"exposure_s", c.plan.exposure_s}, {"reference_time_s", c.plan.reference_time_s},
                    {"subframes", std::move(subs)}};
     doc["rig"] = {{"correlation_harmonics", harmonics_to_json(c.rig.correlation_harmonics)},
-                  {"exposure_s", c.rig.exposure_s}};
+                  {"exposure_s", c.rig.exposure_s},
+                  {"reference_leak", harmonics_to_json(c.rig.reference_leak)}};
     if (c.method == calibration_method::paper) {
         json tables = json::array();
         for (const auto& t : c.paper.static_offsets)
@@ -192,6 +193,11 @@ inline calibration_document parse_calibration_json(const nlohmann::json& doc, pr
                   "is missing (expected a non-empty array of [amplitude, phase_rad] pairs)");
         else if (auto h = parse_harmonics(fr, "correlation_harmonics"))
             c.rig.correlation_harmonics = *h;
+        // May be empty: no static offset determined.
+        if (const auto* leak = array_member(fr, "reference_leak", false,
+                                            "an array of [amplitude, phase_rad] pairs"))
+            if (!leak->empty())
+                if (auto h = parse_harmonics(fr, "reference_leak")) c.rig.reference_leak = *h;
         // The paper method need not determine the exposure (0 then).
         if (auto x =
                 fr.number("exposure_s", true,
@@ -457,6 +463,11 @@ inline std::string describe_calibration(const calibration& c, bool per_step = tr
         const double rel = pl.exposure_s > 0 ? c.rig.exposure_s / pl.exposure_s - 1.0 : 0.0;
         line("exposure: %.12g s integrated, %+.3g (%+.4g ppm) relative to the programmed %.9g s",
              c.rig.exposure_s, rel, rel * 1e6, pl.exposure_s);
+        if (c.rig.reference_leak.empty())
+            line("reference leak (static offset): none");
+        else
+            out += "reference leak (static offset, per unit homodyne magnitude):" +
+                   detail::harmonics_text(c.rig.reference_leak) + "\n";
     }
     auto range_of = [](std::span<const float> v, double& lo, double& hi, double& rms) {
         std::size_t n = 0, nan = 0;
