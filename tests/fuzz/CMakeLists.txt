@@ -28,7 +28,7 @@ endif()
 set(DTOF_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzz target runs as a ctest test")
 set(DTOF_FUZZ_MAX_LEN 262144 CACHE STRING "Largest fuzz input [bytes]")
 
-set(_io_targets npy meta_json capture_folder result_folder)
+set(_io_targets npy meta_json capture_folder result_folder calibration_folder)
 set(_driver_targets usbtmc_device usbtmc_header scpi_responses)
 set(_targets)
 if(DTOF_HAVE_IO)

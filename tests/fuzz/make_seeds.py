@@ -56,6 +56,24 @@ res = {"plan": {"name": "paper", "subframes": 3}, "estimator": "closed_form",
 w("result_folder", "result.json", json.dumps(res, indent=2) + "\n")
 w("result_folder", "empty.json", "{}\n")
 
+# calibration.json of the fuzz target's 3 x 2 paper calibration (degree 1), and an empty one.
+sub = [{"sensor_frequency_hz": 30000666.666666668, "phase_rad": 0.0, "start_s": 0.0, "plane": 0},
+       {"sensor_frequency_hz": 30000000.0, "phase_rad": 0.0, "start_s": 0.0, "plane": 1}]
+cal = {"format": "dtof-calibration", "version": 1, "method": "paper",
+       "created_utc": "2026-12-15T08:00:00Z",
+       "plan": {"width": 3, "height": 2, "layout": "sequential", "illumination_hz": 3e7,
+                "exposure_s": 0.0015, "reference_time_s": 0.0, "subframes": sub},
+       "rig": {"correlation_harmonics": [[1.0, 0.0], [0.05, 0.5]], "exposure_s": 0.0015,
+               "reference_leak": [[1e-5, 0.3]]},
+       "paper": {"static_offsets": [{"subframe": 0, "per_magnitude": [0.1, 0.2]}],
+                 "polynomial_degree": 1},
+       "steps": [{"phase_offset_rad": 0.0, "frequency_offset_hz": 0.0, "depth_rms_m": 0.001,
+                  "velocity_rms_mps": None, "uncalibrated_depth_rms_m": 0.01,
+                  "uncalibrated_velocity_rms_mps": 0.3}],
+       "residuals": {"normalised_rms": None, "rms_e": 2.0, "readings": 12, "pixels": 6}}
+w("calibration_folder", "calibration.json", json.dumps(cal, indent=2) + "\n")
+w("calibration_folder", "empty.json", "{}\n")
+
 
 def dev_dep_in(tag, payload, eom=True, size=None):
     """DEV_DEP_MSG_IN: MsgID 2, bTag, ~bTag, 0, TransferSize, attributes, 0, 0, 0, payload, padding."""

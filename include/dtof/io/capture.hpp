@@ -450,9 +450,13 @@ struct text_lines {
     /// One formatted piece (at most 319 characters).
     template <class... A>
     static std::string format(const char* fmt, A... args) {
-        char buf[320];
-        std::snprintf(buf, sizeof buf, fmt, args...);
-        return buf;
+        if constexpr (sizeof...(A) == 0) {
+            return fmt; // no conversions to make
+        } else {
+            char buf[320];
+            std::snprintf(buf, sizeof buf, fmt, args...);
+            return buf;
+        }
     }
     /// Appends one formatted line.
     template <class... A>
