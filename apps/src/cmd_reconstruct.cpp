@@ -19,17 +19,6 @@ namespace dtof::tool {
 
 namespace {
 
-/// Hands `cal` to the reconstruction through reconstruct_options::calibration;
-/// refuses when this build's reconstruction has no such option.
-template <class Options>
-void apply_calibration(Options& options, const calibration& cal) {
-    if constexpr (requires { options.calibration = &cal; })
-        options.calibration = &cal;
-    else
-        throw error("this build of the reconstruction cannot apply a calibration "
-                    "(reconstruct_options has no calibration)");
-}
-
 std::string format_stats_row(const char* name, const error_stats& s) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "  %-16s %12.4g %12.4g %12.4g %12.4g %8.3g\n", name,
@@ -60,6 +49,8 @@ void print_report(std::ostream& out, const capture& cap, const reconstruction& r
         out << buf;
     }
     out << '\n';
+    for (const auto& n : r.calibration_applied)
+        out << "calibration: " << n << '\n';
     for (const auto& n : r.not_applied)
         out << "not applied: " << n << '\n';
     if (r.alignment.applied) {
@@ -142,12 +133,7 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
     }
     const capture cap = io::read_capture(a.capture);
     const auto truth = io::read_capture_truth(a.capture);
-    if (cal) {
-        if (const std::string why = calibration_mismatch(cal->plan, cap.meta); !why.empty())
-            throw error(a.calibration + ": the calibration does not belong to " + a.capture + ": " +
-                        why);
-        apply_calibration(options, *cal);
-    }
+    if (cal) options.calibration = &*cal;
 
     std::optional<progress_meter> meter;
     if (!a.quiet) {

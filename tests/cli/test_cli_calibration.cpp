@@ -197,7 +197,6 @@ TEST_CASE("reconstruct --calibration: a missing, broken or foreign calibration f
     r = run_tool("reconstruct " + cap + to + " --calibration " + quoted(foreign.string()));
     CHECK(r.status == 1);
     CHECK(lines(r.err) == 1);
-    CHECK(has(r.err, "the calibration does not belong to"));
     CHECK(has(r.err, "the capture is 4 x 3 pixels, the calibration 6 x 3"));
     CHECK_FALSE(fs::exists(res));
 }
@@ -207,18 +206,12 @@ TEST_CASE("reconstruct --calibration: result.json names the calibration applied"
     dtof::io::write_calibration(cal, small_calibration(dtof::calibration_method::rig_model));
     const auto r = run_tool("reconstruct " + quoted(small_capture().string()) + " --quiet --out " +
                             quoted(res.string()) + " --calibration " + quoted(cal.string()));
-    if (r.status != 0) {
-        // The reconstruction of this build takes no calibration: refused
-        // cleanly, nothing written.
-        CHECK(r.status == 1);
-        CHECK(lines(r.err) == 1);
-        CHECK(has(r.err, "cannot apply a calibration"));
-        CHECK_FALSE(fs::exists(res));
-        return;
-    }
+    REQUIRE(r.status == 0);
+    CHECK(r.err.empty());
     const auto info = dtof::io::read_result(res).info;
     REQUIRE(info.contains("calibration"));
     CHECK(info["calibration"]["path"] == cal.string());
     CHECK(info["calibration"]["method"] == "rig_model");
     CHECK(info["calibration"]["created_utc"] == "2026-12-15T08:00:00Z");
+    CHECK(info["calibration"]["applied"].is_array());
 }

@@ -59,7 +59,8 @@ inline nlohmann::json describe(const calibration_use& u) {
     return {{"path", u.path}, {"method", to_string(u.method)}, {"created_utc", u.created_utc}};
 }
 
-/// result.json's content; "calibration" names the calibration applied, if any.
+/// result.json's content; "calibration" names the calibration applied, if
+/// any, and what it changed.
 inline nlohmann::json describe(const reconstruction& r, const reconstruct_options& o,
                                const std::optional<truth_comparison>& c = std::nullopt,
                                const std::optional<calibration_use>& calibration = std::nullopt) {
@@ -159,7 +160,10 @@ inline nlohmann::json describe(const reconstruction& r, const reconstruct_option
                   {"depth_sigma", "m, 1-sigma"},
                   {"reason", "uint8 codes, see pixels.reason_codes"}};
     if (c) j["errors"] = describe(*c);
-    if (calibration) j["calibration"] = describe(*calibration);
+    if (calibration) {
+        j["calibration"] = describe(*calibration);
+        j["calibration"]["applied"] = r.calibration_applied;
+    }
     return j;
 }
 
