@@ -227,7 +227,8 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
                 found = find_generators(context(), opt.generator);
             } catch (const driver_error& e) {
                 throw usage_error("--generator " + opt.generator +
-                                  ": expected emulated[:" + dialect_names("|", "|") + "], usb, usb:VID:PID, "
+                                  ": expected emulated[:" + dialect_names("|", "|") +
+                                  "], usb, usb:VID:PID, "
                                   "or serial numbers / bus paths; " +
                                   e.what());
             }
@@ -235,7 +236,8 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
                 throw usage_error(
                     "--generator " + opt.generator + ": names " + std::to_string(found.size()) +
                     " generator(s), the capture needs " + std::to_string(generators_needed) +
-                    " (expected emulated[:" + dialect_names("|", "|") + "], usb, usb:VID:PID, "
+                    " (expected emulated[:" + dialect_names("|", "|") +
+                    "], usb, usb:VID:PID, "
                     "or serial numbers / bus paths separated by ',')");
             for (std::size_t i = 0; i < generators_needed; ++i)
                 transports.push_back(usb_transport::open_usbtmc(context(), found[i]));
