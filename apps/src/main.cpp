@@ -1,7 +1,7 @@
 // dtof: design frequency plans, simulate captures, reconstruct velocity and
-// depth, fit calibrations, inspect capture and calibration folders (and, with the driver library,
-// capture from hardware). Exit status: 0 success, 1 bad data, 2 bad usage; every failure prints one
-// line on stderr.
+// depth, fit calibrations, inspect capture and calibration folders (and, with
+// the driver library, capture from hardware). Exit status: 0 success, 1 bad
+// data, 2 bad usage; every failure prints one line on stderr.
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
