@@ -398,6 +398,7 @@ TEST_CASE("calibration folder: describe_calibration says what was fitted") {
                    "0.25 rad) n=2 (1e-06, -0.1429 rad)"));
     CHECK(has(rig, "sweep: 6 steps, 3 distinct phase offsets, 2 distinct frequency offsets"));
     CHECK(has(rig, "residuals: RMS 17.25 e- over 12345678901 readings of 19 pixels"));
+    CHECK(has(rig, "velocity 0.03194 m/s calibrated")); // step 2's NaN left out
     CHECK(has(rig, "calibrated"));
     CHECK(has(rig, "uncalibrated"));
     CHECK(rig.find("phase polynomial") == std::string::npos);

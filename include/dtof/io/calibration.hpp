@@ -535,17 +535,24 @@ inline std::string describe_calibration(const calibration& c, bool per_step = tr
     (void)range_of(r.rms_map.pixels, mlo, mhi, mrms);
     line("residual RMS per pixel: %.4g .. %.4g e-", mlo, mhi);
     if (!c.steps.empty()) {
-        double d = 0, du = 0, v = 0, vu = 0;
-        for (const auto& s : c.steps) {
-            d += s.depth_rms_m * s.depth_rms_m;
-            du += s.uncalibrated_depth_rms_m * s.uncalibrated_depth_rms_m;
-            v += s.velocity_rms_mps * s.velocity_rms_mps;
-            vu += s.uncalibrated_velocity_rms_mps * s.uncalibrated_velocity_rms_mps;
-        }
-        const double n = static_cast<double>(c.steps.size());
-        line("error on the target, RMS over the steps: depth %.4g m calibrated, %.4g m "
-             "uncalibrated; velocity %.4g m/s calibrated, %.4g m/s uncalibrated",
-             std::sqrt(d / n), std::sqrt(du / n), std::sqrt(v / n), std::sqrt(vu / n));
+        // RMS over the steps that measured it; "not measured" where none did.
+        auto over_steps = [&](double calibration_step::*m, const char* unit) {
+            double sum2 = 0;
+            std::size_t n = 0;
+            for (const auto& s : c.steps)
+                if (std::isfinite(s.*m)) {
+                    sum2 += s.*m * s.*m;
+                    ++n;
+                }
+            return n ? detail::text_lines::format("%.4g %s", std::sqrt(sum2 / double(n)), unit)
+                     : std::string("not measured");
+        };
+        line("error on the target, RMS over the steps: depth %s calibrated, %s uncalibrated; "
+             "velocity %s calibrated, %s uncalibrated",
+             over_steps(&calibration_step::depth_rms_m, "m").c_str(),
+             over_steps(&calibration_step::uncalibrated_depth_rms_m, "m").c_str(),
+             over_steps(&calibration_step::velocity_rms_mps, "m/s").c_str(),
+             over_steps(&calibration_step::uncalibrated_velocity_rms_mps, "m/s").c_str());
     }
     if (per_step && !c.steps.empty()) {
         line("  %-4s %-14s %-16s %-26s %s", "step", "phase [rad]", "frequency [Hz]",
