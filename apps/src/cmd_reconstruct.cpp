@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "dtof/io/calibration.hpp"
 #include "dtof/io/capture.hpp"
 #include "dtof/io/reconstruction.hpp"
 #include "dtof/pipeline/pipeline.hpp"
@@ -17,20 +18,6 @@
 namespace dtof::tool {
 
 namespace {
-
-void refuse_non_result_folder(const std::string& out) {
-    // Refuse an output the result writer would refuse, before the work (the
-    // writer checks again, and writes the folder whole or not at all).
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    const fs::path target(out);
-    if (!fs::exists(target, ec)) return;
-    if (!fs::is_directory(target, ec))
-        throw io_error(out + ": exists and is not a folder; not replacing it");
-    if (!fs::is_empty(target, ec) && !fs::exists(target / io::result_file, ec))
-        throw io_error(out + ": refusing to replace it: not a result folder (it has no " +
-                       std::string(io::result_file) + ")");
-}
 
 std::string format_stats_row(const char* name, const error_stats& s) {
     char buf[200];
@@ -62,6 +49,8 @@ void print_report(std::ostream& out, const capture& cap, const reconstruction& r
         out << buf;
     }
     out << '\n';
+    for (const auto& n : r.calibration_applied)
+        out << "calibration: " << n << '\n';
     for (const auto& n : r.not_applied)
         out << "not applied: " << n << '\n';
     if (r.alignment.applied) {
@@ -131,10 +120,20 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
     options.threads = a.threads;
     options.align = a.align;
     options.denoise = a.denoise;
-    refuse_non_result_folder(a.out);
+    // Refuse an output the result writer would refuse, before the work (the
+    // writer checks again, and writes the folder whole or not at all).
+    io::check_writable_folder(a.out, {true, io::result_file, "result"});
 
+    // The calibration first: a missing or broken one fails before the work.
+    std::optional<calibration> cal;
+    std::optional<io::calibration_use> cal_use;
+    if (!a.calibration.empty()) {
+        cal = io::read_calibration(a.calibration);
+        cal_use = io::calibration_use{a.calibration, cal->method, cal->created_utc};
+    }
     const capture cap = io::read_capture(a.capture);
     const auto truth = io::read_capture_truth(a.capture);
+    if (cal) options.calibration = &*cal;
 
     std::optional<progress_meter> meter;
     if (!a.quiet) {
@@ -149,7 +148,7 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
         comparison = compare(r, io::truth_of(*truth));
         if (r.denoising.applied) before = compare(r, io::truth_of(*truth), &r.raw_velocity_mps);
     }
-    nlohmann::json info = io::describe(r, options, comparison);
+    nlohmann::json info = io::describe(r, options, comparison, cal_use);
     if (before) info["errors_before_denoise"] = io::describe(*before);
     info["capture"] = a.capture;
     io::write_reconstruction(a.out, r, info);
