@@ -3,6 +3,8 @@
 // on stderr, and nothing is written when the inputs cannot be used.
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +15,7 @@
 
 #include "dtof/io/calibration.hpp"
 #include "dtof/io/capture.hpp"
+#include "dtof/io/npy.hpp"
 #include "dtof/io/result.hpp"
 
 #include "tool_runner.hpp"
@@ -214,4 +217,82 @@ TEST_CASE("reconstruct --calibration: result.json names the calibration applied"
     CHECK(info["calibration"]["method"] == "rig_model");
     CHECK(info["calibration"]["created_utc"] == "2026-12-15T08:00:00Z");
     CHECK(info["calibration"]["applied"].is_array());
+}
+
+namespace {
+
+/// RMS of (map - truth) over the pixels finite in both, and how many they are.
+std::pair<double, std::size_t> rms_against(const fs::path& map, const fs::path& truth) {
+    const auto a = dtof::io::read_npy<float>(map);
+    const auto t = dtof::io::read_npy<float>(truth);
+    REQUIRE(a.data.size() == t.data.size());
+    double s = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < a.data.size(); ++i)
+        if (std::isfinite(a.data[i]) && std::isfinite(t.data[i])) {
+            s += (a.data[i] - t.data[i]) * (a.data[i] - t.data[i]);
+            ++n;
+        }
+    return {n ? std::sqrt(s / static_cast<double>(n)) : 0.0, n};
+}
+
+} // namespace
+
+TEST_CASE("a simulated rig: sweep, calibrate, and reconstruct a moving plate with it") {
+    // The square_ish rig: harmonics to the 5th in both signals, an exposure error of
+    // 3e-4 and a fixed pattern up to 0.1 rad, none of it in meta.json.
+    const std::string rig = " --preset mini --plan quadrature --rig square_ish "
+                            "--exposure-error 3e-4 --noise off ";
+    const fs::path sweep = work_dir() / "rig_sweep", cal = work_dir() / "rig_cal";
+    auto r = run_tool("simulate --scene wall --target-distance 1.25" + rig +
+                      "--sweep phases=8,frequency_offsets_hz=0,4,-4 --out " + quoted(sweep));
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    std::string steps;
+    for (int i = 0; i < 24; ++i) {
+        char name[16];
+        std::snprintf(name, sizeof name, "step_%03d", i);
+        steps += " " + quoted((sweep / name).string());
+    }
+    r = run_tool("calibrate --target-depth-map " + quoted(sweep / "step_000" / "truth_depth.npy") +
+                 " --out " + quoted(cal) + steps);
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    CHECK(has(r.out, "method rig_model"));
+    r = run_tool("info " + quoted(cal));
+    CHECK(r.status == 0);
+    CHECK(has(r.out, "correlation harmonics"));
+
+    const fs::path plate = work_dir() / "rig_plate";
+    r = run_tool("simulate --scene plane --target-distance 2.7 --target-speed -12 --no-falloff" +
+                 rig + "--out " + quoted(plate));
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    const fs::path plain = work_dir() / "rig_plain", fixed = work_dir() / "rig_fixed";
+    REQUIRE(run_tool("reconstruct " + quoted(plate) + " --out " + quoted(plain)).status == 0);
+    r = run_tool("reconstruct " + quoted(plate) + " --calibration " + quoted(cal) + " --out " +
+                 quoted(fixed));
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    CHECK(has(r.out, "calibration: each pixel's fixed-pattern phase removed"));
+    const auto [v0, n0] = rms_against(plain / "velocity.npy", plate / "truth_velocity.npy");
+    const auto [v1, n1] = rms_against(fixed / "velocity.npy", plate / "truth_velocity.npy");
+    const auto [d0, m0] = rms_against(plain / "depth.npy", plate / "truth_depth.npy");
+    const auto [d1, m1] = rms_against(fixed / "depth.npy", plate / "truth_depth.npy");
+    MESSAGE("uncalibrated: " << n0 << " valid, velocity RMS " << v0 << " m/s, depth RMS " << d0
+                             << " m; calibrated: " << n1 << " valid, velocity RMS " << v1
+                             << " m/s, depth RMS " << d1 << " m");
+    // measured: 31 of 432 valid, 1.06 m/s, 58 mm -> 432 valid, 0.06 m/s, 0.45 mm (the
+    // sweep's wall is at one distance: see docs/calibration.md, "Which target")
+    CHECK(n1 == 24u * 18u);
+    CHECK(n0 < n1 / 2);
+    CHECK(v1 < 0.1);
+    CHECK(d1 < 1e-3);
+    if (n0 > 0) {
+        CHECK(v0 > 0.5);
+        CHECK(d0 > 0.02);
+    }
+
+    // the paper's method through the same command
+    r = run_tool("calibrate --method paper --target-depth-map " +
+                 quoted(sweep / "step_000" / "truth_depth.npy") + " --out " +
+                 quoted(work_dir() / "rig_cal_paper") + steps);
+    CHECK_MESSAGE(r.status == 0, r.err);
+    CHECK(has(r.out, "method paper"));
 }

@@ -212,10 +212,10 @@ TEST_CASE("the rig model calibrates depth to 1 mm and velocity to 0.02 m/s + 0.2
         CHECK(o.raw_depth > 0.05);
         CHECK(o.raw_velocity > 0.5);
         CHECK(o.depth <= 1e-3);
-        // Measured 0.006 m/s (quadrature) and 0.022 m/s (three subframes: its one
-        // heterodyne reading leaves in the static offset what the rig model cannot
-        // describe, the waveforms' cross terms, ~4e-6 of the signal).
-        CHECK(o.velocity <= (quadrature ? 0.02 : 0.03));
+        // Measured 0.010 m/s (quadrature) and 0.012 m/s (three subframes); what is
+        // left is what the rig model cannot describe, the waveforms' cross terms
+        // (~4e-6 of the signal each) in the static offset.
+        CHECK(o.velocity <= 0.02);
     }
 }
 

@@ -32,6 +32,10 @@ struct fit_options {
     double noise_sigma = 0.0;     ///< std of each A - B [electrons]; 0: noise-free data
     int max_iterations = 50;      ///< Levenberg-Marquardt iterations per candidate
     int max_candidates = 4;       ///< profile minima refined per pixel
+    /// How far, relative RMS, the model itself may be from the data: a solution
+    /// explains the data when its residual is within this plus the noise. 1e-6
+    /// for the exact model; a calibrated rig model omits terms of ~1e-5.
+    double model_tolerance = 1e-6;
 };
 
 enum class fit_status {
@@ -59,14 +63,16 @@ struct fit_result {
 template <periodic_signal Sensor, periodic_signal Illumination>
 class pixel_fitter {
   public:
-    pixel_fitter(const measurement_model<Sensor, Illumination>& model, std::vector<exposure_window> subframes,
-                 double reference_time_s, fit_options options = {})
+    pixel_fitter(const measurement_model<Sensor, Illumination>& model,
+                 std::vector<exposure_window> subframes, double reference_time_s,
+                 fit_options options = {})
         : full_(model, subframes, reference_time_s),
           fundamental_(fundamentals_of(model), subframes, reference_time_s), options_(options) {
         const std::size_t n = subframes.size();
         if (n < 3)
-            throw domain_error("pixel_fitter: " + std::to_string(n) +
-                               " subframes cannot determine amplitude, phase and Doppler shift; need 3 or more");
+            throw domain_error(
+                "pixel_fitter: " + std::to_string(n) +
+                " subframes cannot determine amplitude, phase and Doppler shift; need 3 or more");
         if (!(options.max_speed_mps > 0) || !std::isfinite(options.max_speed_mps))
             throw domain_error("pixel_fitter: max_speed_mps must be positive and finite");
         // Grid step: the phase drift dw * (spread of subframe times) and the
@@ -76,8 +82,10 @@ class pixel_fitter {
             lo = std::min(lo, w.midpoint_s());
             hi = std::max(hi, w.midpoint_s());
         }
-        const double spread = std::max({hi - lo, std::fabs(hi - reference_time_s), std::fabs(lo - reference_time_s)});
-        const double dw_max = 2.0 * two_pi * model.illumination_hz * options.max_speed_mps / speed_of_light;
+        const double spread =
+            std::max({hi - lo, std::fabs(hi - reference_time_s), std::fabs(lo - reference_time_s)});
+        const double dw_max =
+            2.0 * two_pi * model.illumination_hz * options.max_speed_mps / speed_of_light;
         double step = std::min(0.004 / std::max(spread, 1e-12), 0.02 * two_pi / T);
         std::size_t count = static_cast<std::size_t>(std::ceil(2.0 * dw_max / step)) + 1;
         count = std::clamp<std::size_t>(count, 65, 200'000);
@@ -149,7 +157,8 @@ class pixel_fitter {
             const bool right = g + 1 == G || R[g] <= R[g + 1];
             if (left && right) minima.push_back(g);
         }
-        std::sort(minima.begin(), minima.end(), [&](std::size_t x, std::size_t y) { return R[x] < R[y]; });
+        std::sort(minima.begin(), minima.end(),
+                  [&](std::size_t x, std::size_t y) { return R[x] < R[y]; });
         if (minima.size() > static_cast<std::size_t>(options_.max_candidates))
             minima.resize(static_cast<std::size_t>(options_.max_candidates));
 
@@ -178,8 +187,10 @@ class pixel_fitter {
         const double sigma2 = options_.noise_sigma * options_.noise_sigma;
         const double dof = static_cast<double>(n) - 3.0;
         const double chi2 = dof + 5.0 * std::sqrt(2.0 * std::max(dof, 1.0)) + 5.0;
-        const double accept = 1e-12 * energy + chi2 * sigma2;
-        std::sort(found.begin(), found.end(), [](const solution& x, const solution& y) { return x.cost < y.cost; });
+        const double accept =
+            options_.model_tolerance * options_.model_tolerance * energy + chi2 * sigma2;
+        std::sort(found.begin(), found.end(),
+                  [](const solution& x, const solution& y) { return x.cost < y.cost; });
         std::vector<const solution*> distinct;
         const double w_g = two_pi * full_.model().illumination_hz;
         const double dw_limit = 2.0 * w_g * options_.max_speed_mps / speed_of_light * (1.0 + 1e-9);
@@ -191,8 +202,10 @@ class pixel_fitter {
             bool seen = false;
             for (const solution* d : distinct) {
                 // two refinements that reached the same minimum agree to working precision
-                if (std::fabs(d->p.doppler_shift - s.p.doppler_shift) <= 1e-6 * (1.0 + std::fabs(s.p.doppler_shift)) &&
-                    std::fabs(std::remainder(d->p.phase_ref_rad - s.p.phase_ref_rad, two_pi)) < 1e-6)
+                if (std::fabs(d->p.doppler_shift - s.p.doppler_shift) <=
+                        1e-6 * (1.0 + std::fabs(s.p.doppler_shift)) &&
+                    std::fabs(std::remainder(d->p.phase_ref_rad - s.p.phase_ref_rad, two_pi)) <
+                        1e-6)
                     seen = true;
             }
             if (!seen) distinct.push_back(&s);
@@ -267,7 +280,8 @@ class pixel_fitter {
     candidate refine(std::span<const double> y, pixel_parameters p) const {
         const std::size_t n = full_.size();
         std::vector<double> pred(n), e(n), trial_pred(n), trial_e(n);
-        auto evaluate = [&](const pixel_parameters& q, std::vector<double>& pr, std::vector<double>& er) {
+        auto evaluate = [&](const pixel_parameters& q, std::vector<double>& pr,
+                            std::vector<double>& er) {
             double c = 0;
             for (std::size_t j = 0; j < n; ++j) {
                 pr[j] = full_.predict(j, q);
@@ -298,12 +312,14 @@ class pixel_fitter {
                     lambda *= 10;
                     continue;
                 }
-                const pixel_parameters q{p.amplitude + d[0], p.phase_ref_rad + d[1], p.doppler_shift + d[2]};
+                const pixel_parameters q{p.amplitude + d[0], p.phase_ref_rad + d[1],
+                                         p.doppler_shift + d[2]};
                 const double c = evaluate(q, trial_pred, trial_e);
                 if (c <= cost) {
-                    const bool small = std::fabs(d[0]) <= 1e-13 * std::fabs(p.amplitude) &&
-                                       std::fabs(d[1]) <= 1e-13 &&
-                                       std::fabs(d[2]) <= 1e-11 * (1.0 + std::fabs(p.doppler_shift));
+                    const bool small =
+                        std::fabs(d[0]) <= 1e-13 * std::fabs(p.amplitude) &&
+                        std::fabs(d[1]) <= 1e-13 &&
+                        std::fabs(d[2]) <= 1e-11 * (1.0 + std::fabs(p.doppler_shift));
                     converged = small || cost - c <= 1e-14 * cost || c == 0.0;
                     p = q;
                     cost = c;
@@ -315,7 +331,8 @@ class pixel_fitter {
                     lambda *= 10;
                 }
             }
-            if (!improved) converged = true; // no step lowers the cost: a minimum to working precision
+            if (!improved)
+                converged = true; // no step lowers the cost: a minimum to working precision
         }
         if (p.amplitude < 0) {
             p.amplitude = -p.amplitude;

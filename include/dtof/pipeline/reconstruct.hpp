@@ -561,6 +561,8 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
             return windows;
         };
         if (rig_calibrated) {
+            // the rig model leaves out the waveforms' cross terms, ~4e-6 of the signal each
+            fo.model_tolerance = 3e-5;
             const auto model = detail::rig_forward_model(meta.illumination_hz, cal->rig.exposure_s,
                                                          cal->rig.correlation_harmonics);
             rig_fitter.emplace(model, windows_of(model), t_ref, fo);
