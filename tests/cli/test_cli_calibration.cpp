@@ -249,7 +249,7 @@ TEST_CASE("a simulated rig: sweep, calibrate, and reconstruct a moving plate wit
     REQUIRE_MESSAGE(r.status == 0, r.err);
     std::string steps;
     for (int i = 0; i < 24; ++i) {
-        char name[16];
+        char name[32];
         std::snprintf(name, sizeof name, "step_%03d", i);
         steps += " " + quoted((sweep / name).string());
     }
