@@ -40,9 +40,9 @@ TEST_CASE("quantity: numbers, SI prefixes and the bare unit") {
 }
 
 TEST_CASE("quantity: junk is refused with the text, the quantity and the units") {
-    for (const char* junk : {"30MHzz", "30 M Hz", "30XHz", "1e400Hz", "1e400", "0x10Hz", "inf",
-                             "nan", "-inf", "", "  ", "MHz", "e5", ".", "+-1Hz", "30Hz2", "1ms",
-                             "1,5MHz"}) {
+    for (const char* junk :
+         {"30MHzz", "30 M Hz", "30XHz", "1e400Hz", "1e400", "0x10Hz", "inf", "nan", "-inf", "",
+          "  ", "MHz", "e5", ".", "+-1Hz", "30Hz2", "1ms", "1,5MHz"}) {
         CAPTURE(junk);
         CHECK_THROWS_AS(parse_quantity(junk, frequency_unit, "the frequency"), dtof::domain_error);
     }
