@@ -5,8 +5,13 @@
 // meta.json / raw.npy is dtof/io/capture.hpp.
 #include <array>
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "signal.hpp"
@@ -17,6 +22,48 @@ namespace dtof {
 /// Which pixels of a plane carry a subframe (checkerboard: even = (x + y) % 2 == 0).
 enum class pixel_set { all, even, odd };
 
+/// A layout's own settings, for one subframe or for the whole capture
+/// (capture-format.md, "Layout parameters"): numbers or strings by key, kept
+/// by the capture format and handed to the layout, which alone says what
+/// they mean (a mosaic's "cell", a pattern's period). The built-in layouts
+/// take none.
+class layout_parameters {
+  public:
+    using value = std::variant<double, std::string>;
+    using map = std::map<std::string, value, std::less<>>;
+
+    bool empty() const { return values_.empty(); }
+    std::size_t size() const { return values_.size(); }
+    bool contains(std::string_view key) const { return values_.find(key) != values_.end(); }
+    const map& items() const { return values_; }
+
+    layout_parameters& set(std::string key, double v) {
+        values_[std::move(key)] = v;
+        return *this;
+    }
+    layout_parameters& set(std::string key, std::string v) {
+        values_[std::move(key)] = std::move(v);
+        return *this;
+    }
+    layout_parameters& set(std::string key, const char* v) { return set(std::move(key), std::string(v)); }
+
+    /// The number under `key`, or nullptr if absent or not a number.
+    const double* number(std::string_view key) const {
+        auto it = values_.find(key);
+        return it == values_.end() ? nullptr : std::get_if<double>(&it->second);
+    }
+    /// The string under `key`, or nullptr if absent or not a string.
+    const std::string* text(std::string_view key) const {
+        auto it = values_.find(key);
+        return it == values_.end() ? nullptr : std::get_if<std::string>(&it->second);
+    }
+
+    friend bool operator==(const layout_parameters&, const layout_parameters&) = default;
+
+  private:
+    map values_;
+};
+
 /// One subframe: the sensor reference cos(2 pi f t + phase) over [start, start + T].
 struct subframe {
     double sensor_frequency_hz = 0.0;
@@ -25,6 +72,9 @@ struct subframe {
     int plane = 0;
     pixel_set pixels = pixel_set::all;
     int sensor = 0; ///< dual-sensor layout: 0 or 1
+    /// What the layout needs to know beyond plane, pixels and sensor (a
+    /// mosaic's cell); meta.json's "layout_parameters" of the subframe.
+    layout_parameters layout_params{};
     friend bool operator==(const subframe&, const subframe&) = default;
 };
 
@@ -53,6 +103,9 @@ struct capture_meta {
     std::vector<harmonic> illumination_harmonics{{1.0, 0.0}}; ///< n = 1, 2, ...
     std::vector<harmonic> sensor_harmonics{{1.0, 0.0}};       ///< m = 1, 2, ...
     std::string layout = "sequential";
+    /// The layout's settings for the whole capture (meta.json's top-level
+    /// "layout_parameters").
+    layout_parameters layout_params;
     double reference_time_s = 0.0;
     std::vector<subframe> subframes;
     std::optional<pinhole> camera;

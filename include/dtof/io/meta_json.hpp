@@ -23,11 +23,13 @@
 #include <string_view>
 #include <unordered_map>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "../core/capture.hpp"
+#include "../layout/registry.hpp"
 #include "error.hpp"
 
 namespace dtof::io {
@@ -436,6 +438,43 @@ inline std::optional<std::vector<harmonic>> parse_harmonics(const fields& f, std
     return out;
 }
 
+/// A "layout_parameters" object: each member a finite number or a string.
+inline layout_parameters parse_layout_parameters(problem_list& problems, const nlohmann::json& o,
+                                                 const std::string& key) {
+    layout_parameters out;
+    if (!o.is_object()) {
+        problems.add(key, std::string("must be an object of numbers and strings, got ") +
+                              json_kind(o));
+        return out;
+    }
+    for (const auto& [k, v] : o.items()) {
+        if (v.is_number()) {
+            const double x = v.get<double>();
+            if (std::isfinite(x))
+                out.set(k, x);
+            else
+                problems.add(key + "." + k, "must be a finite number");
+        } else if (v.is_string()) {
+            out.set(k, v.get<std::string>());
+        } else {
+            problems.add(key + "." + k,
+                         std::string("must be a number or a string, got ") + json_kind(v));
+        }
+    }
+    return out;
+}
+
+inline nlohmann::json layout_parameters_to_json(const layout_parameters& p) {
+    nlohmann::json o = nlohmann::json::object();
+    for (const auto& [k, v] : p.items()) {
+        if (const auto* x = std::get_if<double>(&v))
+            o[k] = *x;
+        else
+            o[k] = std::get<std::string>(v);
+    }
+    return o;
+}
+
 /// One subframe object of meta.json ("subframes[j]" is `base`), every
 /// problem reported; missing members keep their defaults.
 inline subframe parse_subframe(problem_list& problems, const nlohmann::json& so,
@@ -460,6 +499,8 @@ inline subframe parse_subframe(problem_list& problems, const nlohmann::json& so,
                          "must be \"all\", \"even\" or \"odd\", got " + json_quoted(*px));
     }
     if (auto x = fs.integer("sensor", false, 0, 1, "0 or 1")) s.sensor = static_cast<int>(*x);
+    if (const auto* lp = fs.find("layout_parameters"))
+        s.layout_params = parse_layout_parameters(problems, *lp, base + ".layout_parameters");
     return s;
 }
 
@@ -468,16 +509,16 @@ inline const char* pixel_set_name(pixel_set p) {
     return p == pixel_set::even ? "even" : p == pixel_set::odd ? "odd" : "all";
 }
 
-/// A subframe as meta.json writes it: "pixels" and "sensor" where they are
-/// not the default or the layout needs them.
-inline nlohmann::json subframe_to_json(const subframe& s, const std::string& layout) {
+/// A subframe as meta.json writes it: "pixels", "sensor" and
+/// "layout_parameters" where they are not the default.
+inline nlohmann::json subframe_to_json(const subframe& s) {
     nlohmann::json o = {{"sensor_frequency_hz", s.sensor_frequency_hz},
                         {"phase_rad", s.phase_rad},
                         {"start_s", s.start_s},
                         {"plane", s.plane}};
-    if (s.pixels != pixel_set::all || layout == "checkerboard")
-        o["pixels"] = pixel_set_name(s.pixels);
-    if (s.sensor != 0 || layout == "dual_sensor") o["sensor"] = s.sensor;
+    if (s.pixels != pixel_set::all) o["pixels"] = pixel_set_name(s.pixels);
+    if (s.sensor != 0) o["sensor"] = s.sensor;
+    if (!s.layout_params.empty()) o["layout_parameters"] = layout_parameters_to_json(s.layout_params);
     return o;
 }
 
@@ -518,10 +559,6 @@ inline bool same_file_name(const std::string& a, const std::string& b) {
            std::filesystem::path(b).lexically_normal();
 }
 
-inline bool is_builtin_layout(const std::string& layout) {
-    return layout == "sequential" || layout == "checkerboard" || layout == "dual_sensor";
-}
-
 inline const std::set<std::string>& known_meta_keys() {
     static const std::set<std::string> keys{"format",
                                             "version",
@@ -531,6 +568,7 @@ inline const std::set<std::string>& known_meta_keys() {
                                             "illumination",
                                             "sensor_harmonics",
                                             "layout",
+                                            "layout_parameters",
                                             "reference_time_s",
                                             "subframes",
                                             "camera",
@@ -556,6 +594,7 @@ inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& 
                                        nlohmann::json* extra = nullptr) {
     using detail::fields;
     capture_meta m;
+    const std::size_t problems_before = problems.list().size();
     if (!doc.is_object()) {
         problems.add("", std::string("the document must be a JSON object, got ") +
                              detail::json_kind(doc));
@@ -608,6 +647,8 @@ inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& 
         else
             m.layout = *layout;
     }
+    if (const auto* lp = f.find("layout_parameters"))
+        m.layout_params = detail::parse_layout_parameters(problems, *lp, "layout_parameters");
     if (const auto t0 = f.number("reference_time_s", true, fields::sign::any, "s"))
         m.reference_time_s = *t0;
 
@@ -728,57 +769,16 @@ inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& 
             m.noise_free = nf->get<bool>();
     }
 
-    // What the built-in layouts allow.
-    const bool builtin = detail::is_builtin_layout(m.layout);
-    if (m.layout == "dual_sensor" && !f.find("registration"))
-        problems.add("registration", "is missing: layout \"dual_sensor\" needs the 2x3 affine map "
-                                     "from sensor-1 to sensor-0 pixel coordinates");
-    if (const auto* subs = f.find("subframes"); subs && subs->is_array()) {
-        for (std::size_t j = 0; j < subs->size() && j < m.subframes.size(); ++j) {
-            const auto& so = (*subs)[j];
-            if (!so.is_object()) continue;
-            const std::string base = "subframes[" + std::to_string(j) + "]";
-            const subframe& s = m.subframes[j];
-            if (m.layout == "checkerboard") {
-                if (!so.contains("pixels"))
-                    problems.add(base + ".pixels",
-                                 "is missing: layout \"checkerboard\" needs \"even\" or \"odd\"");
-                else if (s.pixels == pixel_set::all && so["pixels"] == "all")
-                    problems.add(
-                        base + ".pixels",
-                        "must be \"even\" or \"odd\" in layout \"checkerboard\", got \"all\"");
-            } else if (builtin && s.pixels != pixel_set::all) {
-                problems.add(base + ".pixels", "must be \"all\" in layout \"" + m.layout +
-                                                   "\" (only \"checkerboard\" splits a plane)");
-            }
-            if (m.layout != "dual_sensor" && builtin && s.sensor != 0)
-                problems.add(base + ".sensor", "must be 0 in layout \"" + m.layout +
-                                                   "\" (only \"dual_sensor\" has sensor 1)");
-        }
-        // In a built-in layout, no two subframes measure the same pixel of a plane.
-        // One pass: per plane, the first subframe of each pixel set.
-        if (builtin && m.subframes.size() == subs->size()) {
-            constexpr std::size_t none = std::numeric_limits<std::size_t>::max();
-            std::unordered_map<int, std::array<std::size_t, 3>> first; // all, even, odd
-            const auto slot = [](pixel_set p) {
-                return p == pixel_set::all ? 0u : p == pixel_set::even ? 1u : 2u;
-            };
-            for (std::size_t j = 0; j < m.subframes.size(); ++j) {
-                const subframe& b = m.subframes[j];
-                auto [it, fresh] = first.try_emplace(b.plane);
-                if (fresh) it->second = {none, none, none};
-                auto& seen = it->second;
-                const std::size_t i = b.pixels == pixel_set::all
-                                          ? std::min({seen[0], seen[1], seen[2]})
-                                          : std::min(seen[0], seen[slot(b.pixels)]);
-                if (i != none)
-                    problems.add("subframes[" + std::to_string(j) + "].plane",
-                                 std::to_string(b.plane) + " is already measured by subframes[" +
-                                     std::to_string(i) + "] (layout \"" + m.layout +
-                                     "\": one subframe per plane" +
-                                     (m.layout == "checkerboard" ? " and pixel parity" : "") + ")");
-                if (seen[slot(b.pixels)] == none) seen[slot(b.pixels)] = j;
-            }
+    // What the layout allows: its own validate(), from the registry by name
+    // (no reader knows a layout by its name). Only on an otherwise sound
+    // document: a layout's checks read the fields parsed above.
+    if (problems.list().size() == problems_before) {
+        try {
+            const any_layout layout = layout_registry::global().make(m.layout);
+            layout.validate(m, m.plane_count());
+        } catch (const layout_error& e) {
+            problems.add("layout", std::string("\"") + m.layout +
+                                       "\" does not accept this capture: " + e.what());
         }
     }
 
@@ -830,10 +830,12 @@ inline nlohmann::json capture_meta_to_json(const capture_meta& m,
                            {"harmonics", detail::harmonics_to_json(m.illumination_harmonics)}};
     doc["sensor_harmonics"] = detail::harmonics_to_json(m.sensor_harmonics);
     doc["layout"] = m.layout;
+    if (!m.layout_params.empty())
+        doc["layout_parameters"] = detail::layout_parameters_to_json(m.layout_params);
     doc["reference_time_s"] = m.reference_time_s;
     json subs = json::array();
     for (const auto& s : m.subframes)
-        subs.push_back(detail::subframe_to_json(s, m.layout));
+        subs.push_back(detail::subframe_to_json(s));
     doc["subframes"] = std::move(subs);
     if (m.camera)
         doc["camera"] = {

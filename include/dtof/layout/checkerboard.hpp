@@ -25,7 +25,9 @@
 #include <cstdint>
 #include <limits>
 #include <string_view>
+#include <unordered_map>
 
+#include "arrangement.hpp"
 #include "checks.hpp"
 #include "concept.hpp"
 
@@ -62,6 +64,7 @@ struct checkerboard {
         if (!(edge_threshold > 0.0) || !std::isfinite(edge_threshold))
             throw layout_error(pre + "edge_threshold " + std::to_string(edge_threshold) +
                                " must be a positive, finite number");
+        std::unordered_map<long long, std::size_t> first;
         for (std::size_t j = 0; j < m.subframes.size(); ++j) {
             const auto& s = m.subframes[j];
             if (s.pixels == pixel_set::all)
@@ -73,13 +76,53 @@ struct checkerboard {
                 throw layout_error(pre + "subframe " + std::to_string(j) +
                                    " has \"sensor\": " + std::to_string(s.sensor) +
                                    "; only the dual_sensor layout has a sensor 1");
-            for (std::size_t i = 0; i < j; ++i)
-                if (m.subframes[i].plane == s.plane && m.subframes[i].pixels == s.pixels)
-                    throw layout_error(pre + "subframes " + std::to_string(i) + " and " +
-                                       std::to_string(j) + " both claim the " +
-                                       layout_checks::pixels_name(s.pixels) + " pixels of plane " +
-                                       std::to_string(s.plane));
+            auto [it, fresh] =
+                first.try_emplace(2 * static_cast<long long>(s.plane) + parity_of(s.pixels), j);
+            if (!fresh)
+                throw layout_error(pre + "subframes " + std::to_string(it->second) + " and " +
+                                   std::to_string(j) + " both claim the " +
+                                   layout_checks::pixels_name(s.pixels) + " pixels of plane " +
+                                   std::to_string(s.plane));
         }
+        layout_checks::no_parameters(name, m);
+    }
+
+    /// Subframes 2i and 2i + 1 share plane i and slot i: the even pixels from
+    /// sensor input 0, the odd ones from input 1. An odd count leaves the odd
+    /// pixels of the last plane unmeasured.
+    arrangement arrange(int n) const {
+        arrangement a;
+        for (int j = 0; j < n; ++j)
+            a.subframes.push_back({.plane = j / 2,
+                                   .pixels = j % 2 == 0 ? pixel_set::even : pixel_set::odd,
+                                   .slot = j / 2,
+                                   .input = j % 2});
+        return a;
+    }
+
+    /// A measured pixel's own flag; an interpolated one is flagged if any of
+    /// its four neighbours carrying the subframe is (half_resolution: the
+    /// cell's sample).
+    void demultiplex_mask(const capture_meta& m, const plane_stack<std::uint8_t>& masks,
+                          int subframe, image_view<std::uint8_t> out) const {
+        layout_checks::mask_shape(name, m, masks, subframe, out);
+        const auto& s = m.subframes[static_cast<std::size_t>(subframe)];
+        const auto in = masks.view(s.plane);
+        const int parity = parity_of(s.pixels), w = m.width, h = m.height;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                if (mode == checkerboard_mode::half_resolution) {
+                    const int cell = x - x % 2;
+                    const int xs = ((cell + y) % 2 == parity) ? cell : cell + 1;
+                    out(x, y) = xs < w && in(xs, y) ? 1 : 0;
+                } else if ((x + y) % 2 == parity) {
+                    out(x, y) = in(x, y) ? 1 : 0;
+                } else {
+                    const bool f = (x > 0 && in(x - 1, y)) || (x + 1 < w && in(x + 1, y)) ||
+                                   (y > 0 && in(x, y - 1)) || (y + 1 < h && in(x, y + 1));
+                    out(x, y) = f ? 1 : 0;
+                }
+            }
     }
 
     void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,

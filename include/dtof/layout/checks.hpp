@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 
 #include "../core/capture.hpp"
 #include "../core/view.hpp"
@@ -69,12 +70,46 @@ inline void one_plane_per_subframe(std::string_view layout, const capture_meta& 
             throw layout_error(prefix(layout) + "subframe " + std::to_string(j) +
                                " has \"sensor\": " + std::to_string(s.sensor) +
                                "; only the dual_sensor layout has a sensor 1");
-        for (std::size_t i = 0; i < j; ++i)
-            if (m.subframes[i].plane == s.plane)
-                throw layout_error(prefix(layout) + "subframes " + std::to_string(i) + " and " +
-                                   std::to_string(j) + " both claim all samples of plane " +
-                                   std::to_string(s.plane));
     }
+    std::unordered_map<int, std::size_t> first;
+    for (std::size_t j = 0; j < m.subframes.size(); ++j) {
+        auto [it, fresh] = first.try_emplace(m.subframes[j].plane, j);
+        if (!fresh)
+            throw layout_error(prefix(layout) + "subframes " + std::to_string(it->second) +
+                               " and " + std::to_string(j) + " both claim all samples of plane " +
+                               std::to_string(m.subframes[j].plane));
+    }
+}
+
+/// The layout takes no layout parameters (the built-in ones): any key in the
+/// capture's or a subframe's "layout_parameters" is refused by name.
+inline void no_parameters(std::string_view layout, const capture_meta& m) {
+    if (!m.layout_params.empty())
+        throw layout_error(prefix(layout) + "takes no layout parameters, but the capture's "
+                           "\"layout_parameters\" has \"" + m.layout_params.items().begin()->first +
+                           "\"");
+    for (std::size_t j = 0; j < m.subframes.size(); ++j)
+        if (!m.subframes[j].layout_params.empty())
+            throw layout_error(prefix(layout) + "takes no layout parameters, but subframes[" +
+                               std::to_string(j) + "].layout_parameters has \"" +
+                               m.subframes[j].layout_params.items().begin()->first + "\"");
+}
+
+/// The mask planes have the capture's size and hold every subframe's plane.
+inline void mask_shape(std::string_view layout, const capture_meta& m,
+                       const plane_stack<std::uint8_t>& masks, int subframe,
+                       const image_view<std::uint8_t>& out) {
+    if (masks.width != m.width || masks.height != m.height ||
+        masks.pixels.size() != static_cast<std::size_t>(masks.planes) * masks.plane_size())
+        throw layout_error(prefix(layout) + "mask planes of " + std::to_string(masks.width) +
+                           " x " + std::to_string(masks.height) + " x " +
+                           std::to_string(masks.planes) + " do not fit the " +
+                           std::to_string(m.width) + " x " + std::to_string(m.height) + " capture");
+    if (subframe < 0 || static_cast<std::size_t>(subframe) >= m.subframes.size() ||
+        m.subframes[static_cast<std::size_t>(subframe)].plane >= masks.planes)
+        throw layout_error(prefix(layout) + "subframe index " + std::to_string(subframe) +
+                           " has no mask plane");
+    require_size(out, m.width, m.height, prefix(layout) + "demultiplexed mask");
 }
 
 inline void subframe_index(std::string_view layout, const capture_meta& m, int subframe) {

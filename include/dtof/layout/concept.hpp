@@ -25,6 +25,22 @@
 //                                            noise variance relative to one raw
 //                                            sample's (interpolation lowers it);
 //                                            without it any_layout reports 1
+//   arrangement arrange(int subframe_count)  where each subframe of a plan goes:
+//                                            plane, pixels, sensor, exposure slot,
+//                                            modulation input, layout parameters
+//                                            (arrangement.hpp); what the simulator,
+//                                            the sequencer and compare_layouts use.
+//                                            Without it a capture_meta is built by hand.
+//   void demultiplex_mask(meta, masks, subframe, out)
+//                                            out(x, y) = 1 where any raw sample the
+//                                            subframe's value at (x, y) is made of is
+//                                            flagged in `masks` (saturation); without it
+//                                            any_layout demultiplexes 0/1 as numbers
+//                                            and flags every non-zero result
+//   int identity_plane(meta, subframe)       the raw plane that IS the subframe's
+//                                            image on the sensor-0 grid (non-finite
+//                                            samples invalid, noise scale 1), or -1;
+//                                            lets a reconstruction read it in place
 #include <array>
 #include <concepts>
 #include <cstdint>

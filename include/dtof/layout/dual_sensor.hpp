@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "../core/sample.hpp"
+#include "arrangement.hpp"
 #include "checks.hpp"
 #include "concept.hpp"
 
@@ -65,6 +66,55 @@ struct dual_sensor {
                                "a subframe is on sensor 1 but the capture has no \"registration\" "
                                "(the 2x3 affine map from sensor-1 to sensor-0 pixel coordinates)");
         if (m.registration) (void)inverse(*m.registration);
+        layout_checks::no_parameters(name, m);
+    }
+
+    /// Subframe j on plane j; even j on sensor 0, odd j on sensor 1; the pair
+    /// (2i, 2i + 1) exposed together in slot i, each sensor from its own input.
+    arrangement arrange(int n) const {
+        arrangement a;
+        for (int j = 0; j < n; ++j)
+            a.subframes.push_back({.plane = j, .sensor = j % 2, .slot = j / 2, .input = j % 2});
+        return a;
+    }
+
+    /// Sensor-0 planes are read as they stand.
+    int identity_plane(const capture_meta& m, int subframe) const {
+        layout_checks::subframe_index(name, m, subframe);
+        const auto& s = m.subframes[static_cast<std::size_t>(subframe)];
+        return s.sensor == 0 ? s.plane : -1;
+    }
+
+    /// Sensor 0: the sample's own flag; sensor 1: any flag of the 2 x 2
+    /// samples the bilinear resampling reads.
+    void demultiplex_mask(const capture_meta& m, const plane_stack<std::uint8_t>& masks,
+                          int subframe, image_view<std::uint8_t> out) const {
+        layout_checks::mask_shape(name, m, masks, subframe, out);
+        const auto& s = m.subframes[static_cast<std::size_t>(subframe)];
+        const auto in = masks.view(s.plane);
+        if (s.sensor == 0 || !m.registration) {
+            for (int y = 0; y < m.height; ++y)
+                for (int x = 0; x < m.width; ++x)
+                    out(x, y) = in(x, y) ? 1 : 0;
+            return;
+        }
+        const affine2 to_sensor1 = inverse(*m.registration);
+        for (int y = 0; y < m.height; ++y)
+            for (int x = 0; x < m.width; ++x) {
+                const auto [u, v] = to_sensor1.apply(x, y);
+                std::uint8_t flag = 0;
+                if (std::isfinite(u) && std::isfinite(v)) {
+                    const double fu = std::floor(u), fv = std::floor(v);
+                    for (int dy = 0; dy <= 1; ++dy)
+                        for (int dx = 0; dx <= 1; ++dx) {
+                            const double qx = fu + dx, qy = fv + dy;
+                            if (qx >= 0 && qy >= 0 && qx < m.width && qy < m.height &&
+                                in(static_cast<int>(qx), static_cast<int>(qy)))
+                                flag = 1;
+                        }
+                }
+                out(x, y) = flag;
+            }
     }
 
     void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,

@@ -1,6 +1,7 @@
 #pragma once
 // Sensor layouts: the concept, the built-in policies, run-time selection.
 #include "any_layout.hpp"
+#include "arrangement.hpp"
 #include "checkerboard.hpp"
 #include "checks.hpp"
 #include "concept.hpp"

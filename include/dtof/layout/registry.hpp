@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "any_layout.hpp"
+#include "arrangement.hpp"
 #include "checkerboard.hpp"
 #include "dual_sensor.hpp"
 #include "sequential.hpp"
@@ -30,6 +31,7 @@ class layout_registry {
     void add(std::string name, factory make, bool replace = false) {
         if (name.empty()) throw layout_error("layout registry: a layout needs a non-empty name");
         if (!make) throw layout_error("layout registry: empty factory for layout \"" + name + "\"");
+        probe(name, make());
         std::lock_guard lock(mutex_);
         if (!replace && factories_.count(name))
             throw layout_error("layout registry: a layout named \"" + name +
@@ -78,7 +80,53 @@ class layout_registry {
         return r;
     }
 
+    /// Largest subframe count the registration probe arranges.
+    static constexpr int probed_subframes = 8;
+
   private:
+    /// A layout that arranges subframes is proved at registration: every
+    /// count it accepts (1..probed_subframes) must give a consistent
+    /// arrangement that its own validate() and subframe_at() agree with, on a
+    /// small frame. A contradiction is refused here, naming the layout.
+    static void probe(const std::string& name, const any_layout& layout) {
+        if (layout.name() != name)
+            throw layout_error("layout registry: the factory for \"" + name +
+                               "\" makes a layout named \"" + std::string(layout.name()) + "\"");
+        if (!layout.arranges()) return;
+        int accepted = 0;
+        for (int n = 1; n <= probed_subframes; ++n) {
+            arrangement a;
+            try {
+                a = layout.arrange(n);
+            } catch (const arrangement_error& e) {
+                throw arrangement_error("layout registry: refused \"" + name + "\": " + e.what());
+            } catch (const layout_error&) {
+                continue; // a count the layout does not hold
+            }
+            capture_meta m;
+            m.width = m.height = 8;
+            m.exposure_s = 1e-3;
+            m.illumination_hz = 1e7;
+            m.layout = name;
+            m.subframes.resize(static_cast<std::size_t>(n));
+            for (int j = 0; j < n; ++j)
+                m.subframes[static_cast<std::size_t>(j)].sensor_frequency_hz = 1e7;
+            apply_placements(a, m);
+            if (a.sensors() > 1) m.registration = affine2{};
+            try {
+                check_arrangement(layout, m);
+            } catch (const layout_error& e) {
+                throw arrangement_error("layout registry: refused \"" + name + "\": arranging " +
+                                   std::to_string(n) + " subframes: " + e.what());
+            }
+            ++accepted;
+        }
+        if (accepted == 0)
+            throw layout_error("layout registry: refused \"" + name +
+                               "\": its arrange() accepts no subframe count from 1 to " +
+                               std::to_string(probed_subframes));
+    }
+
     static layout_registry with_builtins() {
         layout_registry r;
         r.add<sequential>();

@@ -7,6 +7,7 @@
 #include <limits>
 #include <string_view>
 
+#include "arrangement.hpp"
 #include "checks.hpp"
 #include "concept.hpp"
 
@@ -26,6 +27,29 @@ struct sequential {
     void validate(const capture_meta& m, int plane_count) const {
         layout_checks::frame_and_planes(name, m, plane_count);
         layout_checks::one_plane_per_subframe(name, m, false);
+        layout_checks::no_parameters(name, m);
+    }
+
+    /// Subframe j on plane j, exposed in slot j.
+    arrangement arrange(int n) const {
+        arrangement a;
+        for (int j = 0; j < n; ++j)
+            a.subframes.push_back({.plane = j, .slot = j});
+        return a;
+    }
+
+    int identity_plane(const capture_meta& m, int subframe) const {
+        layout_checks::subframe_index(name, m, subframe);
+        return m.subframes[static_cast<std::size_t>(subframe)].plane;
+    }
+
+    void demultiplex_mask(const capture_meta& m, const plane_stack<std::uint8_t>& masks,
+                          int subframe, image_view<std::uint8_t> out) const {
+        layout_checks::mask_shape(name, m, masks, subframe, out);
+        const auto in = masks.view(m.subframes[static_cast<std::size_t>(subframe)].plane);
+        for (int y = 0; y < m.height; ++y)
+            for (int x = 0; x < m.width; ++x)
+                out(x, y) = in(x, y) ? 1 : 0;
     }
 
     /// Copies the plane; non-finite samples are marked invalid (NaN).

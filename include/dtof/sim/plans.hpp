@@ -16,7 +16,8 @@
 // is a multiple of T / |l - k| (the presets use spacing = 2 T). Other spacings
 // are legal captures; they need the model fit.
 //
-// Arrangement for the built-in layouts (a custom layout builds its own meta):
+// Arrangement: whatever the layout's arrange() says (layout/arrangement.hpp;
+// any registered layout that has one). The built-in ones:
 //  - sequential:   one plane per subframe, one slot per subframe
 //  - checkerboard: subframes 2i (even pixels) and 2i + 1 (odd pixels) share
 //                  plane i and slot i; an odd count leaves the odd pixels of
@@ -35,6 +36,8 @@
 #include "../core/constants.hpp"
 #include "../core/error.hpp"
 #include "../core/plan.hpp"
+#include "../layout/arrangement.hpp"
+#include "../layout/registry.hpp"
 
 namespace dtof::sim {
 
@@ -86,13 +89,19 @@ struct meta_request {
     std::vector<harmonic> illumination_harmonics{{1.0, 0.0}};
     std::vector<harmonic> sensor_harmonics{{1.0, 0.0}};
     std::optional<pinhole> camera;
-    /// dual_sensor only; unset: default_registration().
+    /// Layouts with a second sensor; unset: default_registration().
     std::optional<affine2> registration;
 };
 
-/// The capture_meta of a plan arranged for one of the built-in layouts.
+/// The capture_meta of a plan arranged by the layout named r.layout in the
+/// global registry (built-in or registered by the program): the layout's
+/// arrange() places the subframes, its slots set the start times, and
+/// check_arrangement() proves the result before it is returned.
 inline capture_meta make_meta(const meta_request& r) {
     const auto planned = plan_subframes(r.subframes);
+    const any_layout layout = layout_registry::global().make(r.layout);
+    const int n = static_cast<int>(planned.size());
+    const arrangement a = layout.arrange(n);
     capture_meta m;
     m.width = r.width;
     m.height = r.height;
@@ -102,39 +111,21 @@ inline capture_meta make_meta(const meta_request& r) {
     m.sensor_harmonics = r.sensor_harmonics;
     m.layout = r.layout;
     m.camera = r.camera;
-    auto start_of_slot = [&](int slot) {
-        return r.timing.simultaneous ? r.timing.first_start_s
-                                     : r.timing.first_start_s + slot * r.timing.spacing_s;
-    };
-    const int n = static_cast<int>(planned.size());
+    m.subframes.resize(static_cast<std::size_t>(n));
     for (int j = 0; j < n; ++j) {
-        subframe s;
-        s.sensor_frequency_hz = planned[static_cast<std::size_t>(j)].heterodyne
-                                    ? r.plan.heterodyne_hz()
-                                    : r.plan.illumination_hz();
-        s.phase_rad = planned[static_cast<std::size_t>(j)].phase_rad;
-        int slot = j;
-        if (r.layout == "sequential") {
-            s.plane = j;
-        } else if (r.layout == "checkerboard") {
-            s.plane = j / 2;
-            s.pixels = j % 2 == 0 ? pixel_set::even : pixel_set::odd;
-            slot = j / 2;
-        } else if (r.layout == "dual_sensor") {
-            s.plane = j;
-            s.sensor = j % 2;
-            slot = j / 2;
-        } else {
-            throw domain_error(
-                "the simulator arranges subframes for the layouts sequential, checkerboard "
-                "and dual_sensor, not \"" +
-                r.layout + "\"; build the capture_meta for a custom layout yourself and render it");
-        }
-        s.start_s = start_of_slot(slot);
-        m.subframes.push_back(s);
+        auto& s = m.subframes[static_cast<std::size_t>(j)];
+        const auto& p = planned[static_cast<std::size_t>(j)];
+        s.sensor_frequency_hz = p.heterodyne ? r.plan.heterodyne_hz() : r.plan.illumination_hz();
+        s.phase_rad = p.phase_rad;
+        const int slot = a.subframes[static_cast<std::size_t>(j)].slot;
+        s.start_s = r.timing.simultaneous ? r.timing.first_start_s
+                                          : r.timing.first_start_s + slot * r.timing.spacing_s;
     }
-    if (r.layout == "dual_sensor") m.registration = r.registration.value_or(default_registration());
+    apply_placements(a, m);
+    // a second sensor needs the map from its pixels to sensor 0's
+    if (a.sensors() > 1) m.registration = r.registration.value_or(default_registration());
     m.reference_time_s = r.timing.reference_time_s.value_or(r.timing.first_start_s);
+    check_arrangement(layout, m);
     return m;
 }
 
