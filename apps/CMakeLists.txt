@@ -17,27 +17,34 @@ if(NOT CLI11_FOUND)
     "to build without the tool.")
 endif()
 
-# The executable is called dtof; its target has another name because the
-# header-only library target is already `dtof` (dtof::dtof).
-add_executable(dtof_tool
+# The whole tool as a library (dtof::tool::run in commands.hpp), so that a
+# program that registers its own layouts is the tool knowing them
+# (examples/mosaic_tool.cpp).
+add_library(dtof_tool_cli STATIC
   src/main.cpp
   src/cmd_design.cpp
   src/cmd_simulate.cpp
   src/cmd_reconstruct.cpp
   src/cmd_calibrate.cpp
   src/cmd_info.cpp)
-set_target_properties(dtof_tool PROPERTIES OUTPUT_NAME dtof)
-target_link_libraries(dtof_tool PRIVATE dtof::io CLI11::CLI11)
+target_include_directories(dtof_tool_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(dtof_tool_cli PUBLIC dtof::io PRIVATE CLI11::CLI11)
 if(TARGET dtof::kernels_dispatch)
-  target_link_libraries(dtof_tool PRIVATE dtof::kernels_dispatch)
+  target_link_libraries(dtof_tool_cli PUBLIC dtof::kernels_dispatch)
 endif()
-target_compile_definitions(dtof_tool PRIVATE DTOF_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(dtof_tool_cli PRIVATE DTOF_VERSION="${PROJECT_VERSION}")
 
 # Hardware subcommands (dtof devices, dtof capture) when the driver library is built.
 if(TARGET dtof_tool_hardware)
-  target_link_libraries(dtof_tool PRIVATE dtof_tool_hardware)
-  target_compile_definitions(dtof_tool PRIVATE DTOF_TOOL_HAVE_DRIVERS=1)
+  target_link_libraries(dtof_tool_cli PUBLIC dtof_tool_hardware)
+  target_compile_definitions(dtof_tool_cli PRIVATE DTOF_TOOL_HAVE_DRIVERS=1)
 endif()
+
+# The executable is called dtof; its target has another name because the
+# header-only library target is already `dtof` (dtof::dtof).
+add_executable(dtof_tool src/dtof_main.cpp)
+set_target_properties(dtof_tool PROPERTIES OUTPUT_NAME dtof)
+target_link_libraries(dtof_tool PRIVATE dtof_tool_cli)
 
 if(DTOF_INSTALL)
   install(TARGETS dtof_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

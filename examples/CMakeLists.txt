@@ -34,3 +34,9 @@ if(DTOF_BUILD_TESTS)
                    -DEXAMPLE=${CMAKE_CURRENT_SOURCE_DIR}/benchmark_kernel.cpp
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/readme_matches.cmake)
 endif()
+
+# The dtof tool with a layout registered by the program (docs/layouts.md).
+if(TARGET dtof_tool_cli)
+  add_executable(dtof_mosaic_tool mosaic_tool.cpp)
+  target_link_libraries(dtof_mosaic_tool PRIVATE dtof_tool_cli)
+endif()

@@ -12,6 +12,11 @@
 
 namespace dtof::tool {
 
+/// The dtof tool: parses argv, runs one command, returns its exit status.
+/// The layouts in dtof::layout_registry::global() at the call are the ones
+/// the tool knows (its --layout choices, the captures it reads).
+int run(int argc, char** argv);
+
 /// A command line that asks for something impossible (exit status 2).
 class usage_error : public error {
   public:

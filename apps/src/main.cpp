@@ -2,6 +2,10 @@
 // depth, fit calibrations, inspect capture and calibration folders (and, with
 // the driver library, capture from hardware). Exit status: 0 success, 1 bad
 // data, 2 bad usage; every failure prints one line on stderr.
+//
+// dtof::tool::run is the whole tool; dtof_main.cpp calls it. A program that
+// registers its own sensor layouts (or camera backends) and then calls it is
+// the dtof tool knowing them (examples/mosaic_tool.cpp).
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
@@ -82,7 +86,7 @@ void add_rig_options(CLI::App* cmd, dtof::tool::rig_args& rig, dtof::tool::targe
 
 } // namespace
 
-int main(int argc, char** argv) {
+int dtof::tool::run(int argc, char** argv) {
     using namespace dtof::tool;
     CLI::App app{"dtof: Doppler time-of-flight imaging (design, simulate, reconstruct, inspect)",
                  "dtof"};

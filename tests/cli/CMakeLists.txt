@@ -34,3 +34,12 @@ add_test(NAME dtof_cli_demo_path
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/demo_path
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/demo_path.cmake)
 set_tests_properties(dtof_cli_demo_path PROPERTIES LABELS cli TIMEOUT 300)
+
+# The tool with a layout registered by the program (examples/mosaic_tool.cpp).
+if(TARGET dtof_mosaic_tool)
+  dtof_add_test(dtof_test_cli_mosaic SOURCES test_cli_mosaic.cpp LIBS dtof::io LABELS cli)
+  target_compile_definitions(dtof_test_cli_mosaic PRIVATE
+    DTOF_TOOL="$<TARGET_FILE:dtof_mosaic_tool>" DTOF_PLAIN_TOOL="$<TARGET_FILE:dtof_tool>"
+    DTOF_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_mosaic")
+  add_dependencies(dtof_test_cli_mosaic dtof_mosaic_tool dtof_tool)
+endif()

@@ -11,6 +11,7 @@
 
 #include <dtof/io/capture.hpp>
 
+#include "../../examples/mosaic2x2.hpp"
 #include "temp_dir.hpp"
 
 namespace io = dtof::io;
@@ -158,14 +159,37 @@ TEST_CASE("capture: the other layouts round trip") {
         c.meta.subframes[2].sensor = 1;
         c.meta.registration = dtof::affine2{{1.0, 0.01, -2.5, -0.01, 1.0, 0.75}};
     }
-    SUBCASE("a custom layout may use parity and sensors freely") {
-        c.meta.layout = "row_interleaved";
-        c.meta.subframes[0].pixels = dtof::pixel_set::odd;
-        c.meta.subframes[1].plane = 0;
-        c.meta.subframes[1].sensor = 1;
+    SUBCASE("a registered layout keeps its layout parameters") {
+        dtof::layout_registry::global().add<mosaic2x2>(mosaic2x2{}, true);
+        c.meta.layout = "mosaic2x2";
+        for (int j = 0; j < 3; ++j) {
+            c.meta.subframes[std::size_t(j)].plane = 0;
+            c.meta.subframes[std::size_t(j)].layout_params.set("cell", 2.0 - j);
+        }
+        c.raw.planes = 1;
+        c.raw.pixels.resize(24);
     }
     io::write_capture(tmp / "c", c);
     const auto back = io::read_capture(tmp / "c");
+    if (c.meta.layout == "mosaic2x2") {
+        const json doc = json::parse(slurp(tmp / "c" / "meta.json"));
+        CHECK(doc["subframes"][0]["layout_parameters"] == json{{"cell", 2.0}});
+        CHECK_FALSE(doc["subframes"][0].contains("pixels"));
+        // the mosaic refuses, by key, what it does not know
+        json bad = doc;
+        bad["subframes"][1]["layout_parameters"]["cel"] = 1;
+        spit(tmp / "c" / "meta.json", bad.dump());
+        CHECK(error_of([&] { (void)io::read_capture(tmp / "c"); })
+                  .find("\"layout\" \"mosaic2x2\" rejects the capture: "
+                        "subframes[1].layout_parameters has \"cel\"") != std::string::npos);
+        bad = doc;
+        bad["subframes"][1]["layout_parameters"]["cell"] = json::array({1});
+        spit(tmp / "c" / "meta.json", bad.dump());
+        CHECK(error_of([&] { (void)io::read_capture(tmp / "c"); })
+                  .find("\"subframes[1].layout_parameters.cell\" must be a number or a string") !=
+              std::string::npos);
+        spit(tmp / "c" / "meta.json", doc.dump());
+    }
     CHECK(back.meta.layout == c.meta.layout);
     CHECK(back.meta.subframes == c.meta.subframes);
     CHECK(back.meta.registration == c.meta.registration);
@@ -291,16 +315,23 @@ TEST_CASE("capture: malformed folders, each with its own error") {
         {"negative plane", meta([](json& j) { j["subframes"][0]["plane"] = -1; }),
          "\"subframes[0].plane\" must be a non-negative integer"},
         {"plane used twice", meta([](json& j) { j["subframes"][1]["plane"] = 0; }),
-         "\"subframes[1].plane\" 0 is already measured by subframes[0]"},
+         "\"layout\" \"sequential\" rejects the capture: subframes 0 and 1 both claim all samples of "
+         "plane 0"},
         {"unknown pixels value", meta([](json& j) { j["subframes"][0]["pixels"] = "diagonal"; }),
          "\"subframes[0].pixels\" must be \"all\", \"even\" or \"odd\", got \"diagonal\""},
         {"parity in a sequential layout",
          meta([](json& j) { j["subframes"][0]["pixels"] = "even"; }),
-         "\"subframes[0].pixels\" must be \"all\" in layout \"sequential\""},
+         "\"layout\" \"sequential\" rejects the capture: subframe 0 has \"pixels\": \"even\"; this "
+         "layout measures all pixels of a plane"},
         {"checkerboard without pixels", meta([](json& j) { j["layout"] = "checkerboard"; }),
-         "\"subframes[0].pixels\" is missing: layout \"checkerboard\" needs \"even\" or \"odd\""},
-        {"dual sensor without registration", meta([](json& j) { j["layout"] = "dual_sensor"; }),
-         "\"registration\" is missing: layout \"dual_sensor\""},
+         "\"layout\" \"checkerboard\" rejects the capture: subframe 0 has no \"pixels\": \"even\" or "
+         "\"odd\""},
+        {"dual sensor without registration", meta([](json& j) {
+             j["layout"] = "dual_sensor";
+             j["subframes"][1]["sensor"] = 1;
+         }),
+         "\"layout\" \"dual_sensor\" rejects the capture: a subframe is on sensor 1 but the "
+         "capture has no \"registration\""},
         {"registration 2x2", meta([](json& j) {
              j["layout"] = "dual_sensor";
              j["registration"] = json::array({json::array({1, 0}), json::array({0, 1})});
@@ -309,7 +340,8 @@ TEST_CASE("capture: malformed folders, each with its own error") {
         {"sensor 2", meta([](json& j) { j["subframes"][0]["sensor"] = 2; }),
          "\"subframes[0].sensor\" must be 0 or 1, got 2"},
         {"sensor 1 in a sequential layout", meta([](json& j) { j["subframes"][1]["sensor"] = 1; }),
-         "\"subframes[1].sensor\" must be 0 in layout \"sequential\""},
+         "\"layout\" \"sequential\" rejects the capture: subframe 1 has \"sensor\": 1; only the "
+         "dual_sensor layout has a sensor 1"},
         {"subframe without start", meta([](json& j) { j["subframes"][1].erase("start_s"); }),
          "\"subframes[1].start_s\" is missing"},
         {"no subframes", meta([](json& j) { j["subframes"] = json::array(); }),
@@ -473,7 +505,17 @@ TEST_CASE("capture: writing refuses captures a reader would reject") {
         {"too few planes", [](dtof::capture& c) { c.raw.planes = 2; },
          "raw has 2 planes but the subframes use 3"},
         {"dual sensor without registration",
-         [](dtof::capture& c) { c.meta.layout = "dual_sensor"; }, "\"registration\" is missing"},
+         [](dtof::capture& c) {
+             c.meta.layout = "dual_sensor";
+             c.meta.subframes[1].sensor = 1;
+         },
+         "the capture has no \"registration\""},
+        {"unregistered layout", [](dtof::capture& c) { c.meta.layout = "mosaic3x3"; },
+         "unknown sensor layout \"mosaic3x3\" (key \"layout\"); known: \"checkerboard\""},
+        {"layout parameter a built-in layout does not take",
+         [](dtof::capture& c) { c.meta.subframes[2].layout_params.set("cell", 1.0); },
+         "\"layout\" \"sequential\" rejects the capture: takes no layout parameters, but "
+         "subframes[2].layout_parameters has \"cell\""},
         {"intensity named, none given", [](dtof::capture& c) { c.meta.intensity = "i.npy"; },
          "no intensity planes"},
         {"empty layout", [](dtof::capture& c) { c.meta.layout = ""; },

@@ -310,8 +310,8 @@ TEST_CASE("hostile meta.json: the duplicate-plane check is linear in the subfram
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     CHECK(m.subframes.size() == n + 1);
     REQUIRE(p.list().size() == 1);
-    CHECK(contains(p.list()[0], "\"subframes[100000].plane\" 50000 is already measured by "
-                                "subframes[50000]"));
+    CHECK(contains(p.list()[0], "\"layout\" \"sequential\" rejects the capture: subframes 50000 "
+                                "and 100000 both claim all samples of plane 50000"));
     if (!std::getenv("DTOF_SANITIZED")) CHECK_MESSAGE(seconds < 1.0, seconds);
 
     // Checkerboard: even and odd share a plane; a third on it clashes with the first it meets.
@@ -328,11 +328,11 @@ TEST_CASE("hostile meta.json: the duplicate-plane check is linear in the subfram
         {at(0, "even"), at(0, "odd"), at(1, "odd"), at(0, "odd"), at(1, "even"), at(1, "all")});
     io::problem_list q("(in memory)", true);
     (void)io::parse_capture_meta(cb, q);
+    // the layout's checks report the first clash they meet
     const auto& l = q.list();
-    REQUIRE(l.size() == 3);
-    CHECK(contains(l[0], "\"subframes[5].pixels\" must be \"even\" or \"odd\""));
-    CHECK(contains(l[1], "\"subframes[3].plane\" 0 is already measured by subframes[1]"));
-    CHECK(contains(l[2], "\"subframes[5].plane\" 1 is already measured by subframes[2]"));
+    REQUIRE(l.size() == 1);
+    CHECK(contains(l[0], "\"layout\" \"checkerboard\" rejects the capture: subframes 1 and 3 "
+                         "both claim the odd pixels of plane 0"));
 }
 
 namespace {

@@ -1,4 +1,4 @@
-dtof_add_test(dtof_test_layout SOURCES test_view.cpp test_layouts.cpp test_custom_layout.cpp LIBS dtof::dtof)
+dtof_add_test(dtof_test_layout SOURCES test_view.cpp test_layouts.cpp test_custom_layout.cpp test_arrangement.cpp LIBS dtof::dtof)
 # The custom-layout example recovers the velocity of its synthetic capture.
 if(TARGET dtof_custom_layout)
   add_test(NAME example.custom_layout COMMAND dtof_custom_layout)

@@ -18,6 +18,7 @@
 #include "dtof/estimate/phase.hpp"
 #include "dtof/io/capture.hpp"
 #include "dtof/layout/registry.hpp"
+#include "../../examples/mosaic2x2.hpp"
 #include "dtof/pipeline/pipeline.hpp"
 #include "dtof/sim/sim.hpp"
 
@@ -189,7 +190,9 @@ run_result run(const std::string& layout, keeps kept, std::uint64_t seed, bool s
 
 TEST_CASE("noisy captures of every layout, with and without intensity planes, against the truth") {
     // staggered subframes: only the model fit is exact
-    for (const std::string layout : {"sequential", "checkerboard", "dual_sensor"})
+    // and a layout the program registers: the 2x2 mosaic of examples/mosaic2x2.hpp
+    layout_registry::global().add<mosaic2x2>(mosaic2x2{}, true);
+    for (const std::string layout : {"sequential", "checkerboard", "dual_sensor", "mosaic2x2"})
         for (keeps kept : {keeps::intensity, keeps::noise_keys_only, keeps::nothing}) {
             const bool with_intensity = kept == keeps::intensity;
             CAPTURE(layout);
@@ -220,7 +223,8 @@ TEST_CASE("noisy captures of every layout, with and without intensity planes, ag
             // the staggered subframes and is interpolated across by the checkerboard's
             // guided interpolation, which then does better than the per-sample bound
             // (measured 0.86); its depth errors carry that texture (std(z) 1.2 to 4.5).
-            CHECK(r.plate.rmse / r.plate.crlb >= (layout == "checkerboard" ? 0.8 : 0.9));
+            const bool interpolating = layout == "checkerboard" || layout == "mosaic2x2";
+            CHECK(r.plate.rmse / r.plate.crlb >= (interpolating ? 0.8 : 0.9));
             CHECK(r.plate.rmse / r.plate.crlb <= 1.15);
             CHECK(r.plate.depth_z2 < 5.0);
         }

@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 
@@ -120,4 +121,81 @@ TEST_CASE("a layout written outside the library runs through the simulator and d
     CHECK(compared > std::size_t(W) * H * 9 / 10);
     CHECK(equal == compared);
     CHECK(near_truth == compared);
+}
+
+namespace {
+
+/// The sequential layout without its optional members: every plane is
+/// copied by demultiplex, flags go through the 0/1 numbers path.
+struct copying_sequential {
+    static constexpr std::string_view name = "toy_copying_sequential";
+    dtof::sequential base;
+    int subframe_at(const dtof::capture_meta& m, int p, int x, int y) const {
+        return base.subframe_at(m, p, x, y);
+    }
+    std::array<double, 2> scene_position(const dtof::capture_meta& m, int s, int x, int y) const {
+        return base.scene_position(m, s, x, y);
+    }
+    void validate(const dtof::capture_meta& m, int n) const { base.validate(m, n); }
+    void demultiplex(const dtof::capture_meta& m, const dtof::raw_planes& raw, int s,
+                     dtof::image_view<float> out, dtof::image_view<std::uint8_t> valid) const {
+        base.demultiplex(m, raw, s, out, valid);
+    }
+};
+static_assert(dtof::sensor_layout<copying_sequential>);
+
+} // namespace
+
+TEST_CASE("planes read in place and saturation flags as flags give the copying path's maps") {
+    using namespace dtof::sim;
+    constexpr int W = 32, H = 24;
+    auto p = pmd19k();
+    p.camera.width = W;
+    p.camera.height = H;
+    p.camera.intrinsics = {30.0, (W - 1) / 2.0, (H - 1) / 2.0};
+    meta_request r;
+    r.plan = dtof::make_plan(p.frequency_hz, p.exposure_s);
+    r.subframes = plan_kind::quadrature;
+    r.width = W;
+    r.height = H;
+    r.camera = p.camera.intrinsics;
+    const dtof::capture_meta meta = make_meta(r);
+    const device dev{p.camera, p.sensor, p.light};
+    render_options noisy;
+    noisy.seed = 3;
+    auto sim = render(make_scene("target"), dev, meta, dtof::sequential{}, noisy);
+    // what a camera gives: non-finite samples and buckets at the full well
+    sim.cap.raw.view(1)(5, 7) = std::numeric_limits<float>::infinity();
+    sim.cap.raw.view(2)(9, 3) = std::numeric_limits<float>::quiet_NaN();
+    REQUIRE(sim.cap.meta.full_well_e);
+    for (int x = 12; x < 15; ++x)
+        sim.cap.intensity.view(3)(x, 10) = static_cast<float>(2.0 * *sim.cap.meta.full_well_e);
+    dtof::capture copied = sim.cap;
+    copied.meta.layout = std::string(copying_sequential::name);
+    dtof::layout_registry::global().add<copying_sequential>(copying_sequential{}, true);
+    CHECK(dtof::layout_of(sim.cap.meta).identity_plane(sim.cap.meta, 1) == 1);
+    CHECK(dtof::layout_of(copied.meta).identity_plane(copied.meta, 1) == -1);
+
+    for (bool align : {false, true}) {
+        CAPTURE(align);
+        dtof::reconstruct_options o;
+        o.align = align;
+        const auto a = dtof::reconstruct(sim.cap, o);
+        const auto b = dtof::reconstruct(copied, o);
+        CHECK(a.counts == b.counts);
+        CHECK(a.counts[std::size_t(dtof::pixel_reason::saturated)] >= 3);
+        CHECK(a.reason(5, 7) == dtof::pixel_reason::no_data);
+        CHECK(a.reason(9, 3) == dtof::pixel_reason::no_data);
+        CHECK(a.reason(13, 10) == dtof::pixel_reason::saturated);
+        std::size_t same = 0, compared = 0;
+        for (std::size_t i = 0; i < a.velocity_mps.pixels.size(); ++i) {
+            if (a.reason[i] != dtof::pixel_reason::ok) continue;
+            ++compared;
+            same += a.velocity_mps.pixels[i] == b.velocity_mps.pixels[i] &&
+                    a.depth_m.pixels[i] == b.depth_m.pixels[i] &&
+                    a.velocity_sigma_mps.pixels[i] == b.velocity_sigma_mps.pixels[i];
+        }
+        CHECK(compared > std::size_t(W) * H / 2);
+        CHECK(same == compared);
+    }
 }

@@ -90,7 +90,10 @@ TEST_CASE("plans are laid out in time and on the sensors as documented") {
     auto simul = meta_for(d, plan_kind::quadrature, "dual_sensor", true);
     for (const auto& s : simul.subframes)
         CHECK(s.start_s == 0.0);
-    CHECK_THROWS_AS(meta_for(d, plan_kind::three, "row_interleaved"), dtof::domain_error);
+    // a layout nobody registered: the registry's error, naming the known ones
+    CHECK_THROWS_WITH_AS(meta_for(d, plan_kind::three, "row_interleaved"),
+                         doctest::Contains("unknown sensor layout \"row_interleaved\""),
+                         dtof::layout_error);
 }
 
 TEST_CASE("a noise-free sample equals brute-force integration of the two buckets' signals") {

@@ -54,7 +54,7 @@ inline nlohmann::json calibration_to_json(const calibration& c) {
     doc["created_utc"] = c.created_utc;
     json subs = json::array();
     for (const auto& s : c.plan.subframes)
-        subs.push_back(subframe_to_json(s, c.plan.layout));
+        subs.push_back(subframe_to_json(s));
     doc["plan"] = {{"width", c.plan.width},           {"height", c.plan.height},
                    {"layout", c.plan.layout},         {"illumination_hz", c.plan.illumination_hz},
                    {"exposure_s", c.plan.exposure_s}, {"reference_time_s", c.plan.reference_time_s},

@@ -11,6 +11,7 @@
 // electrons) must be float32 of the same shape. Writing validates the same
 // rules first and then writes the folder atomically (atomic_folder.hpp).
 #include <algorithm>
+#include <variant>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -474,6 +475,18 @@ inline std::string harmonics_text(const std::vector<harmonic>& hs) {
     return s;
 }
 
+/// Layout parameters as " key=value key=\"text\"".
+inline std::string layout_parameters_text(const layout_parameters& p) {
+    std::string s;
+    for (const auto& [k, v] : p.items()) {
+        if (const auto* x = std::get_if<double>(&v))
+            s += text_lines::format(" %s=%.17g", k.c_str(), *x);
+        else
+            s += " " + k + "=\"" + std::get<std::string>(v) + "\"";
+    }
+    return s;
+}
+
 } // namespace detail
 
 /// A human-readable summary of a capture's metadata (what `dtof info` prints).
@@ -502,6 +515,21 @@ inline std::string describe(const capture_meta& m) {
         line("%-3zu %-5d %-6s %-6d %-22.17g %-14.6g %-10.4f %-12.6f %.9g", j, s.plane, px, s.sensor,
              s.sensor_frequency_hz, s.sensor_frequency_hz - m.illumination_hz,
              s.sensor_frequency_hz * m.exposure_s - k, s.phase_rad, s.start_s);
+        if (!s.layout_params.empty())
+            line("    layout parameters:%s", detail::layout_parameters_text(s.layout_params).c_str());
+    }
+    if (!m.layout_params.empty())
+        line("layout parameters:%s", detail::layout_parameters_text(m.layout_params).c_str());
+    {
+        // exposure slots: subframes starting together are exposed together
+        std::vector<double> starts;
+        for (const auto& s : m.subframes)
+            if (std::find(starts.begin(), starts.end(), s.start_s) == starts.end())
+                starts.push_back(s.start_s);
+        const auto [lo, hi] = std::minmax_element(starts.begin(), starts.end());
+        if (!starts.empty())
+            line("exposure slots: %zu; the capture spans %.9g s (first start to last end)",
+                 starts.size(), *hi - *lo + m.exposure_s);
     }
     if (m.gain_e_per_dn || m.offset_dn)
         line("raw: %s (if uint16: electrons = %.6g * (dn - %.6g))", m.raw.c_str(),

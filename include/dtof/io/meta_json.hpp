@@ -777,8 +777,11 @@ inline capture_meta parse_capture_meta(const nlohmann::json& doc, problem_list& 
             const any_layout layout = layout_registry::global().make(m.layout);
             layout.validate(m, m.plane_count());
         } catch (const layout_error& e) {
-            problems.add("layout", std::string("\"") + m.layout +
-                                       "\" does not accept this capture: " + e.what());
+            // the layout's first objection, without its own "layout "X": " prefix
+            std::string why = e.what();
+            const std::string own = "layout \"" + m.layout + "\": ";
+            if (why.rfind(own, 0) == 0) why.erase(0, own.size());
+            problems.add("layout", detail::json_quoted(m.layout) + " rejects the capture: " + why);
         }
     }
 

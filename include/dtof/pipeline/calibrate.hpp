@@ -65,14 +65,14 @@ inline sweep_frame sweep_frame_of(const capture& cap, const calibration_step& st
     const double floor_e2 = documented_floor_e2(cap.meta);
     for (std::size_t j = 0; j < cap.meta.subframes.size(); ++j) {
         subframe_image v = demultiplexed(layout, cap.meta, cap.raw, static_cast<int>(j), false);
-        f.values.push_back(std::move(v.value));
+        f.values.push_back(std::move(v.value.own()));
         f.valid.push_back(std::move(v.valid));
         if (sums && !cap.meta.noise_free) {
             subframe_image s =
                 demultiplexed(layout, cap.meta, cap.intensity, static_cast<int>(j), false);
             image_buffer<float> var(cap.meta.width, cap.meta.height);
             for (std::size_t i = 0; i < var.pixels.size(); ++i)
-                var.pixels[i] = static_cast<float>(std::max(0.0f, s.value.pixels[i]) + floor_e2);
+                var.pixels[i] = static_cast<float>(std::max(0.0f, s.value[i]) + floor_e2);
             f.variance.push_back(std::move(var));
         }
     }

@@ -63,12 +63,48 @@ namespace detail {
 /// A bucket this close to the full well (relative) counts as saturated.
 inline constexpr double saturation_margin = 2e-3;
 
+/// A subframe's values: a raw plane read in place (a layout's identity
+/// plane, no copy) until something writes to it, then a copy of its own.
+struct subframe_values {
+    image_buffer<float> owned;
+    image_view<const float> borrowed;
+
+    bool empty() const { return owned.empty() && borrowed.empty(); }
+    bool in_place() const { return owned.empty() && !borrowed.empty(); }
+    std::size_t size() const {
+        return in_place() ? static_cast<std::size_t>(borrowed.width) * borrowed.height
+                          : owned.pixels.size();
+    }
+    /// Pixel i of the dense width x height frame.
+    float operator[](std::size_t i) const {
+        return in_place() ? borrowed.data[i] : owned.pixels[i];
+    }
+    image_view<const float> view() const { return in_place() ? borrowed : owned.view(); }
+    /// The values to write to: the plane is copied the first time.
+    image_buffer<float>& own() {
+        if (in_place()) {
+            owned = image_buffer<float>(borrowed.width, borrowed.height);
+            for (int y = 0; y < borrowed.height; ++y)
+                for (int x = 0; x < borrowed.width; ++x)
+                    owned(x, y) = borrowed(x, y);
+            borrowed = {};
+        }
+        return owned;
+    }
+    std::vector<float> to_vector() const {
+        std::vector<float> v(size());
+        for (std::size_t i = 0; i < v.size(); ++i)
+            v[i] = (*this)[i];
+        return v;
+    }
+};
+
 /// One demultiplexed subframe: values [electrons], valid flags, and the
 /// layout's noise variance scale (1 where measured, below where interpolated).
 struct subframe_image {
-    image_buffer<float> value;
+    subframe_values value;
     image_buffer<std::uint8_t> valid;
-    image_buffer<float> scale; ///< empty unless asked for
+    image_buffer<float> scale; ///< empty: 1 wherever valid
     bool empty() const { return value.empty(); }
 };
 
@@ -76,14 +112,39 @@ inline subframe_image demultiplexed(const any_layout& layout, const capture_meta
                                     const raw_planes& raw, int subframe, bool with_scale) {
     subframe_image img;
     const int w = meta.width, h = meta.height;
-    img.value = image_buffer<float>(w, h, 0.0f);
     img.valid = image_buffer<std::uint8_t>(w, h, 0);
+    const int p = layout.identity_plane(meta, subframe);
+    if (p >= 0 && p < raw.planes && raw.width == w && raw.height == h) {
+        // the raw plane is the subframe's image: read it where it is
+        img.value.borrowed = raw.view(p);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                img.valid(x, y) = std::isfinite(img.value.borrowed(x, y)) ? 1 : 0;
+        return img;
+    }
+    img.value.owned = image_buffer<float>(w, h, 0.0f);
     if (with_scale) img.scale = image_buffer<float>(w, h, 1.0f);
     if (with_scale)
-        layout.demultiplex(meta, raw, subframe, img.value.view(), img.valid.view(),
+        layout.demultiplex(meta, raw, subframe, img.value.owned.view(), img.valid.view(),
                            img.scale.view());
     else
-        layout.demultiplex(meta, raw, subframe, img.value.view(), img.valid.view());
+        layout.demultiplex(meta, raw, subframe, img.value.owned.view(), img.valid.view());
+    return img;
+}
+
+/// A subframe's saturation flags demultiplexed as flags (the layout's
+/// demultiplex_mask), held as 0/1 values so that alignment warps them like
+/// the readings; a warped value is flagged if it is not 0.
+inline subframe_image demultiplexed_flags(const any_layout& layout, const capture_meta& meta,
+                                          const plane_stack<std::uint8_t>& flags, int subframe) {
+    subframe_image img;
+    const int w = meta.width, h = meta.height;
+    image_buffer<std::uint8_t> out(w, h, 0);
+    layout.demultiplex_mask(meta, flags, subframe, out.view());
+    img.value.owned = image_buffer<float>(w, h, 0.0f);
+    img.valid = image_buffer<std::uint8_t>(w, h, 1);
+    for (std::size_t i = 0; i < out.pixels.size(); ++i)
+        img.value.owned.pixels[i] = out.pixels[i] ? 1.0f : 0.0f;
     return img;
 }
 
@@ -149,7 +210,7 @@ inline void align_used_subframes(const any_layout& layout, const capture& cap,
                 const float v = warped.pixels[i];
                 // NaN where the source was invalid, hidden, or outside the frame
                 img.valid[i] = std::isfinite(v) ? 1 : 0;
-                img.value[i] = std::isfinite(v) ? v : 0.0f;
+                img.value.own().pixels[i] = std::isfinite(v) ? v : 0.0f;
             }
         };
         warp_in_place(values[u]);
@@ -199,8 +260,9 @@ inline void subtract_reference_leak(const calibration& cal, const capture_meta& 
         throw calibration_error("the calibration's static offsets scale with the homodyne "
                                 "magnitude, which needs homodyne psi = 0 and pi/2 subframes");
     const double T = cal.rig.exposure_s;
-    const auto& m0 = values[static_cast<std::size_t>(roles.m0)].value;
-    const auto& m90 = values[static_cast<std::size_t>(roles.m90)].value;
+    // the homodyne magnitude before any subtraction (m0 and m90 are corrected too)
+    const std::vector<float> m0 = values[static_cast<std::size_t>(roles.m0)].value.to_vector();
+    const std::vector<float> m90 = values[static_cast<std::size_t>(roles.m90)].value.to_vector();
     // per subframe: sum_k Re{sigma_k W_k(j)} per unit homodyne magnitude
     std::vector<double> per_magnitude(meta.subframes.size(), 0.0);
     for (int j : used) {
@@ -219,10 +281,10 @@ inline void subtract_reference_leak(const calibration& cal, const capture_meta& 
     for (int j : used) {
         auto& v = values[static_cast<std::size_t>(j)];
         const double o = per_magnitude[static_cast<std::size_t>(j)];
-        for (std::size_t i = 0; i < v.value.pixels.size(); ++i)
-            v.value.pixels[i] -=
-                static_cast<float>(o * std::hypot(static_cast<double>(m0.pixels[i]),
-                                                  static_cast<double>(m90.pixels[i])));
+        auto& own = v.value.own();
+        for (std::size_t i = 0; i < own.pixels.size(); ++i)
+            own.pixels[i] -= static_cast<float>(
+                o * std::hypot(static_cast<double>(m0[i]), static_cast<double>(m90[i])));
     }
     out.calibration_applied.push_back(
         "static offsets (the reference's leak of constant light) subtracted from the raw "
@@ -404,12 +466,14 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     const bool have_intensity = !cap.intensity.pixels.empty();
     const std::size_t nsub = meta.subframes.size();
     std::vector<detail::subframe_image> values(nsub), sums(nsub), saturation(nsub);
-    raw_planes saturation_raw;
+    plane_stack<std::uint8_t> saturation_raw;
     const bool have_dn = cap.raw_dn.size() == cap.raw.pixels.size() && !cap.raw_dn.empty();
     if ((have_intensity && meta.full_well_e) || have_dn) {
         // flag each raw sample whose fuller bucket, (A + B + |A - B|) / 2, reached the
         // well, or whose digital number is at the ADC's top code
-        saturation_raw = cap.raw;
+        saturation_raw = plane_stack<std::uint8_t>(
+            cap.raw.planes, cap.raw.height, cap.raw.width,
+            std::vector<std::uint8_t>(cap.raw.pixels.size(), 0));
         const double limit = meta.full_well_e
                                  ? *meta.full_well_e * (1.0 - detail::saturation_margin)
                                  : std::numeric_limits<double>::infinity();
@@ -419,7 +483,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
                 have_intensity &&
                 0.5 * (cap.intensity.pixels[i] + std::fabs(cap.raw.pixels[i])) >= limit;
             const bool clipped = have_dn && cap.raw_dn[i] >= top;
-            saturation_raw.pixels[i] = full || clipped ? 1.0f : 0.0f;
+            saturation_raw.pixels[i] = full || clipped ? 1 : 0;
         }
     }
     for (int j : used) {
@@ -427,7 +491,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         values[u] = detail::demultiplexed(layout, meta, cap.raw, j, true);
         if (have_intensity) sums[u] = detail::demultiplexed(layout, meta, cap.intensity, j, false);
         if (!saturation_raw.pixels.empty())
-            saturation[u] = detail::demultiplexed(layout, meta, saturation_raw, j, false);
+            saturation[u] = detail::demultiplexed_flags(layout, meta, saturation_raw, j);
     }
     out.seconds.demultiplex = detail::seconds_since(stage);
     if (rig_calibrated) detail::subtract_reference_leak(*cal, meta, roles, used, values, out);
@@ -438,10 +502,10 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         for (const auto& t : cal->paper.static_offsets) {
             auto& v = values[static_cast<std::size_t>(t.subframe)];
             if (v.empty()) continue;
-            apply_paper_static_offsets(
-                cal->paper, t.subframe, v.value.view(),
-                image_view<const float>(values[static_cast<std::size_t>(roles.m0)].value),
-                image_view<const float>(values[static_cast<std::size_t>(roles.m90)].value));
+            (void)v.value.own();
+            apply_paper_static_offsets(cal->paper, t.subframe, v.value.owned.view(),
+                                       values[static_cast<std::size_t>(roles.m0)].value.view(),
+                                       values[static_cast<std::size_t>(roles.m90)].value.view());
         }
         out.calibration_applied.push_back(
             "the paper's static offset tables subtracted from the heterodyne readings");
@@ -464,7 +528,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         std::vector<std::vector<float>> v(nsub);
         std::vector<std::vector<std::uint8_t>> ok(nsub);
         for (int j : used) {
-            v[static_cast<std::size_t>(j)] = values[static_cast<std::size_t>(j)].value.pixels;
+            v[static_cast<std::size_t>(j)] = values[static_cast<std::size_t>(j)].value.to_vector();
             ok[static_cast<std::size_t>(j)] = values[static_cast<std::size_t>(j)].valid.pixels;
         }
         level = signal_level(meta, v, ok);
@@ -601,7 +665,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
                                image_buffer<float>(W, H, nan), image_buffer<float>(W, H, nan),
                                image_buffer<std::uint8_t>(W, H, 0)});
         auto in = [&](int j) {
-            return image_view<const float>(values[static_cast<std::size_t>(j)].value);
+            return values[static_cast<std::size_t>(j)].value.view();
         };
         const kernels::corrected_maps maps{km->velocity.view(), km->phase.view(), km->depth.view(),
                                            km->amplitude.view(), km->reason.view()};
