@@ -16,7 +16,8 @@
 // The estimate from the data: every raw sample of every subframe is compared
 // with the mean of its four nearest samples of the same subframe (the four
 // edge neighbours, or the four diagonal ones where the layout interleaves, as
-// a checkerboard does): for a smooth scene e = x - mean(neighbours) has
+// a checkerboard does, or the four two pixels away along the axes, where the
+// subframe's lattice has spacing 2, as a 2x2 mosaic's): for a smooth scene e = x - mean(neighbours) has
 // variance 1.25 var. The samples are sorted into bins of equal count by the
 // signal level P at the pixel they see, each bin's variance is taken robustly
 // from the smallest 90 % of e^2 (edges and texture are outliers, not noise), and
@@ -151,6 +152,8 @@ inline void collect_residuals(const any_layout& layout, const capture_meta& m,
     };
     static constexpr int edge[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
     static constexpr int diagonal[4][2] = {{-1, -1}, {1, 1}, {1, -1}, {-1, 1}};
+    // the next ring: a layout whose subframe lattice has spacing 2 (a 2x2 mosaic)
+    static constexpr int second[4][2] = {{-2, 0}, {2, 0}, {0, -2}, {0, 2}};
     for (int y = 1; y + 1 < h; ++y)
         for (int x = 1; x + 1 < w; ++x) {
             if (!carries(x, y)) continue;
@@ -160,6 +163,9 @@ inline void collect_residuals(const any_layout& layout, const capture_meta& m,
             else if (carries(x - 1, y - 1) && carries(x + 1, y + 1) && carries(x + 1, y - 1) &&
                      carries(x - 1, y + 1))
                 nb = diagonal;
+            else if (carries(x - 2, y) && carries(x + 2, y) && carries(x, y - 2) &&
+                     carries(x, y + 2))
+                nb = second;
             if (!nb) continue;
             const double c = plane[static_cast<std::size_t>(y) * w + x];
             double mean = 0.0;
