@@ -89,15 +89,15 @@ struct mosaic2x2 {
                                              "\"; the mosaic knows only \"cell\"");
             const double* cell = s.layout_params.number("cell");
             if (!cell)
-                throw dtof::layout_error(pre + key + ".cell is missing: each subframe names its "
+                throw dtof::layout_error(pre + key +
+                                         ".cell is missing: each subframe names its "
                                          "cell of the 2x2 block, 0..3 (2 * row + column)");
             if (!(*cell == 0 || *cell == 1 || *cell == 2 || *cell == 3))
                 throw dtof::layout_error(pre + key + ".cell is " + std::to_string(*cell) +
                                          "; a 2x2 block has the cells 0, 1, 2 and 3");
             if (s.plane >= 64)
-                throw dtof::layout_error(pre + "at most 64 planes, subframes[" +
-                                         std::to_string(j) + "] is on plane " +
-                                         std::to_string(s.plane));
+                throw dtof::layout_error(pre + "at most 64 planes, subframes[" + std::to_string(j) +
+                                         "] is on plane " + std::to_string(s.plane));
             bool& t = taken[s.plane][static_cast<int>(*cell)];
             if (t)
                 throw dtof::layout_error(pre + key + ".cell " + std::to_string(int(*cell)) +
@@ -138,9 +138,8 @@ struct mosaic2x2 {
     }
 
     /// A value is flagged if any sample it interpolates is.
-    void demultiplex_mask(const dtof::capture_meta& m,
-                          const dtof::plane_stack<std::uint8_t>& masks, int subframe,
-                          dtof::image_view<std::uint8_t> out) const {
+    void demultiplex_mask(const dtof::capture_meta& m, const dtof::plane_stack<std::uint8_t>& masks,
+                          int subframe, dtof::image_view<std::uint8_t> out) const {
         dtof::layout_checks::mask_shape(name, m, masks, subframe, out);
         const auto& s = m.subframes[static_cast<std::size_t>(subframe)];
         const auto in = masks.view(s.plane);

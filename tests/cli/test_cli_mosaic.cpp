@@ -17,7 +17,9 @@ using namespace cli_test;
 
 namespace {
 
-nlohmann::json read_json(const fs::path& p) { return nlohmann::json::parse(slurp(p)); }
+nlohmann::json read_json(const fs::path& p) {
+    return nlohmann::json::parse(slurp(p));
+}
 
 run_result run_plain(const std::string& args) {
     const fs::path out = work_dir() / "plain_stdout.txt", err = work_dir() / "plain_stderr.txt";

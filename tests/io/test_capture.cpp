@@ -185,8 +185,9 @@ TEST_CASE("capture: the other layouts round trip") {
         bad = doc;
         bad["subframes"][1]["layout_parameters"]["cell"] = json::array({1});
         spit(tmp / "c" / "meta.json", bad.dump());
-        CHECK(error_of([&] { (void)io::read_capture(tmp / "c"); })
-                  .find("\"subframes[1].layout_parameters.cell\" must be a number or a string") !=
+        CHECK(error_of([&] {
+                  (void)io::read_capture(tmp / "c");
+              }).find("\"subframes[1].layout_parameters.cell\" must be a number or a string") !=
               std::string::npos);
         spit(tmp / "c" / "meta.json", doc.dump());
     }
@@ -315,7 +316,8 @@ TEST_CASE("capture: malformed folders, each with its own error") {
         {"negative plane", meta([](json& j) { j["subframes"][0]["plane"] = -1; }),
          "\"subframes[0].plane\" must be a non-negative integer"},
         {"plane used twice", meta([](json& j) { j["subframes"][1]["plane"] = 0; }),
-         "\"layout\" \"sequential\" rejects the capture: subframes 0 and 1 both claim all samples of "
+         "\"layout\" \"sequential\" rejects the capture: subframes 0 and 1 both claim all samples "
+         "of "
          "plane 0"},
         {"unknown pixels value", meta([](json& j) { j["subframes"][0]["pixels"] = "diagonal"; }),
          "\"subframes[0].pixels\" must be \"all\", \"even\" or \"odd\", got \"diagonal\""},
@@ -324,7 +326,8 @@ TEST_CASE("capture: malformed folders, each with its own error") {
          "\"layout\" \"sequential\" rejects the capture: subframe 0 has \"pixels\": \"even\"; this "
          "layout measures all pixels of a plane"},
         {"checkerboard without pixels", meta([](json& j) { j["layout"] = "checkerboard"; }),
-         "\"layout\" \"checkerboard\" rejects the capture: subframe 0 has no \"pixels\": \"even\" or "
+         "\"layout\" \"checkerboard\" rejects the capture: subframe 0 has no \"pixels\": \"even\" "
+         "or "
          "\"odd\""},
         {"dual sensor without registration", meta([](json& j) {
              j["layout"] = "dual_sensor";

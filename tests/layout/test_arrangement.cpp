@@ -157,7 +157,8 @@ TEST_CASE("built-in layouts refuse layout parameters by key") {
     const any_layout seq = layout_registry::global().make("sequential");
     capture_meta m = arranged(seq, 3);
     m.subframes[1].layout_params.set("cell", 1.0);
-    CHECK(has(error_of([&] { seq.validate(m, 3); }), "subframes[1].layout_parameters has \"cell\""));
+    CHECK(
+        has(error_of([&] { seq.validate(m, 3); }), "subframes[1].layout_parameters has \"cell\""));
 }
 
 TEST_CASE("flags are demultiplexed as flags: exactly the samples an output value is made of") {

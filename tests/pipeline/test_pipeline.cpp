@@ -14,11 +14,11 @@
 
 #include <filesystem>
 
+#include "../../examples/mosaic2x2.hpp"
 #include "dtof/estimate/crlb.hpp"
 #include "dtof/estimate/phase.hpp"
 #include "dtof/io/capture.hpp"
 #include "dtof/layout/registry.hpp"
-#include "../../examples/mosaic2x2.hpp"
 #include "dtof/pipeline/pipeline.hpp"
 #include "dtof/sim/sim.hpp"
 
@@ -198,9 +198,9 @@ TEST_CASE("noisy captures of every layout, with and without intensity planes, ag
             CAPTURE(layout);
             CAPTURE(int(kept));
             // the mosaic exposes all four subframes at once: the closed form is exact
-            const auto r = run(layout, kept, 11, false, plan_kind::quadrature,
-                               layout == "mosaic2x2" ? estimator_kind::quadrature
-                                                     : estimator_kind::fit);
+            const auto r =
+                run(layout, kept, 11, false, plan_kind::quadrature,
+                    layout == "mosaic2x2" ? estimator_kind::quadrature : estimator_kind::fit);
             MESSAGE(
                 layout << std::string(with_intensity           ? " with intensity"
                                       : kept == keeps::nothing ? " without intensity or noise keys"

@@ -45,7 +45,9 @@ class layout_parameters {
         values_[std::move(key)] = std::move(v);
         return *this;
     }
-    layout_parameters& set(std::string key, const char* v) { return set(std::move(key), std::string(v)); }
+    layout_parameters& set(std::string key, const char* v) {
+        return set(std::move(key), std::string(v));
+    }
 
     /// The number under `key`, or nullptr if absent or not a number.
     const double* number(std::string_view key) const {

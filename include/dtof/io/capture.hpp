@@ -11,7 +11,6 @@
 // electrons) must be float32 of the same shape. Writing validates the same
 // rules first and then writes the folder atomically (atomic_folder.hpp).
 #include <algorithm>
-#include <variant>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -20,6 +19,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -516,7 +516,8 @@ inline std::string describe(const capture_meta& m) {
              s.sensor_frequency_hz, s.sensor_frequency_hz - m.illumination_hz,
              s.sensor_frequency_hz * m.exposure_s - k, s.phase_rad, s.start_s);
         if (!s.layout_params.empty())
-            line("    layout parameters:%s", detail::layout_parameters_text(s.layout_params).c_str());
+            line("    layout parameters:%s",
+                 detail::layout_parameters_text(s.layout_params).c_str());
     }
     if (!m.layout_params.empty())
         line("layout parameters:%s", detail::layout_parameters_text(m.layout_params).c_str());

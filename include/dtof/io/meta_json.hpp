@@ -443,8 +443,8 @@ inline layout_parameters parse_layout_parameters(problem_list& problems, const n
                                                  const std::string& key) {
     layout_parameters out;
     if (!o.is_object()) {
-        problems.add(key, std::string("must be an object of numbers and strings, got ") +
-                              json_kind(o));
+        problems.add(key,
+                     std::string("must be an object of numbers and strings, got ") + json_kind(o));
         return out;
     }
     for (const auto& [k, v] : o.items()) {
@@ -518,7 +518,8 @@ inline nlohmann::json subframe_to_json(const subframe& s) {
                         {"plane", s.plane}};
     if (s.pixels != pixel_set::all) o["pixels"] = pixel_set_name(s.pixels);
     if (s.sensor != 0) o["sensor"] = s.sensor;
-    if (!s.layout_params.empty()) o["layout_parameters"] = layout_parameters_to_json(s.layout_params);
+    if (!s.layout_params.empty())
+        o["layout_parameters"] = layout_parameters_to_json(s.layout_params);
     return o;
 }
 
@@ -560,29 +561,15 @@ inline bool same_file_name(const std::string& a, const std::string& b) {
 }
 
 inline const std::set<std::string>& known_meta_keys() {
-    static const std::set<std::string> keys{"format",
-                                            "version",
-                                            "width",
-                                            "height",
-                                            "exposure_s",
-                                            "illumination",
-                                            "sensor_harmonics",
-                                            "layout",
-                                            "layout_parameters",
-                                            "reference_time_s",
-                                            "subframes",
-                                            "camera",
-                                            "registration",
-                                            "raw",
-                                            "gain_e_per_dn",
-                                            "offset_dn",
-                                            "intensity",
-                                            "full_well_e",
-                                            "read_noise_e",
-                                            "adc_step_e",
-                                            "dark_current_e_per_s",
-                                            "noise_free",
-                                            "saturation_dn"};
+    static const std::set<std::string> keys{
+        "format",           "version",      "width",
+        "height",           "exposure_s",   "illumination",
+        "sensor_harmonics", "layout",       "layout_parameters",
+        "reference_time_s", "subframes",    "camera",
+        "registration",     "raw",          "gain_e_per_dn",
+        "offset_dn",        "intensity",    "full_well_e",
+        "read_noise_e",     "adc_step_e",   "dark_current_e_per_s",
+        "noise_free",       "saturation_dn"};
     return keys;
 }
 

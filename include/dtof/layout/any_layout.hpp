@@ -141,9 +141,15 @@ class any_layout {
                         scale(x, y) = valid(x, y) ? 1.0f : std::numeric_limits<float>::quiet_NaN();
             }
         }
-        bool arranges() const override { return requires { layout.arrange(1); }; }
+        bool arranges() const override {
+            return requires {
+                layout.arrange(1);
+            };
+        }
         arrangement arrange(int n) const override {
-            if constexpr (requires { { layout.arrange(n) } -> std::convertible_to<arrangement>; })
+            if constexpr (requires {
+                              { layout.arrange(n) } -> std::convertible_to<arrangement>;
+                          })
                 return layout.arrange(n);
             else
                 return {};
@@ -170,7 +176,9 @@ class any_layout {
             }
         }
         int identity_plane(const capture_meta& m, int s) const override {
-            if constexpr (requires { { layout.identity_plane(m, s) } -> std::convertible_to<int>; })
+            if constexpr (requires {
+                              { layout.identity_plane(m, s) } -> std::convertible_to<int>;
+                          })
                 return layout.identity_plane(m, s);
             else
                 return -1;

@@ -29,9 +29,9 @@ struct arrangement_error : layout_error {
 
 /// Where one subframe goes.
 struct placement {
-    int plane = 0;                    ///< raw plane
+    int plane = 0;                     ///< raw plane
     pixel_set pixels = pixel_set::all; ///< which pixels of the plane (checkerboard's parity)
-    int sensor = 0;                   ///< which sensor (dual_sensor: 0 or 1)
+    int sensor = 0;                    ///< which sensor (dual_sensor: 0 or 1)
     /// Exposure slot: subframes of one slot are exposed together, slots one
     /// after another (the capture time is slots x (exposure + spacing)).
     int slot = 0;
@@ -71,32 +71,32 @@ inline bool placed_at(const subframe& s, const placement& p) {
 /// placement of every subframe, indices in range, every plane used, and
 /// distinct inputs within a slot.
 inline void check_placements(std::string_view layout, const arrangement& a, int subframe_count) {
-    const std::string pre = "layout \"" + std::string(layout) + "\": arrange(" +
-                            std::to_string(subframe_count) + ") ";
+    const std::string pre =
+        "layout \"" + std::string(layout) + "\": arrange(" + std::to_string(subframe_count) + ") ";
     if (a.subframes.size() != static_cast<std::size_t>(subframe_count))
         throw arrangement_error(pre + "placed " + std::to_string(a.subframes.size()) +
-                           " subframes; it must place each of the " +
-                           std::to_string(subframe_count) + " exactly once");
+                                " subframes; it must place each of the " +
+                                std::to_string(subframe_count) + " exactly once");
     for (std::size_t j = 0; j < a.subframes.size(); ++j) {
         const auto& p = a.subframes[j];
         const std::string who = "subframe " + std::to_string(j);
         if (p.plane < 0 || p.sensor < 0 || p.slot < 0 || p.input < 0)
             throw arrangement_error(pre + "gave " + who +
-                               " a negative plane, sensor, slot or input; each counts from 0");
+                                    " a negative plane, sensor, slot or input; each counts from 0");
         for (std::size_t i = 0; i < j; ++i) {
             const auto& q = a.subframes[i];
             if (q.plane == p.plane && q.pixels == p.pixels && q.sensor == p.sensor &&
                 q.layout_params == p.layout_params)
                 throw arrangement_error(pre + "placed subframes " + std::to_string(i) + " and " +
-                                   std::to_string(j) + " on the same samples (plane " +
-                                   std::to_string(p.plane) +
-                                   "); each subframe needs samples of its own");
+                                        std::to_string(j) + " on the same samples (plane " +
+                                        std::to_string(p.plane) +
+                                        "); each subframe needs samples of its own");
             if (q.slot == p.slot && q.input == p.input)
                 throw arrangement_error(pre + "drives subframes " + std::to_string(i) + " and " +
-                                   std::to_string(j) + " from sensor input " +
-                                   std::to_string(p.input) + " in the same exposure slot " +
-                                   std::to_string(p.slot) +
-                                   "; one input carries one reference at a time");
+                                        std::to_string(j) + " from sensor input " +
+                                        std::to_string(p.input) + " in the same exposure slot " +
+                                        std::to_string(p.slot) +
+                                        "; one input carries one reference at a time");
         }
     }
     std::vector<bool> used(static_cast<std::size_t>(a.planes()), false);
@@ -105,8 +105,8 @@ inline void check_placements(std::string_view layout, const arrangement& a, int 
     for (std::size_t p = 0; p < used.size(); ++p)
         if (!used[p])
             throw arrangement_error(pre + "leaves raw plane " + std::to_string(p) +
-                               " empty; number the planes 0.." + std::to_string(a.planes() - 1) +
-                               " without gaps");
+                                    " empty; number the planes 0.." +
+                                    std::to_string(a.planes() - 1) + " without gaps");
 }
 
 /// Writes the arrangement into `m`: every subframe's plane, pixels, sensor
@@ -115,8 +115,8 @@ inline void check_placements(std::string_view layout, const arrangement& a, int 
 inline void apply_placements(const arrangement& a, capture_meta& m) {
     if (m.subframes.size() != a.subframes.size())
         throw arrangement_error("layout \"" + m.layout + "\": an arrangement of " +
-                           std::to_string(a.subframes.size()) + " subframes applied to " +
-                           std::to_string(m.subframes.size()));
+                                std::to_string(a.subframes.size()) + " subframes applied to " +
+                                std::to_string(m.subframes.size()));
     for (std::size_t j = 0; j < a.subframes.size(); ++j) {
         auto& s = m.subframes[j];
         const auto& p = a.subframes[j];
@@ -140,9 +140,9 @@ void check_arrangement(const Layout& layout, const capture_meta& m) {
     } catch (const arrangement_error&) {
         throw;
     } catch (const layout_error& e) {
-        throw arrangement_error("layout \"" + name +
-                                "\": its own validate() rejects the capture it arranged: " +
-                                e.what());
+        throw arrangement_error(
+            "layout \"" + name +
+            "\": its own validate() rejects the capture it arranged: " + e.what());
     }
     const auto n = m.subframes.size();
     std::vector<std::size_t> hits(n, 0);
@@ -153,15 +153,16 @@ void check_arrangement(const Layout& layout, const capture_meta& m) {
                 if (j == -1) continue;
                 if (j < -1 || static_cast<std::size_t>(j) >= n)
                     throw arrangement_error("layout \"" + name + "\": subframe_at(plane " +
-                                       std::to_string(p) + ", x " + std::to_string(x) + ", y " +
-                                       std::to_string(y) + ") returned " + std::to_string(j) +
-                                       ", not a subframe index (0.." + std::to_string(n - 1) +
-                                       ") nor -1");
+                                            std::to_string(p) + ", x " + std::to_string(x) +
+                                            ", y " + std::to_string(y) + ") returned " +
+                                            std::to_string(j) + ", not a subframe index (0.." +
+                                            std::to_string(n - 1) + ") nor -1");
                 if (m.subframes[static_cast<std::size_t>(j)].plane != p)
-                    throw arrangement_error("layout \"" + name + "\": subframe_at(plane " +
-                                       std::to_string(p) + ", ...) returned subframe " +
-                                       std::to_string(j) + ", which is placed on plane " +
-                                       std::to_string(m.subframes[static_cast<std::size_t>(j)].plane));
+                    throw arrangement_error(
+                        "layout \"" + name + "\": subframe_at(plane " + std::to_string(p) +
+                        ", ...) returned subframe " + std::to_string(j) +
+                        ", which is placed on plane " +
+                        std::to_string(m.subframes[static_cast<std::size_t>(j)].plane));
                 ++hits[static_cast<std::size_t>(j)];
             }
     for (std::size_t j = 0; j < n; ++j)

@@ -85,9 +85,10 @@ inline void one_plane_per_subframe(std::string_view layout, const capture_meta& 
 /// capture's or a subframe's "layout_parameters" is refused by name.
 inline void no_parameters(std::string_view layout, const capture_meta& m) {
     if (!m.layout_params.empty())
-        throw layout_error(prefix(layout) + "takes no layout parameters, but the capture's "
-                           "\"layout_parameters\" has \"" + m.layout_params.items().begin()->first +
-                           "\"");
+        throw layout_error(prefix(layout) +
+                           "takes no layout parameters, but the capture's "
+                           "\"layout_parameters\" has \"" +
+                           m.layout_params.items().begin()->first + "\"");
     for (std::size_t j = 0; j < m.subframes.size(); ++j)
         if (!m.subframes[j].layout_params.empty())
             throw layout_error(prefix(layout) + "takes no layout parameters, but subframes[" +

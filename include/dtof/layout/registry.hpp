@@ -117,7 +117,7 @@ class layout_registry {
                 check_arrangement(layout, m);
             } catch (const layout_error& e) {
                 throw arrangement_error("layout registry: refused \"" + name + "\": arranging " +
-                                   std::to_string(n) + " subframes: " + e.what());
+                                        std::to_string(n) + " subframes: " + e.what());
             }
             ++accepted;
         }

@@ -17,15 +17,14 @@
 // with the mean of its four nearest samples of the same subframe (the four
 // edge neighbours, or the four diagonal ones where the layout interleaves, as
 // a checkerboard does, or the four two pixels away along the axes, where the
-// subframe's lattice has spacing 2, as a 2x2 mosaic's): for a smooth scene e = x - mean(neighbours) has
-// variance 1.25 var. The samples are sorted into bins of equal count by the
-// signal level P at the pixel they see, each bin's variance is taken robustly
-// from the smallest 90 % of e^2 (edges and texture are outliers, not noise), and
-// var = gain * P + floor is fitted to the bins by weighted least squares (bins
-// far above the line, textured surfaces, set aside and the line fitted again),
-// with the floor no lower than the read and ADC noise the capture documents.
-// P = sqrt(2 mean_j D_j^2) over the homodyne subframes (psi = 0 and pi/2 give
-// hypot(m0, m90)), corrected once for its own noise bias.
+// subframe's lattice has spacing 2, as a 2x2 mosaic's): for a smooth scene e = x - mean(neighbours)
+// has variance 1.25 var. The samples are sorted into bins of equal count by the signal level P at
+// the pixel they see, each bin's variance is taken robustly from the smallest 90 % of e^2 (edges
+// and texture are outliers, not noise), and var = gain * P + floor is fitted to the bins by
+// weighted least squares (bins far above the line, textured surfaces, set aside and the line fitted
+// again), with the floor no lower than the read and ADC noise the capture documents. P = sqrt(2
+// mean_j D_j^2) over the homodyne subframes (psi = 0 and pi/2 give hypot(m0, m90)), corrected once
+// for its own noise bias.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>

@@ -471,9 +471,9 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     if ((have_intensity && meta.full_well_e) || have_dn) {
         // flag each raw sample whose fuller bucket, (A + B + |A - B|) / 2, reached the
         // well, or whose digital number is at the ADC's top code
-        saturation_raw = plane_stack<std::uint8_t>(
-            cap.raw.planes, cap.raw.height, cap.raw.width,
-            std::vector<std::uint8_t>(cap.raw.pixels.size(), 0));
+        saturation_raw =
+            plane_stack<std::uint8_t>(cap.raw.planes, cap.raw.height, cap.raw.width,
+                                      std::vector<std::uint8_t>(cap.raw.pixels.size(), 0));
         const double limit = meta.full_well_e
                                  ? *meta.full_well_e * (1.0 - detail::saturation_margin)
                                  : std::numeric_limits<double>::infinity();
@@ -664,9 +664,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         km.emplace(kernel_maps{image_buffer<float>(W, H, nan), image_buffer<float>(W, H, nan),
                                image_buffer<float>(W, H, nan), image_buffer<float>(W, H, nan),
                                image_buffer<std::uint8_t>(W, H, 0)});
-        auto in = [&](int j) {
-            return values[static_cast<std::size_t>(j)].value.view();
-        };
+        auto in = [&](int j) { return values[static_cast<std::size_t>(j)].value.view(); };
         const kernels::corrected_maps maps{km->velocity.view(), km->phase.view(), km->depth.view(),
                                            km->amplitude.view(), km->reason.view()};
         kernels::pixel_options po;
