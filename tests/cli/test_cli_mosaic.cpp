@@ -21,17 +21,7 @@ nlohmann::json read_json(const fs::path& p) {
     return nlohmann::json::parse(slurp(p));
 }
 
-run_result run_plain(const std::string& args) {
-    const fs::path out = work_dir() / "plain_stdout.txt", err = work_dir() / "plain_stderr.txt";
-    const std::string cmd = quoted(DTOF_PLAIN_TOOL) + " " + args + " >" + quoted(out.string()) +
-                            " 2>" + quoted(err.string());
-    const int raw = std::system(cmd.c_str());
-    run_result r;
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-}
+run_result run_plain(const std::string& args) { return run_program(DTOF_PLAIN_TOOL, args); }
 
 } // namespace
 

@@ -51,10 +51,11 @@ inline std::string quoted(const std::string& s) {
     return q + "'";
 }
 
-inline run_result run_tool(const std::string& args) {
+/// Runs `program` with `args` (a shell command line).
+inline run_result run_program(const std::string& program, const std::string& args) {
     const fs::path out = work_dir() / "stdout.txt", err = work_dir() / "stderr.txt";
     const std::string cmd =
-        quoted(DTOF_TOOL) + " " + args + " >" + quoted(out.string()) + " 2>" + quoted(err.string());
+        quoted(program) + " " + args + " >" + quoted(out.string()) + " 2>" + quoted(err.string());
     const int raw = std::system(cmd.c_str());
     run_result r;
     r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -62,5 +63,8 @@ inline run_result run_tool(const std::string& args) {
     r.err = slurp(err);
     return r;
 }
+
+/// Runs the tool under test (DTOF_TOOL).
+inline run_result run_tool(const std::string& args) { return run_program(DTOF_TOOL, args); }
 
 } // namespace cli_test
