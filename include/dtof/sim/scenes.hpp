@@ -19,6 +19,14 @@
 //  - plane:           a plain flat plate filling the view, perpendicular to the
 //                     optical axis at 1.5 m, static; flat_target() and
 //                     make_scene(name, target_settings) set its distance and speed
+//  - slanted_edge:    a plain plate (albedo 0.8) filling the left half of the view
+//                     at 1 m, perpendicular to the optical axis, whose right edge
+//                     is turned 5 degrees from vertical and passes the optical axis
+//                     at t = 0; it approaches at 20 m/s and slides right at
+//                     3 m/s, in front of a static wall (albedo 0.8) at 2 m: a
+//                     velocity step of 20 m/s (a depth step of 1 m) across an
+//                     edge that sweeps about 2.5 pixels of a 140-pixel focal length
+//                     in 6 ms (slanted_edge() sets the numbers)
 // On axis a flat target's range is its distance; along a ray at angle theta to
 // the axis the range is distance / cos(theta) and the radial speed
 // speed / cos(theta) (the truth maps give both per pixel).
@@ -35,7 +43,8 @@
 namespace dtof::sim {
 
 inline std::vector<std::string> scene_names() {
-    return {"target", "target_sideways", "fan", "pellet", "pingpong", "box", "wall", "plane"};
+    return {"target", "target_sideways", "fan",         "pellet", "pingpong", "box",
+            "wall",   "plane",           "slanted_edge"};
 }
 
 /// A plain (albedo `albedo`), unbounded flat plate perpendicular to the
@@ -58,6 +67,55 @@ inline scene flat_target(double distance_m, double radial_speed_mps = 0.0, doubl
     p.albedo = albedo_pattern::plain(albedo);
     s.add("plane", p);
     return s;
+}
+
+/// The slanted moving edge: a half-plane plate perpendicular to the optical
+/// axis, `distance_m` from the camera at t = 0, whose edge (on its right, the
+/// +x side) is turned `slant_rad` from the camera's y axis and passes the
+/// optical axis at t = 0. It moves towards the camera at `radial_speed_mps`
+/// and sideways (+x) at `lateral_speed_mps`; behind it a static wall at
+/// `wall_m`. The edge's image is a straight line slanted by `slant_rad`, so
+/// the pixels sample it at every sub-pixel offset (the slanted-edge method of
+/// measuring an edge-spread function). Named "slanted_edge".
+struct slanted_edge_settings {
+    double distance_m = 1.0;
+    double radial_speed_mps = 20.0; ///< towards the camera positive
+    double lateral_speed_mps = 3.0; ///< along +x
+    double slant_rad = 5.0 * pi / 180.0;
+    double wall_m = 2.0;
+    double albedo = 0.8;
+    double wall_albedo = 0.8;
+};
+
+inline scene slanted_edge(const slanted_edge_settings& e = {}) {
+    if (!(e.distance_m > 0.0) || !std::isfinite(e.distance_m) || !(e.wall_m > e.distance_m) ||
+        !std::isfinite(e.wall_m))
+        throw domain_error("slanted_edge: the plate must be at a positive distance in front of "
+                           "the wall, got plate " +
+                           std::to_string(e.distance_m) + " m, wall " + std::to_string(e.wall_m) +
+                           " m");
+    if (!std::isfinite(e.radial_speed_mps) || !std::isfinite(e.lateral_speed_mps))
+        throw domain_error("slanted_edge: the speeds must be finite numbers of m/s");
+    if (!(std::fabs(e.slant_rad) < pi / 4))
+        throw domain_error("slanted_edge: the slant must be below 45 degrees (a near-vertical "
+                           "edge), got " +
+                           std::to_string(e.slant_rad) + " rad");
+    for (double a : {e.albedo, e.wall_albedo})
+        if (!(a > 0.0) || !(a <= 1.0))
+            throw domain_error("slanted_edge: albedos must be in (0, 1], got " + std::to_string(a));
+    constexpr double half_width = 10.0; // [m]: the plate's left edge is far outside the view
+    const double c = std::cos(e.slant_rad), s = std::sin(e.slant_rad);
+    plate p;
+    p.axes = frame3{{c, s, 0.0}, {-s, c, 0.0}, {0.0, 0.0, 1.0}};
+    p.half_width_m = half_width;
+    // the centre half a width to the left of the edge, along the plate's u axis
+    p.path = trajectory::uniform({-half_width * c, -half_width * s, e.distance_m},
+                                 {e.lateral_speed_mps, 0.0, -e.radial_speed_mps});
+    p.albedo = albedo_pattern::plain(e.albedo);
+    scene sc;
+    sc.name = "slanted_edge";
+    sc.add("plate", p).add("wall", wall_at(e.wall_m, albedo_pattern::plain(e.wall_albedo)));
+    return sc;
 }
 
 /// Where a flat target is, for the scenes that are one ("wall", "plane").
@@ -147,6 +205,8 @@ inline scene make_scene(std::string_view name) {
         s.add("wall", wall_at(2.0, albedo_pattern::plain(0.6)));
     } else if (name == "plane") {
         return flat_target(1.5);
+    } else if (name == "slanted_edge") {
+        return slanted_edge();
     } else {
         std::string known;
         for (const auto& n : scene_names())
