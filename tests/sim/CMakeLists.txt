@@ -13,3 +13,10 @@ if(DTOF_HAVE_IO)
     LIBS dtof::io dtof::kernels_dispatch
     LABELS sim)
 endif()
+
+# Sensor layouts compared on one scene: the edge-spread and schedule measures
+# on known inputs, and the three built-in layouts on the slanted moving edge.
+dtof_add_test(dtof_test_sim_layouts
+  SOURCES test_layout_comparison.cpp
+  LIBS dtof::dtof dtof::kernels_dispatch
+  LABELS sim)

@@ -2,11 +2,13 @@
 // The simulator: scenes with analytic geometry and motion, a pinhole camera,
 // a two-bucket sensor with noise, and the renderer that produces captures
 // through any sensor layout policy, with a rig's hidden physics (rig.hpp).
-// Core dependencies only.
+// Core dependencies, except layout_comparison.hpp (layouts compared on one
+// scene), which runs the reconstruction pipeline (dtof/pipeline) as well.
 // Not included here: write.hpp (the capture-folder writer; needs dtof::io).
 #include "albedo.hpp"
 #include "camera.hpp"
 #include "geometry.hpp"
+#include "layout_comparison.hpp"
 #include "objects.hpp"
 #include "plans.hpp"
 #include "presets.hpp"
