@@ -25,7 +25,8 @@ add_executable(dtof_tool
   src/cmd_simulate.cpp
   src/cmd_reconstruct.cpp
   src/cmd_calibrate.cpp
-  src/cmd_info.cpp)
+  src/cmd_info.cpp
+  src/cmd_compare.cpp)
 set_target_properties(dtof_tool PROPERTIES OUTPUT_NAME dtof)
 target_link_libraries(dtof_tool PRIVATE dtof::io CLI11::CLI11)
 if(TARGET dtof::kernels_dispatch)

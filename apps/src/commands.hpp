@@ -97,6 +97,29 @@ int run_calibrate(const calibrate_args& a, std::ostream& out, std::ostream& err)
 
 int run_info(const std::string& capture, std::ostream& out, std::ostream& err);
 
+/// dtof compare-layouts: one scene through several layouts (dtof/sim/layout_comparison.hpp).
+struct compare_args {
+    std::string scene = "slanted_edge";
+    std::string preset = "mini";
+    std::string plan = "three";
+    std::string layouts = "sequential,checkerboard,dual_sensor"; ///< comma-separated
+    std::optional<double>
+        photons; ///< per pixel per exposure from white at 1 m; unset: the preset's
+    std::optional<double> full_well_e;
+    std::optional<double> exposure_s;
+    std::optional<double> frequency_hz;
+    std::optional<double> spacing_s;
+    bool no_falloff = false;
+    std::uint64_t seed = 1;
+    int supersampling = 2;
+    std::string estimator = "auto";
+    double max_speed_mps = 150.0;
+    double min_snr = 3.0;
+    int threads = 0;
+    std::string out;
+};
+int run_compare(const compare_args& a, std::ostream& out, std::ostream& err);
+
 /// A message on one line: line breaks become "; ".
 inline std::string one_line(std::string s) {
     std::string out;

@@ -224,6 +224,65 @@ int main(int argc, char** argv) {
         "info", "what a capture or calibration folder holds, and whether it is valid");
     cmd_info->add_option("folder", info_dir, "capture or calibration folder")->required();
 
+    // ---- compare-layouts ----------------------------------------------------------------------
+    compare_args cmp;
+    double cmp_photons = 0.0, cmp_full_well = 0.0, cmp_exposure = 0.0, cmp_frequency = 0.0,
+           cmp_spacing = 0.0;
+    auto* cmd_cmp = app.add_subcommand(
+        "compare-layouts",
+        "one scene through several sensor layouts: errors, validity, ambiguity, resolution, "
+        "motion artefacts and capture time side by side");
+    cmd_cmp->add_option("--scene", cmp.scene, "scene (default slanted_edge)")
+        ->check(CLI::IsMember(dtof::sim::scene_names()));
+    cmd_cmp->add_option("--preset", cmp.preset, "camera preset (default mini)")
+        ->check(CLI::IsMember(dtof::sim::preset_names()));
+    cmd_cmp
+        ->add_option("--plan", cmp.plan,
+                     "subframe plan: three (the paper's) or quadrature (default three)")
+        ->check(CLI::IsMember({"three", "quadrature"}));
+    cmd_cmp->add_option("--layouts", cmp.layouts,
+                        "comma-separated registered layouts (default "
+                        "sequential,checkerboard,dual_sensor)");
+    auto* opt_cmp_photons =
+        cmd_cmp->add_option("--photons", cmp_photons,
+                            "light: photons a pixel collects per exposure from a white surface "
+                            "1 m from the source, lit head-on (default the preset's light)");
+    auto* opt_cmp_full_well = cmd_cmp->add_option(
+        "--full-well", cmp_full_well,
+        "bucket capacity [electrons]; the ADC gain follows (default the preset's)");
+    auto* opt_cmp_exposure =
+        cmd_cmp->add_option("--exposure", cmp_exposure, "exposure time [s; default the preset's]")
+            ->transform(as_quantity(dtof::time_unit));
+    auto* opt_cmp_frequency = cmd_cmp
+                                  ->add_option("--frequency", cmp_frequency,
+                                               "illumination frequency [Hz; default the preset's]")
+                                  ->transform(as_quantity(dtof::frequency_unit));
+    auto* opt_cmp_spacing =
+        cmd_cmp
+            ->add_option("--spacing", cmp_spacing,
+                         "time between exposure slots [s; default the preset's, in exposures]")
+            ->transform(as_quantity(dtof::time_unit));
+    cmd_cmp->add_flag("--no-falloff", cmp.no_falloff,
+                      "light every surface as if 1 m from the source (no 1 / d^2)");
+    cmd_cmp->add_option("--seed", cmp.seed, "noise seed (default 1)");
+    cmd_cmp->add_option("--supersampling", cmp.supersampling, "N x N rays per pixel (default 2)");
+    cmd_cmp
+        ->add_option("--estimator", cmp.estimator,
+                     "auto, ratio, linear, quadrature or fit (default auto)")
+        ->check(CLI::IsMember({"auto", "ratio", "linear", "quadrature", "fit"}));
+    cmd_cmp
+        ->add_option("--max-speed", cmp.max_speed_mps,
+                     "largest |v| [m/s; units m/s, km/s, mm/s] searched and accepted (default 150)")
+        ->transform(as_quantity(dtof::speed_unit));
+    cmd_cmp->add_option("--min-snr", cmp.min_snr,
+                        "signal below this many noise sigmas is invalid (default 3)");
+    cmd_cmp->add_option("--threads", cmp.threads, "worker threads (default: all cores)");
+    cmd_cmp
+        ->add_option("--out", cmp.out,
+                     "folder to write comparison.json, comparison.csv and sheet.png into "
+                     "(replaces an earlier comparison folder)")
+        ->required();
+
 #ifdef DTOF_TOOL_HAVE_DRIVERS
     // ---- hardware (the driver library)
     // -----------------------------------------------------------
@@ -294,6 +353,15 @@ int main(int argc, char** argv) {
         if (cmd_info->parsed()) {
             where += " info";
             return run_info(info_dir, std::cout, std::cerr);
+        }
+        if (cmd_cmp->parsed()) {
+            where += " compare-layouts";
+            if (opt_cmp_photons->count()) cmp.photons = cmp_photons;
+            if (opt_cmp_full_well->count()) cmp.full_well_e = cmp_full_well;
+            if (opt_cmp_exposure->count()) cmp.exposure_s = cmp_exposure;
+            if (opt_cmp_frequency->count()) cmp.frequency_hz = cmp_frequency;
+            if (opt_cmp_spacing->count()) cmp.spacing_s = cmp_spacing;
+            return run_compare(cmp, std::cout, std::cerr);
         }
 #ifdef DTOF_TOOL_HAVE_DRIVERS
         if (cmd_devices->parsed()) {

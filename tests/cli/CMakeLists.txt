@@ -34,3 +34,9 @@ add_test(NAME dtof_cli_demo_path
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/demo_path
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/demo_path.cmake)
 set_tests_properties(dtof_cli_demo_path PROPERTIES LABELS cli TIMEOUT 300)
+
+# dtof compare-layouts: validation, the table, the folder's files, atomic writing.
+dtof_add_test(dtof_test_cli_compare SOURCES test_cli_compare.cpp LIBS dtof::io LABELS cli)
+target_compile_definitions(dtof_test_cli_compare PRIVATE DTOF_TOOL="$<TARGET_FILE:dtof_tool>"
+                                                         DTOF_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_compare")
+add_dependencies(dtof_test_cli_compare dtof_tool)

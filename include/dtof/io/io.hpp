@@ -2,6 +2,7 @@
 // Everything of the I/O layer: .npy files, capture, result and calibration folders, PNG
 // colour maps.
 // Not included here: reconstruction.hpp (writes a pipeline result; pulls in dtof/pipeline).
+// Not included here: layout_comparison.hpp (a comparison of layouts; pulls in dtof/pipeline).
 #include "atomic_folder.hpp"
 #include "calibration.hpp"
 #include "capture.hpp"
