@@ -26,7 +26,8 @@ add_library(dtof_tool_cli STATIC
   src/cmd_simulate.cpp
   src/cmd_reconstruct.cpp
   src/cmd_calibrate.cpp
-  src/cmd_info.cpp)
+  src/cmd_info.cpp
+  src/cmd_compare.cpp)
 target_include_directories(dtof_tool_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(dtof_tool_cli PUBLIC dtof::io PRIVATE CLI11::CLI11)
 if(TARGET dtof::kernels_dispatch)
