@@ -9,6 +9,7 @@
 #include <string>
 
 #include "dtof/layout/registry.hpp"
+#include "dtof/sim/layout_comparison.hpp"
 #include "dtof/sim/sim.hpp"
 
 using namespace dtof;

@@ -2,13 +2,12 @@
 // The simulator: scenes with analytic geometry and motion, a pinhole camera,
 // a two-bucket sensor with noise, and the renderer that produces captures
 // through any sensor layout policy, with a rig's hidden physics (rig.hpp).
-// Core dependencies, except layout_comparison.hpp (layouts compared on one
-// scene), which runs the reconstruction pipeline (dtof/pipeline) as well.
+// Core dependencies only.
 // Not included here: write.hpp (the capture-folder writer; needs dtof::io).
+// Not included here: layout_comparison.hpp (layouts compared on one scene; runs the pipeline).
 #include "albedo.hpp"
 #include "camera.hpp"
 #include "geometry.hpp"
-#include "layout_comparison.hpp"
 #include "objects.hpp"
 #include "plans.hpp"
 #include "presets.hpp"
