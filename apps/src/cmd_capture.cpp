@@ -186,16 +186,12 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
             sensors = std::max(sensors, s.sensor + 1);
         // Generators the routes of this capture need.
         std::size_t generators_needed = cfg.illumination.generator + 1;
-        for (const auto& g : exposure_groups(subframes, layout))
-            for (int j : g) {
-                const auto& s = subframes[static_cast<std::size_t>(j)];
-                const std::size_t in = layout == "dual_sensor"
-                                           ? static_cast<std::size_t>(s.sensor)
-                                           : (s.pixels == pixel_set::odd ? 1u : 0u);
-                if (in < cfg.sensor_inputs.size())
-                    generators_needed =
-                        std::max(generators_needed, cfg.sensor_inputs[in].generator + 1);
-            }
+        for (const auto& p : subframe_placements(subframes, layout)) {
+            const auto in = static_cast<std::size_t>(p.input);
+            if (in < cfg.sensor_inputs.size())
+                generators_needed =
+                    std::max(generators_needed, cfg.sensor_inputs[in].generator + 1);
+        }
 
         // --- generators ---
         std::unique_ptr<usb_context> ctx;

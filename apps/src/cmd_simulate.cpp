@@ -18,6 +18,10 @@
 
 namespace dtof::tool {
 
+std::vector<std::string> layout_names() {
+    return layout_registry::global().names();
+}
+
 int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err) {
     if (a.supersampling < 1 || a.supersampling > 16)
         throw usage_error("--supersampling must be 1 to 16 rays per pixel side, got " +

@@ -43,6 +43,10 @@ struct target_args {
     std::optional<double> speed_mps;
 };
 
+/// The sensor layouts registered in dtof::layout_registry::global() now (the
+/// built-in ones and any the program added): the choices of --layout.
+std::vector<std::string> layout_names();
+
 struct simulate_args {
     std::string scene;
     std::string preset;

@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
                      "subframe plan: three (the paper's) or quadrature (default three)")
         ->check(CLI::IsMember({"three", "quadrature"}));
     cmd_sim->add_option("--layout", sim.layout, "sensor layout (default sequential)")
-        ->check(CLI::IsMember({"sequential", "checkerboard", "dual_sensor"}));
+        ->check(CLI::IsMember(layout_names()));
     cmd_sim->add_option("--noise", noise, "sensor noise on or off (default on)")
         ->check(CLI::IsMember({"on", "off"}));
     cmd_sim->add_option("--seed", sim.seed, "noise seed (default 1)");
@@ -241,7 +241,7 @@ int main(int argc, char** argv) {
     cmd_capture->add_option("--plan", cap.plan,
                             "F,T[,offset], e.g. 30MHz,1.5ms (default 30MHz,1.5ms)");
     cmd_capture->add_option("--layout", cap.layout, "sensor layout (default sequential)")
-        ->check(CLI::IsMember({"sequential", "checkerboard", "dual_sensor"}));
+        ->check(CLI::IsMember(layout_names()));
     cmd_capture->add_option("--out", cap_out, "capture folder to write")->required();
     cmd_capture->add_flag("--overwrite", cap.overwrite, "replace an existing capture folder");
     cmd_capture->add_option("--scene", cap.scene, "--camera sim: scene (default target)")

@@ -4,9 +4,14 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <sstream>
+#include <string>
 #include <thread>
+#include <variant>
 
 #include <dtof/core/constants.hpp>
+#include <dtof/layout/checks.hpp>
+#include <dtof/layout/registry.hpp>
 
 #include "dtof/drivers/errors.hpp"
 
@@ -56,40 +61,117 @@ double wrap_turn(double x) {
     return (r >= two_pi || r < 0.0) ? 0.0 : r;
 }
 
-int input_of(const subframe& s, const std::string& layout) {
-    if (layout == "dual_sensor") return s.sensor;
-    return s.pixels == pixel_set::odd ? 1 : 0;
+/// The layout registered as `name`; sequence_error naming the known ones.
+any_layout registered_layout(const std::string& name, const std::string& context) {
+    try {
+        return layout_registry::global().make(name);
+    } catch (const layout_error& e) {
+        throw sequence_error(context + e.what() +
+                             " (a layout of the program's own is registered with "
+                             "dtof::layout_registry::global().add<L>())");
+    }
+}
+
+/// The layout's arrangement of `n` subframes; sequence_error if it has none.
+arrangement arrangement_of(const any_layout& layout, int n, const std::string& context) {
+    if (!layout.arranges())
+        throw sequence_error(context + "layout \"" + std::string(layout.name()) +
+                             "\" has no arrange(int) member, so it does not say which subframes "
+                             "expose together nor which sensor input drives each; give it one "
+                             "(include/dtof/layout/arrangement.hpp) to capture with it");
+    try {
+        return layout.arrange(n);
+    } catch (const layout_error& e) {
+        throw sequence_error(context + e.what());
+    }
+}
+
+/// "plane 0, pixels "all", sensor 0, layout parameters {"cell": 2}"
+std::string where(const subframe& s) {
+    std::ostringstream o;
+    o << "plane " << s.plane << ", pixels \"" << layout_checks::pixels_name(s.pixels)
+      << "\", sensor " << s.sensor;
+    if (!s.layout_params.empty()) {
+        o << ", layout parameters {";
+        const char* sep = "";
+        for (const auto& [key, value] : s.layout_params.items()) {
+            o << sep << '"' << key << "\": ";
+            if (const auto* t = std::get_if<std::string>(&value))
+                o << '"' << *t << '"';
+            else
+                o << std::get<double>(value);
+            sep = ", ";
+        }
+        o << '}';
+    }
+    return o.str();
+}
+
+std::string where(const placement& p) {
+    subframe s;
+    s.plane = p.plane;
+    s.pixels = p.pixels;
+    s.sensor = p.sensor;
+    s.layout_params = p.layout_params;
+    return where(s);
+}
+
+/// subframe_placements for a layout already looked up.
+std::vector<placement> placements_in(const std::vector<subframe>& subframes,
+                                     const any_layout& layout, const arrangement& a) {
+    const std::string name(layout.name());
+    std::vector<placement> out;
+    std::vector<int> taken(a.subframes.size(), -1);
+    for (std::size_t j = 0; j < subframes.size(); ++j) {
+        const auto& s = subframes[j];
+        std::size_t k = 0;
+        while (k < a.subframes.size() && !placed_at(s, a.subframes[k]))
+            ++k;
+        if (k == a.subframes.size())
+            throw sequence_error(
+                "capture: subframe " + std::to_string(j) + " (" + where(s) +
+                ") is not where layout \"" + name + "\" arranges any of " +
+                std::to_string(subframes.size()) + " subframes; it places subframe " +
+                std::to_string(j) + " on " + where(a.subframes[j]) +
+                "; put each subframe where the layout places one (default_subframes(plan, \"" +
+                name + "\") does)");
+        if (taken[k] >= 0)
+            throw sequence_error("capture: subframes " + std::to_string(taken[k]) + " and " +
+                                 std::to_string(j) + " are both on " + where(s) + " in layout \"" +
+                                 name + "\"; each subframe needs samples of its own");
+        taken[k] = static_cast<int>(j);
+        out.push_back(a.subframes[k]);
+    }
+    return out;
+}
+
+} // namespace
+
+std::vector<placement> subframe_placements(const std::vector<subframe>& subframes,
+                                           const std::string& layout) {
+    if (subframes.empty()) return {};
+    const any_layout l = registered_layout(layout, "capture: ");
+    return placements_in(subframes, l,
+                         arrangement_of(l, static_cast<int>(subframes.size()), "capture: "));
+}
+
+namespace {
+
+std::vector<std::vector<int>> groups_of(const std::vector<placement>& placed) {
+    std::map<int, std::vector<int>> by_slot;
+    for (std::size_t j = 0; j < placed.size(); ++j)
+        by_slot[placed[j].slot].push_back(static_cast<int>(j));
+    std::vector<std::vector<int>> groups;
+    for (auto& [slot, g] : by_slot)
+        groups.push_back(std::move(g));
+    return groups;
 }
 
 } // namespace
 
 std::vector<std::vector<int>> exposure_groups(const std::vector<subframe>& subframes,
                                               const std::string& layout) {
-    std::vector<std::vector<int>> groups;
-    if (layout == "dual_sensor") {
-        std::vector<int> per[2];
-        for (int j = 0; j < static_cast<int>(subframes.size()); ++j) {
-            const int s = subframes[static_cast<std::size_t>(j)].sensor;
-            if (s != 0 && s != 1)
-                throw sequence_error("subframe " + std::to_string(j) + ": sensor " +
-                                     std::to_string(s) + ", expected 0 or 1");
-            per[s].push_back(j);
-        }
-        const std::size_t n = std::max(per[0].size(), per[1].size());
-        for (std::size_t i = 0; i < n; ++i) {
-            std::vector<int> g;
-            if (i < per[0].size()) g.push_back(per[0][i]);
-            if (i < per[1].size()) g.push_back(per[1][i]);
-            groups.push_back(std::move(g));
-        }
-        return groups;
-    }
-    std::map<int, std::vector<int>> by_plane;
-    for (int j = 0; j < static_cast<int>(subframes.size()); ++j)
-        by_plane[subframes[static_cast<std::size_t>(j)].plane].push_back(j);
-    for (auto& [plane, g] : by_plane)
-        groups.push_back(std::move(g));
-    return groups;
+    return groups_of(subframe_placements(subframes, layout));
 }
 
 std::vector<subframe> default_subframes(const frequency_plan& plan, const std::string& layout) {
@@ -98,24 +180,19 @@ std::vector<subframe> default_subframes(const frequency_plan& plan, const std::s
         double phase;
     };
     const planned three[] = {{true, 0.0}, {false, 0.0}, {false, pi / 2}};
+    const std::string context = "no default subframes: ";
+    const any_layout l = registered_layout(layout, context);
+    const arrangement a = arrangement_of(l, 3, context);
     std::vector<subframe> out;
     for (int j = 0; j < 3; ++j) {
         subframe s;
         s.sensor_frequency_hz = three[j].heterodyne ? plan.heterodyne_hz() : plan.illumination_hz();
         s.phase_rad = three[j].phase;
-        if (layout == "sequential") {
-            s.plane = j;
-        } else if (layout == "checkerboard") {
-            s.plane = j / 2;
-            s.pixels = j % 2 == 0 ? pixel_set::even : pixel_set::odd;
-        } else if (layout == "dual_sensor") {
-            s.plane = j;
-            s.sensor = j % 2;
-        } else {
-            throw sequence_error("no default subframes for the layout \"" + layout +
-                                 "\"; give the subframe list (sequential, checkerboard and "
-                                 "dual_sensor have defaults)");
-        }
+        const auto& p = a.subframes[static_cast<std::size_t>(j)];
+        s.plane = p.plane;
+        s.pixels = p.pixels;
+        s.sensor = p.sensor;
+        s.layout_params = p.layout_params;
         out.push_back(s);
     }
     return out;
@@ -145,21 +222,25 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
                 throw sequence_error("capture: no subframe measures plane " + std::to_string(p) +
                                      "; number the planes 0.." + std::to_string(planes - 1));
     }
-    const auto groups = exposure_groups(subframes, layout);
+    const any_layout lay = registered_layout(layout, "capture: ");
+    const arrangement arranged =
+        arrangement_of(lay, static_cast<int>(subframes.size()), "capture: ");
+    const std::vector<placement> placed = placements_in(subframes, lay, arranged);
+    const auto groups = groups_of(placed);
+    const auto input_of = [&](int j) { return placed[static_cast<std::size_t>(j)].input; };
     std::set<int> sensors;
     for (const auto& s : subframes)
         sensors.insert(s.sensor);
-    for (int s : sensors) {
-        if (s < 0 || static_cast<std::size_t>(s) >= rig.cameras.size() ||
+    const int sensors_needed = *sensors.rbegin() + 1;
+    for (int s : sensors)
+        if (static_cast<std::size_t>(s) >= rig.cameras.size() ||
             !rig.cameras[static_cast<std::size_t>(s)])
-            throw sequence_error("capture: a subframe is on sensor " + std::to_string(s) +
-                                 " but the rig has " + std::to_string(rig.cameras.size()) +
-                                 " camera(s)" +
-                                 (layout == "dual_sensor" ? "; dual_sensor needs two" : ""));
-        if (s > 0 && layout != "dual_sensor")
-            throw sequence_error("capture: sensor " + std::to_string(s) + " is used by layout \"" +
-                                 layout + "\"; only dual_sensor uses a second sensor");
-    }
+            throw sequence_error("capture: layout \"" + layout + "\" measures subframes on " +
+                                 std::to_string(sensors_needed) + " sensor(s) but the rig has " +
+                                 (s < static_cast<int>(rig.cameras.size())
+                                      ? "no camera " + std::to_string(s)
+                                      : std::to_string(rig.cameras.size()) + " camera(s)") +
+                                 "; give it one camera per sensor, cameras[s] for sensor s");
     camera* first = rig.cameras[static_cast<std::size_t>(*sensors.begin())];
     const int width = first->width(), height = first->height();
     for (int s : sensors) {
@@ -177,23 +258,32 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
                                  std::to_string(rig.generators.size()));
     };
     check_route(cfg.illumination, "the illumination");
+    int inputs_needed = 0;
+    for (const auto& p : placed)
+        inputs_needed = std::max(inputs_needed, p.input + 1);
     for (const auto& g : groups) {
-        std::set<int> inputs;
+        std::map<int, int> plane_of_sensor;
         for (int j : g) {
             const auto& s = subframes[static_cast<std::size_t>(j)];
-            const int in = input_of(s, layout);
+            const int in = input_of(j);
             if (static_cast<std::size_t>(in) >= cfg.sensor_inputs.size())
-                throw sequence_error("capture: subframe " + std::to_string(j) +
-                                     " needs sensor input " + std::to_string(in) + " but only " +
-                                     std::to_string(cfg.sensor_inputs.size()) + " are routed");
+                throw sequence_error("capture: layout \"" + layout + "\" drives subframe " +
+                                     std::to_string(j) + " from sensor input " +
+                                     std::to_string(in) + " but only " +
+                                     std::to_string(cfg.sensor_inputs.size()) +
+                                     " inputs are routed; route " + std::to_string(inputs_needed) +
+                                     " (sequencer_config::sensor_inputs, one generator channel "
+                                     "per input)");
             check_route(cfg.sensor_inputs[static_cast<std::size_t>(in)],
                         "sensor input " + std::to_string(in));
-            if (!inputs.insert(in).second)
-                throw sequence_error("capture: subframes of one exposure (plane " +
-                                     std::to_string(s.plane) + ") need the same sensor input " +
-                                     std::to_string(in) + "; in layout \"" + layout +
-                                     "\" only the checkerboard's even and odd "
-                                     "sites share a plane");
+            const auto [it, fresh] = plane_of_sensor.emplace(s.sensor, s.plane);
+            if (!fresh && it->second != s.plane)
+                throw sequence_error(
+                    "capture: layout \"" + layout + "\" exposes subframe " + std::to_string(j) +
+                    " (plane " + std::to_string(s.plane) + ") together with a subframe of plane " +
+                    std::to_string(it->second) + " on sensor " + std::to_string(s.sensor) +
+                    "; one exposure of a sensor records one plane, so its "
+                    "arrange() must give them different slots");
         }
     }
     double tau = std::chrono::duration<double>(cfg.settle).count();
@@ -256,7 +346,7 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
         add(il, {plan.illumination_hz(), il.amplitude_vpp, il.offset_v, 0.0}, "the illumination");
         for (int j : g) {
             const auto& s = subframes[static_cast<std::size_t>(j)];
-            const auto& r = cfg.sensor_inputs[static_cast<std::size_t>(input_of(s, layout))];
+            const auto& r = cfg.sensor_inputs[static_cast<std::size_t>(input_of(j))];
             const double lead = restart_lag_rad(s.sensor_frequency_hz, T, planned_n);
             add(r,
                 {s.sensor_frequency_hz, r.amplitude_vpp, r.offset_v,
@@ -342,7 +432,9 @@ acquired_capture acquire(const frequency_plan& plan, const std::vector<subframe>
     for (const auto& s : measured)
         m.reference_time_s = std::min(m.reference_time_s, s.start_s);
     m.camera = cfg.camera_intrinsics;
-    if (layout == "dual_sensor") m.registration = cfg.registration.value_or(affine2{});
+    // a second sensor needs the map from its pixels to sensor 0's
+    if (arranged.sensors() > 1 || sensors_needed > 1)
+        m.registration = cfg.registration.value_or(affine2{});
     if (all_intensity) cap.intensity = raw_planes{planes, height, width, std::move(intensity)};
     // The sensor's noise as the (first) camera describes it: documented keys only.
     const sensor_noise noise = first->noise();

@@ -9,8 +9,9 @@ set(_sources test_usbtmc_header.cpp test_usbtmc_device.cpp test_published_traces
              test_usb.cpp test_device_role.cpp test_cameras.cpp)
 set(_libs dtof::drivers dtof::sim_camera)
 if(DTOF_HAVE_IO)
-  # The sequencer's capture, written as a folder by the caller (capture_folder.hpp, dtof::io).
-  list(APPEND _sources test_sequencer.cpp)
+  # The sequencer's capture, written as a folder by the caller (capture_folder.hpp, dtof::io),
+  # with the built-in layouts and with one the test registers (examples/mosaic2x2.hpp).
+  list(APPEND _sources test_sequencer.cpp test_sequencer_layouts.cpp)
   list(APPEND _libs dtof::io)
 endif()
 dtof_add_test(dtof_test_drivers SOURCES ${_sources} LIBS ${_libs} LABELS drivers)

@@ -1,8 +1,9 @@
 // The entry points of `dtof devices` and `dtof capture` (apps/src/hardware.hpp)
 // and the end-to-end path through the simulator: `dtof devices` on a machine without instruments,
 // plan parsing, `dtof capture` with the emulated generator and the simulated camera (and its
-// replay), usage errors, a device lost mid-capture leaving no folder, a noise-free capture
-// equal to the simulator's direct rendering, and calibration sweeps through every dialect.
+// replay), a layout the program registers (examples/mosaic2x2.hpp), usage errors, a device
+// lost mid-capture leaving no folder, a noise-free capture equal to the simulator's direct
+// rendering, and calibration sweeps through every dialect.
 #include <doctest/doctest.h>
 
 #include <dtof/calibrate/sweep.hpp>
@@ -12,6 +13,7 @@
 #include <dtof/drivers/sim_renderer.hpp>
 #include <dtof/drivers/usbtmc_device.hpp>
 #include <dtof/io/capture.hpp>
+#include <dtof/layout/registry.hpp>
 #include <dtof/layout/sequential.hpp>
 #include <dtof/sim/plans.hpp>
 #include <dtof/sim/presets.hpp>
@@ -22,6 +24,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "../../examples/mosaic2x2.hpp"
 #include "hardware.hpp"
 #include "temp_folder.hpp"
 
@@ -121,6 +124,40 @@ TEST_CASE("dtof capture: checkerboard and dual sensor through the simulator") {
     }
 }
 
+TEST_CASE("dtof capture: a layout the program registers, with the sensor inputs it needs") {
+    auto& registry = dtof::layout_registry::global();
+    if (!registry.contains(mosaic2x2::name)) registry.add<mosaic2x2>();
+    temp_folder tmp;
+    // Three cells of the mosaic are driven at once; two inputs are routed by default.
+    auto two = small_sim(tmp.path / "two");
+    two.layout = "mosaic2x2";
+    std::ostringstream out, err;
+    CHECK(run_capture(two, out, err) == 1);
+    CHECK(contains(err.str(), "layout \"mosaic2x2\" drives subframe 2 from sensor input 2 but "
+                              "only 2 inputs are routed"));
+    CHECK_FALSE(std::filesystem::exists(two.out));
+
+    auto three = small_sim(tmp.path / "three");
+    three.layout = "mosaic2x2";
+    sequencer_config cfg;
+    cfg.simulated_spacing_s = 2 * parse_plan_text(three.plan).exposure_s();
+    cfg.settle = std::chrono::microseconds(0);
+    cfg.sensor_inputs = {{0, 2, 1.0, 0.0}, {1, 1, 1.0, 0.0}, {1, 2, 1.0, 0.0}};
+    three.sequencer = cfg;
+    std::ostringstream out3, err3;
+    REQUIRE_MESSAGE(run_capture(three, out3, err3) == 0, err3.str());
+    const auto cap = dtof::io::read_capture(three.out);
+    CHECK(cap.meta.layout == "mosaic2x2");
+    CHECK(cap.raw.planes == 1);
+    REQUIRE(cap.meta.subframes.size() == 3);
+    for (std::size_t j = 0; j < 3; ++j) {
+        CAPTURE(j);
+        REQUIRE(cap.meta.subframes[j].layout_params.number("cell"));
+        CHECK(*cap.meta.subframes[j].layout_params.number("cell") == static_cast<double>(j));
+        CHECK(cap.meta.subframes[j].start_s == cap.meta.subframes[0].start_s);
+    }
+}
+
 TEST_CASE("dtof capture: usage errors return 2, device errors 1, and leave no folder") {
     temp_folder tmp;
     std::ostringstream out, err;
@@ -129,6 +166,8 @@ TEST_CASE("dtof capture: usage errors return 2, device errors 1, and leave no fo
     auto bad_layout = small_sim(tmp.path / "x");
     bad_layout.layout = "rows";
     CHECK(run_capture(bad_layout, out, err) == 2);
+    CHECK(contains(err.str(), "--layout: no default subframes: unknown sensor layout \"rows\""));
+    CHECK(contains(err.str(), "\"checkerboard\", \"dual_sensor\""));
     auto bad_gen = small_sim(tmp.path / "x");
     bad_gen.generator = "gpib";
     CHECK(run_capture(bad_gen, out, err) == 2);

@@ -6,17 +6,24 @@
 #include <memory>
 #include <utility>
 
-#include <dtof/layout/checkerboard.hpp>
-#include <dtof/layout/dual_sensor.hpp>
-#include <dtof/layout/sequential.hpp>
+#include <dtof/layout/registry.hpp>
 
 #include "dtof/drivers/errors.hpp"
 
 namespace dtof::drivers {
 
 exposure_renderer simulator_renderer(simulator_setup setup) {
+    any_layout layout = [&] {
+        try {
+            return layout_registry::global().make(setup.layout);
+        } catch (const layout_error& e) {
+            throw camera_error(camera_error::kind::bad_descriptor,
+                               std::string("simulator renderer: ") + e.what());
+        }
+    }();
     auto state = std::make_shared<std::pair<simulator_setup, std::uint64_t>>(std::move(setup), 0);
-    return [state](std::span<const subframe> subframes, double exposure_s, int sensor) {
+    return [state, layout = std::move(layout)](std::span<const subframe> subframes,
+                                               double exposure_s, int sensor) {
         const simulator_setup& s = state->first;
         capture_meta meta;
         meta.width = s.device.camera.width;
@@ -41,21 +48,13 @@ exposure_renderer simulator_renderer(simulator_setup setup) {
                                "simulator renderer: no subframe of this exposure is on sensor " +
                                    std::to_string(sensor));
         meta.reference_time_s = meta.subframes.front().start_s;
-        if (s.layout == "dual_sensor") meta.registration = s.registration.value_or(affine2{});
+        // a subframe on a second sensor needs the map from its pixels to sensor 0's
+        for (const auto& sf : meta.subframes)
+            if (sf.sensor > 0) meta.registration = s.registration.value_or(affine2{});
         sim::render_options opt = s.options;
         opt.seed = s.options.seed + state->second++;
         opt.progress = {};
-        sim::simulation out;
-        if (s.layout == "sequential")
-            out = sim::render(s.scene, s.device, meta, sequential{}, opt);
-        else if (s.layout == "checkerboard")
-            out = sim::render(s.scene, s.device, meta, checkerboard{}, opt);
-        else if (s.layout == "dual_sensor")
-            out = sim::render(s.scene, s.device, meta, dual_sensor{}, opt);
-        else
-            throw camera_error(camera_error::kind::bad_descriptor,
-                               "simulator renderer: layout \"" + s.layout +
-                                   "\" is not built in; pass a renderer for it");
+        const sim::simulation out = sim::render(s.scene, s.device, meta, layout, opt);
         const std::size_t n = static_cast<std::size_t>(meta.width) * meta.height;
         rendered_plane p;
         p.difference_e = image_buffer<float>(meta.width, meta.height);

@@ -1,6 +1,9 @@
 #include "dtof/drivers/simulated_camera.hpp"
 
 #include <string>
+#include <utility>
+
+#include <dtof/layout/registry.hpp>
 
 #include "dtof/drivers/errors.hpp"
 
@@ -20,14 +23,32 @@ std::string size_of(const image_buffer<float>& b) {
 
 } // namespace
 
-exposure_renderer compose_subframes(subframe_renderer render, int width, int height) {
-    return [render = std::move(render), width, height](std::span<const subframe> subframes,
-                                                       double exposure_s, int sensor) {
+exposure_renderer compose_subframes(subframe_renderer render, int width, int height,
+                                    const std::string& layout) {
+    any_layout placed = [&] {
+        try {
+            return layout_registry::global().make(layout);
+        } catch (const layout_error& e) {
+            throw camera_error(camera_error::kind::bad_descriptor,
+                               std::string("simulated camera: ") + e.what());
+        }
+    }();
+    return [render = std::move(render), width, height, layout, placed = std::move(placed)](
+               std::span<const subframe> subframes, double exposure_s, int sensor) {
+        // The exposure's subframes as a capture of the layout: its
+        // subframe_at() says which samples each subframe's reference drives.
+        capture_meta m;
+        m.width = width;
+        m.height = height;
+        m.exposure_s = exposure_s;
+        m.layout = layout;
+        m.subframes.assign(subframes.begin(), subframes.end());
         rendered_plane out;
         out.difference_e = image_buffer<float>(width, height);
         bool with_intensity = true;
         bool any = false;
-        for (const auto& s : subframes) {
+        for (std::size_t j = 0; j < subframes.size(); ++j) {
+            const auto& s = subframes[j];
             if (s.sensor != sensor) continue;
             const rendered_plane one = render(s, exposure_s);
             if (!fits(one.difference_e, width, height))
@@ -41,10 +62,7 @@ exposure_renderer compose_subframes(subframe_renderer render, int width, int hei
                 out.intensity_e = image_buffer<float>(width, height);
             for (int y = 0; y < height; ++y)
                 for (int x = 0; x < width; ++x) {
-                    const bool even = (x + y) % 2 == 0;
-                    if ((s.pixels == pixel_set::even && !even) ||
-                        (s.pixels == pixel_set::odd && even))
-                        continue;
+                    if (placed.subframe_at(m, s.plane, x, y) != static_cast<int>(j)) continue;
                     out.difference_e(x, y) = one.difference_e(x, y);
                     if (with_intensity) out.intensity_e(x, y) = one.intensity_e(x, y);
                 }
@@ -57,6 +75,10 @@ exposure_renderer compose_subframes(subframe_renderer render, int width, int hei
                                    std::to_string(sensor));
         return out;
     };
+}
+
+exposure_renderer compose_subframes(subframe_renderer render, int width, int height) {
+    return compose_subframes(std::move(render), width, height, std::string(checkerboard::name));
 }
 
 simulated_camera::simulated_camera(exposure_renderer render, int width, int height, int sensor)

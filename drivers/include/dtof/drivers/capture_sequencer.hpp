@@ -6,11 +6,15 @@
 // caller writes it (capture_folder.hpp writes it as a capture folder with
 // dtof::io, only once complete).
 //
-// Exposures. Subframes sharing a plane are one exposure (checkerboard: the
-// even and odd sites are modulated at once through two sensor inputs); in
-// the dual_sensor layout the i-th subframe of sensor 0 and the i-th of
-// sensor 1 are one exposure on two cameras. Any other layout: one exposure
-// per plane.
+// Exposures. The layout (looked up by name in dtof::layout_registry::global(),
+// built-in or registered by the program) arranges the subframes: its
+// arrange() (dtof/layout/arrangement.hpp) gives every subframe an exposure
+// slot, the sensor it is measured on and the sensor modulation input that
+// drives its reference. Subframes of one slot are one exposure (checkerboard:
+// the even and odd sites of a plane through two inputs; dual_sensor: a
+// subframe of sensor 0 and one of sensor 1 on two cameras; a 2x2 mosaic:
+// four cells of a plane through four inputs), slots one after another. A
+// layout without arrange() cannot be sequenced.
 //
 // Time. Before every exposure the generator is reprogrammed and its phase
 // sync restarts all channels at their programmed phases, so each exposure
@@ -39,6 +43,7 @@
 
 #include <dtof/core/capture.hpp>
 #include <dtof/core/plan.hpp>
+#include <dtof/layout/arrangement.hpp>
 
 #include "camera.hpp"
 #include "signal_generator.hpp"
@@ -55,8 +60,10 @@ struct output_route {
 
 struct sequencer_config {
     output_route illumination{0, 1, 1.0, 0.0};
-    /// Sensor modulation inputs: [0] sensor 0 (checkerboard even sites),
-    /// [1] the second input (checkerboard odd sites, or sensor 1).
+    /// Sensor modulation inputs, indexed by the layout's placement input:
+    /// [0] sensor 0 (checkerboard even sites), [1] the second input
+    /// (checkerboard odd sites, or sensor 1); a layout that drives more
+    /// subframes at once (a 2x2 mosaic: four) needs a route for each.
     std::vector<output_route> sensor_inputs{{0, 2, 1.0, 0.0}, {1, 2, 1.0, 0.0}};
     std::chrono::microseconds settle{3000};        ///< wait after the phase sync
     std::chrono::milliseconds max_settle{10000};   ///< bound on `settle`
@@ -74,7 +81,8 @@ struct sequencer_config {
     /// the frequency set. The illumination must still make whole periods.
     bool off_plan_sensor_frequencies = false;
     std::optional<pinhole> camera_intrinsics;
-    /// dual_sensor: sensor-1 -> sensor-0 pixel map (identity if unset).
+    /// A layout with a second sensor (dual_sensor): sensor-1 -> sensor-0
+    /// pixel map (identity if unset).
     std::optional<affine2> registration;
 };
 
@@ -98,15 +106,26 @@ struct acquired_capture {
     acquisition_log log;
 };
 
-/// The exposures of a subframe list: indices into `subframes`, in order.
+/// Where the layout places each subframe of the list: the placement of the
+/// layout's arrange(subframes.size()) with the subframe's plane, pixels,
+/// sensor and layout parameters (any order), which gives its exposure slot
+/// and sensor input. Throws sequence_error for a layout that is not
+/// registered (naming the known ones), one without arrange(), a count it
+/// cannot hold, or a subframe it does not place there.
+std::vector<placement> subframe_placements(const std::vector<subframe>& subframes,
+                                           const std::string& layout);
+
+/// The exposures of a subframe list: indices into `subframes`, one group per
+/// exposure slot of the layout (subframe_placements), slots in order.
 std::vector<std::vector<int>> exposure_groups(const std::vector<subframe>& subframes,
                                               const std::string& layout);
 
 /// The paper's three subframes (heterodyne psi = 0, homodyne psi = 0,
-/// homodyne psi = pi/2) arranged for a built-in layout: one plane each
-/// (sequential); pairs on the even and odd sites of a plane (checkerboard,
-/// the third pair's odd sites repeat the heterodyne at psi = pi/2); or on
-/// sensor 0 and sensor 1 (dual_sensor, same). Throws sequence_error otherwise.
+/// homodyne psi = pi/2) placed as the layout's arrange(3) places them: one
+/// plane each (sequential); pairs on the even and odd sites of a plane
+/// (checkerboard); or on sensor 0 and sensor 1 (dual_sensor); cells 0..2 of
+/// a 2x2 mosaic. Throws sequence_error for a layout that is not registered
+/// (naming the known ones), has no arrange() or cannot hold three.
 std::vector<subframe> default_subframes(const frequency_plan& plan, const std::string& layout);
 
 /// Runs the sequence; nothing is written. Throws on any device or camera

@@ -22,17 +22,21 @@ struct simulator_setup {
     /// rig alone, so they are the same in every exposure and every capture.
     sim::device device;
     double illumination_hz = 0.0;
+    /// Any layout registered in dtof::layout_registry::global().
     std::string layout = "sequential";
     sim::render_options options; ///< options.seed is advanced by one per exposure
     std::vector<harmonic> illumination_harmonics{{1.0, 0.0}};
     std::vector<harmonic> sensor_harmonics{{1.0, 0.0}};
-    std::optional<affine2> registration; ///< dual_sensor (identity if unset)
+    /// A subframe on a second sensor (dual_sensor): sensor-1 -> sensor-0 map
+    /// (identity if unset).
+    std::optional<affine2> registration;
 };
 
 /// A renderer that renders every exposure with dtof::sim::render for the
-/// exposure's subframes alone (sequential, checkerboard or dual_sensor;
-/// throws camera_error for another layout) and returns the plane of the
-/// camera's sensor.
+/// exposure's subframes alone, through the layout named setup.layout in
+/// dtof::layout_registry::global() (built-in or registered by the program;
+/// camera_error, naming the known ones, for another), and returns the plane
+/// of the camera's sensor.
 exposure_renderer simulator_renderer(simulator_setup setup);
 
 } // namespace dtof::drivers

@@ -32,8 +32,17 @@ using exposure_renderer = std::function<rendered_plane(std::span<const subframe>
 using subframe_renderer = std::function<rendered_plane(const subframe& s, double exposure_s)>;
 
 /// An exposure renderer from a per-subframe one: each subframe of the
-/// exposure fills its pixels (all, or the even / odd checkerboard sites,
-/// (x + y) % 2 == 0 being even) of the plane of width x height.
+/// exposure fills the pixels of the plane of width x height that the layout
+/// (named as in meta.json, looked up in dtof::layout_registry::global())
+/// gives it, those where its subframe_at() returns the subframe: all of them
+/// (sequential, dual_sensor), the even or odd sites (checkerboard), a cell of
+/// each 2x2 block (a mosaic). Throws camera_error for a layout that is not
+/// registered.
+exposure_renderer compose_subframes(subframe_renderer render, int width, int height,
+                                    const std::string& layout);
+
+/// The same for the checkerboard's pixel sets: all pixels, or the even / odd
+/// sites, (x + y) % 2 == 0 being even.
 exposure_renderer compose_subframes(subframe_renderer render, int width, int height);
 
 class simulated_camera : public camera {
