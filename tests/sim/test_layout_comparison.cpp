@@ -9,6 +9,7 @@
 #include <string>
 
 #include "dtof/layout/registry.hpp"
+#include "../../examples/mosaic2x2.hpp"
 #include "dtof/sim/layout_comparison.hpp"
 #include "dtof/sim/sim.hpp"
 
@@ -272,4 +273,31 @@ TEST_CASE("compare_layouts: an unknown layout is refused, naming the known ones"
     }
     q.layouts.clear();
     CHECK_THROWS_AS((void)compare_layouts(q), domain_error);
+}
+
+TEST_CASE("compare_layouts: a layout the program registers, the 2x2 mosaic, side by side") {
+    // one exposure holds all four subframes: nothing sweeps between slots, the
+    // capture takes T, and the lattice interpolation widens the depth edge
+    layout_registry::global().add<mosaic2x2>(mosaic2x2{}, true);
+    auto q = edge_request(3.0, 5);
+    q.layouts = {"sequential", "mosaic2x2"};
+    const auto c = compare_layouts(q);
+    describe(c);
+    const auto& seq = report_of(c, "sequential");
+    const auto& mosaic = report_of(c, "mosaic2x2");
+    CHECK(mosaic.capture_time_s == doctest::Approx(1.5e-3));
+    CHECK(mosaic.slot_starts_s.size() == 1u);
+    CHECK(mosaic.swept_pixels == 0u);
+    CHECK(mosaic.valid_fraction > 0.9);
+    CHECK(mosaic.velocity.interior.z_std == doctest::Approx(1.0).epsilon(0.2));
+    CHECK(mosaic.velocity.interior.median_sigma ==
+          doctest::Approx(mosaic.velocity.interior.median_crlb).epsilon(0.2));
+    // at the pixels the edge sweeps in the sequential capture, one exposure errs less
+    // in velocity (measured 10.7 against 3.1 m/s); in depth the mosaic's spacing-2
+    // interpolation across the edge costs about as much as the sweep (0.29 against 0.20 m)
+    CHECK(seq.velocity.swept_any.rmse > 1.5 * mosaic.velocity.swept_any.rmse);
+    // and the lattice interpolation widens the depth edge (measured 2.16 against 1.57 px)
+    REQUIRE(seq.depth.esf.measured);
+    REQUIRE(mosaic.depth.esf.measured);
+    CHECK(mosaic.depth.esf.width_px > seq.depth.esf.width_px + 0.2);
 }
