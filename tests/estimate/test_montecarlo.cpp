@@ -1,7 +1,9 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
-#include <dtof/dtof.hpp>
+#include <dtof/core/core.hpp>
+#include <dtof/estimate/estimate.hpp>
+#include <dtof/model/model.hpp>
 #include <random>
 #include <vector>
 

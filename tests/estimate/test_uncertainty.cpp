@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <dtof/dtof.hpp>
+#include <dtof/core/core.hpp>
+#include <dtof/estimate/estimate.hpp>
 #include <dtof/estimate/uncertainty.hpp>
+#include <dtof/model/model.hpp>
 #include <limits>
 #include <random>
 #include <span>
