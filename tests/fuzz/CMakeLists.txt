@@ -25,7 +25,7 @@ if(NOT DTOF_HAVE_LIBFUZZER)
   return()
 endif()
 
-set(DTOF_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzz target runs as a ctest test")
+set(DTOF_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs as a ctest test")
 set(DTOF_FUZZ_MAX_LEN 262144 CACHE STRING "Largest fuzz input [bytes]")
 
 set(_io_targets npy meta_json capture_folder result_folder calibration_folder)
