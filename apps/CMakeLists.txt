@@ -32,6 +32,10 @@ if(TARGET dtof::kernels_dispatch)
   target_link_libraries(dtof_tool PRIVATE dtof::kernels_dispatch)
 endif()
 target_compile_definitions(dtof_tool PRIVATE DTOF_VERSION="${PROJECT_VERSION}")
+# `calibrate` reconstructs its sweep, so both commands compile the whole
+# pipeline; in one translation unit it is compiled once.
+set_target_properties(dtof_tool PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+set_source_files_properties(src/cmd_reconstruct.cpp src/cmd_calibrate.cpp PROPERTIES UNITY_GROUP pipeline)
 
 # Hardware subcommands (dtof devices, dtof capture) when the driver library is built.
 if(TARGET dtof_tool_hardware)

@@ -12,4 +12,7 @@ if(DTOF_HAVE_IO)
     SOURCES test_truth.cpp test_noise.cpp
     LIBS dtof::io dtof::kernels_dispatch
     LABELS sim)
+  # One translation unit: both files instantiate the whole pipeline, the
+  # renderer and the writer, which is most of their compile time.
+  set_target_properties(dtof_test_sim_reconstruct PROPERTIES UNITY_BUILD ON)
 endif()
