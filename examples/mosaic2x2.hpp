@@ -6,8 +6,8 @@
 // cell is a layout parameter of each subframe: meta.json says
 //   "layout_parameters": {"cell": 2}
 // A missing sample is the bilinear interpolation of the subframe's own
-// lattice (spacing 2), so a linear field is reproduced exactly; the border
-// takes the nearest lattice row or column.
+// lattice (spacing 2), extrapolated linearly past its first and last rows and
+// columns, so a linear field is reproduced exactly everywhere.
 //
 // It has everything the library's tools ask of a layout: arrange() (the
 // simulator, the capture sequencer and compare_layouts), validate() (meta.json
@@ -113,7 +113,8 @@ struct mosaic2x2 {
     }
 
     /// Bilinear on the subframe's lattice; the noise scale is the weights'
-    /// sum of squares (1 where measured, 1/4 at a block centre).
+    /// sum of squares (1 where measured, 1/4 at a block centre, above 1 where
+    /// the border extrapolates).
     void demultiplex(const dtof::capture_meta& m, const dtof::raw_planes& raw, int subframe,
                      dtof::image_view<float> out, dtof::image_view<std::uint8_t> valid,
                      dtof::image_view<float> noise_scale) const {
@@ -164,11 +165,18 @@ struct mosaic2x2 {
         const int c = cell_of(s), cx = c % 2, cy = c / 2;
         // lattice coordinates: sample k sits at pixel cx + 2k (columns), cy + 2k (rows)
         const int nx = (m.width - cx + 1) / 2, ny = (m.height - cy + 1) / 2;
+        // beyond the first or last lattice sample the nearest two extrapolate
+        // linearly, so that a linear field is exact up to the border
         auto axis = [](int p, int c0, int n, int& k0, int& k1, double& f) {
-            double u = (p - c0) / 2.0;
-            u = u < 0 ? 0 : (u > n - 1 ? n - 1 : u);
-            k0 = static_cast<int>(std::floor(u));
-            k1 = k0 + 1 < n ? k0 + 1 : k0;
+            const double u = (p - c0) / 2.0;
+            if (n < 2) {
+                k0 = k1 = 0;
+                f = 0.0;
+                return;
+            }
+            const int k = static_cast<int>(std::floor(u));
+            k0 = k < 0 ? 0 : (k > n - 2 ? n - 2 : k);
+            k1 = k0 + 1;
             f = u - k0;
         };
         for (int y = 0; y < m.height; ++y) {

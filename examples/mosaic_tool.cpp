@@ -1,7 +1,7 @@
 // The dtof tool knowing a layout it was not built with: register the 2x2
 // mosaic (mosaic2x2.hpp), then hand the command line to the tool. Every
 // command then takes it like a built-in layout, e.g.
-//   dtof_mosaic_tool simulate --scene target --preset pmd19k --plan quadrature \
+//   dtof_mosaic_tool simulate --scene target --preset pmd19k --plan quadrature
 //       --layout mosaic2x2 --out cap
 //   dtof_mosaic_tool info cap
 //   dtof_mosaic_tool reconstruct cap --out result

@@ -48,10 +48,15 @@ TEST_CASE("a program that registers a layout is the dtof tool knowing it") {
     REQUIRE_MESSAGE(rec.status == 0, rec.err);
     const auto e = read_json(res / "result.json")["errors"];
     MESSAGE("mosaic, noise-free moving plane: " << e.dump());
-    // one exposure: the closed form is exact but for the lattice interpolation
+    // one exposure: the closed form is exact (a sequential capture of this scene is,
+    // to 1e-5, tests/cli/test_cli_rig.cpp) but for the lattice interpolation of the
+    // A - B values, whose phase curves across the plane (measured: depth 1.1 mm median,
+    // 3.8 mm worst; velocity 0.003 m/s median, 0.015 m/s worst)
     CHECK(e["valid_pixels"].get<int>() == 24 * 18);
-    CHECK(e["velocity_mps"]["max_abs"].get<double>() < 0.01);
-    CHECK(e["depth_m"]["max_abs"].get<double>() < 1e-3);
+    CHECK(e["velocity_mps"]["median_abs"].get<double>() < 0.01);
+    CHECK(e["velocity_mps"]["max_abs"].get<double>() < 0.03);
+    CHECK(e["depth_m"]["median_abs"].get<double>() < 2e-3);
+    CHECK(e["depth_m"]["max_abs"].get<double>() < 6e-3);
 
     // the tool without the mosaic: a clear refusal naming it and the known layouts
     const auto plain = run_plain("reconstruct " + quoted(cap.string()) + " --quiet --out " +
@@ -80,4 +85,26 @@ TEST_CASE("the mosaic holds three subframes too, and refuses five") {
     const auto rec = run_tool("reconstruct " + quoted(cap.string()) + " --quiet --out " +
                               quoted((work_dir() / "mosaic3_result").string()));
     CHECK_MESSAGE(rec.status == 0, rec.err);
+}
+
+TEST_CASE("the mosaic through compare-layouts and the capture sequencer") {
+    const fs::path cmp = work_dir() / "mosaic_compare";
+    const auto c = run_tool("compare-layouts --scene slanted_edge --preset mini --plan quadrature "
+                            "--layouts sequential,mosaic2x2 --out " +
+                            quoted(cmp.string()));
+    REQUIRE_MESSAGE(c.status == 0, c.err);
+    CHECK(c.out.find("mosaic2x2") != std::string::npos);
+    const auto j = read_json(cmp / "comparison.json");
+    CHECK(j.dump().find("\"mosaic2x2\"") != std::string::npos);
+    CHECK(fs::exists(cmp / "sheet.png"));
+
+    // the simulated camera on the emulated generator: the mosaic drives four sensor
+    // inputs in one exposure, which the default rig does not route
+    const auto cap = run_tool("capture --camera sim --layout mosaic2x2 --preset mini --out " +
+                              quoted((work_dir() / "mosaic_capture").string()));
+    CHECK(cap.status == 1);
+    CHECK_MESSAGE(cap.err.find("layout \"mosaic2x2\" drives subframe 2 from sensor input 2 but "
+                               "only 2 inputs are routed") != std::string::npos,
+                  cap.err);
+    CHECK_FALSE(fs::exists(work_dir() / "mosaic_capture"));
 }
