@@ -21,7 +21,9 @@ nlohmann::json read_json(const fs::path& p) {
     return nlohmann::json::parse(slurp(p));
 }
 
-run_result run_plain(const std::string& args) { return run_program(DTOF_PLAIN_TOOL, args); }
+run_result run_plain(const std::string& args) {
+    return run_program(DTOF_PLAIN_TOOL, args);
+}
 
 } // namespace
 

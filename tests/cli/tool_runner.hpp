@@ -65,6 +65,8 @@ inline run_result run_program(const std::string& program, const std::string& arg
 }
 
 /// Runs the tool under test (DTOF_TOOL).
-inline run_result run_tool(const std::string& args) { return run_program(DTOF_TOOL, args); }
+inline run_result run_tool(const std::string& args) {
+    return run_program(DTOF_TOOL, args);
+}
 
 } // namespace cli_test

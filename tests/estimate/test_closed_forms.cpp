@@ -35,7 +35,8 @@ TEST_CASE("exact ratio inversion: 1e-6 relative from 0.1 to 300 m/s both ways") 
                 const double est = velocity_of_ratio(plan, heterodyne_ratio(q.h0, q.m0));
                 worst = std::max(worst, std::fabs(est - v) / std::fabs(v));
                 // psi = pi/2 pair and the quadrature estimator as well
-                const double est90 = velocity_of_ratio(plan, heterodyne_ratio(q.h90, q.m90), ratio_phase::psi_90);
+                const double est90 =
+                    velocity_of_ratio(plan, heterodyne_ratio(q.h90, q.m90), ratio_phase::psi_90);
                 worst = std::max(worst, std::fabs(est90 - v) / std::fabs(v));
                 const double estq = quadrature_velocity(plan, q.h0, q.h90, q.m0, q.m90);
                 worst = std::max(worst, std::fabs(estq - v) / std::fabs(v));
@@ -66,21 +67,24 @@ TEST_CASE("signs follow model.md: towards the camera is positive, r < 0 for l > 
     const quad near = readings(1.0, 0.0), far = readings(1.2, 0.0);
     CHECK(homodyne_phase(far.m0, far.m90).phase_rad > homodyne_phase(near.m0, near.m90).phase_rad);
     // the paper's Eq. 8 as printed has the opposite sign and half the magnitude
-    CHECK(paper::doppler_shift_eq8(5.0, plan.illumination_hz()) == doctest::Approx(-0.5 * plan.doppler_shift(5.0)));
+    CHECK(paper::doppler_shift_eq8(5.0, plan.illumination_hz()) ==
+          doctest::Approx(-0.5 * plan.doppler_shift(5.0)));
 }
 
-TEST_CASE("noise-free depth within 1e-6 m over the unambiguous range, corrected to the reference time") {
+TEST_CASE(
+    "noise-free depth within 1e-6 m over the unambiguous range, corrected to the reference time") {
     const double range = plan.unambiguous_range_m();
     const double T = plan.exposure_s();
     double worst = 0.0, worst_amp = 0.0;
     for (double v : {0.0, 20.0, -60.0}) {
         for (int i = 0; i < 400; ++i) {
             const double d_ref = range * (i + 0.5) / 400.0; // depth at t_ref = 0
-            const double t0 = 4 * T;                          // exposures start later: the target has moved
+            const double t0 = 4 * T; // exposures start later: the target has moved
             // received_light::colocated takes the distance at `at_s`: give it at t_ref = 0
             const auto s = received_light::colocated(0.9, 0.0, d_ref, v, 0.0);
             const double m0 = model.difference(model.window(plan.illumination_hz(), 0.0, t0), s);
-            const double m90 = model.difference(model.window(plan.illumination_hz(), pi / 2, t0), s);
+            const double m90 =
+                model.difference(model.window(plan.illumination_hz(), pi / 2, t0), s);
             const double h0 = model.difference(model.window(plan.heterodyne_hz(), 0.0, t0), s);
             const double h90 = model.difference(model.window(plan.heterodyne_hz(), pi / 2, t0), s);
             const auto ph = homodyne_phase(m0, m90);
@@ -101,11 +105,13 @@ TEST_CASE("noise-free depth within 1e-6 m over the unambiguous range, corrected 
 TEST_CASE("the paper's approximate model is close to the exact one, not equal") {
     const auto s = received_light::colocated(1.0, 0.0, 1.0, 50.0, 0.0);
     const double exact_m = model.difference(model.window(plan.illumination_hz(), 0.0, 0.0), s);
-    const double phi_mid = phase_of_depth(plan, 1.0) - plan.doppler_shift(50.0) * plan.exposure_s() / 2;
+    const double phi_mid =
+        phase_of_depth(plan, 1.0) - plan.doppler_shift(50.0) * plan.exposure_s() / 2;
     const double approx_m = paper::homodyne_eq9(1.0, plan.exposure_s(), 0.0, phi_mid, 0.0, 0.0);
     CHECK(approx_m == doctest::Approx(exact_m).epsilon(1e-3));
     const double exact_h = model.difference(model.window(plan.heterodyne_hz(), 0.0, 0.0), s);
-    const double approx_h = paper::heterodyne_eq14(plan, 1.0, 0.0, phi_mid, plan.doppler_shift(50.0), 0.0);
+    const double approx_h =
+        paper::heterodyne_eq14(plan, 1.0, 0.0, phi_mid, plan.doppler_shift(50.0), 0.0);
     CHECK(approx_h == doctest::Approx(exact_h).epsilon(0.03)); // linear ratio: 1.5 % at 50 m/s
     CHECK(std::fabs(approx_h - exact_h) > 1e-3 * std::fabs(exact_h));
 }

@@ -534,8 +534,7 @@ inline layout_comparison compare_layouts(const layout_comparison_request& req) {
                 ok = sums[j].valid.pixels[i] != 0;
                 // no scale: a plane read as it stands, scale 1
                 const float scale = sums[j].scale.empty() ? 1.0f : sums[j].scale.pixels[i];
-                sigma[j] = std::sqrt(scale *
-                                     (std::max(0.0f, sums[j].value[i]) + floor_e2));
+                sigma[j] = std::sqrt(scale * (std::max(0.0f, sums[j].value[i]) + floor_e2));
                 ok = ok && sigma[j] > 0 && std::isfinite(sigma[j]);
             }
             if (!ok) continue;
