@@ -120,6 +120,7 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
     options.threads = a.threads;
     options.align = a.align;
     options.denoise = a.denoise;
+    options.reference_fit = a.reference_fit;
     // Refuse an output the result writer would refuse, before the work (the
     // writer checks again, and writes the folder whole or not at all).
     io::check_writable_folder(a.out, {true, io::result_file, "result"});

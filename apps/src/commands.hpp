@@ -86,6 +86,7 @@ struct reconstruct_args {
     double max_speed_mps = 150.0;
     int threads = 0;
     bool quiet = false;
+    bool reference_fit = false; ///< the model fit through pixel_fitter, not its tables
     bool align = false;      ///< warp the subframes onto the reference subframe first
     bool denoise = false;    ///< denoise the velocity map afterwards
     std::string calibration; ///< a calibration folder to apply; empty: none

@@ -190,6 +190,10 @@ int dtof::tool::run(int argc, char** argv) {
                      "largest |v| [m/s; units m/s, km/s, mm/s] searched and accepted (default 150)")
         ->transform(as_quantity(dtof::speed_unit));
     cmd_rec->add_option("--threads", rec.threads, "worker threads (default: all cores)");
+    cmd_rec->add_flag("--reference-fit", rec.reference_fit,
+                      "run the model fit through its reference implementation (the forward "
+                      "model at every step, about 100x slower) instead of its tables: the same "
+                      "decisions, for checking");
     cmd_rec->add_flag("--align", rec.align,
                       "warp every subframe onto the reference subframe by a dense flow on the "
                       "intensity planes before estimating (lateral motion between subframes)");

@@ -11,6 +11,7 @@
 // than one distinct solution that explains the data (exactly, or within the
 // noise) marks the pixel ambiguous: the fit never picks one silently.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -36,6 +37,9 @@ struct fit_options {
     /// explains the data when its residual is within this plus the noise. 1e-6
     /// for the exact model; a calibrated rig model omits terms of ~1e-5.
     double model_tolerance = 1e-6;
+    /// tabulated_fitter (fast_fit.hpp) only: false sends every pixel through
+    /// the reference fit (pixel_fitter), to check the tables or time them.
+    bool tabulated = true;
 };
 
 enum class fit_status {
@@ -59,6 +63,104 @@ struct fit_result {
     double alternative_velocity_mps = std::numeric_limits<double>::quiet_NaN();
     double alternative_depth_m = std::numeric_limits<double>::quiet_NaN();
 };
+
+namespace detail {
+
+/// One refined solution of a fit.
+struct fit_candidate {
+    pixel_parameters p;
+    double cost;
+    int iterations;
+    bool converged;
+};
+
+inline void fill_fit(fit_result& out, const pixel_parameters& p, double illumination_hz) {
+    const double w_g = two_pi * illumination_hz;
+    out.amplitude = p.amplitude;
+    out.phase_ref_rad = wrap_phase(p.phase_ref_rad);
+    out.doppler_shift_rad_s = p.doppler_shift;
+    out.velocity_mps = p.doppler_shift * speed_of_light / (2.0 * w_g);
+    out.depth_m = speed_of_light * out.phase_ref_rad / (2.0 * w_g);
+}
+
+/// The residual a solution may have and still explain the data: the model's
+/// own tolerance of the signal plus a generous chi-square bound of the noise.
+inline double accepted_cost(std::size_t n, double energy, const fit_options& o) {
+    const double sigma2 = o.noise_sigma * o.noise_sigma;
+    const double dof = static_cast<double>(n) - 3.0;
+    const double chi2 = dof + 5.0 * std::sqrt(2.0 * std::max(dof, 1.0)) + 5.0;
+    return o.model_tolerance * o.model_tolerance * energy + chi2 * sigma2;
+}
+
+/// Which refined solutions explain the data, and are they distinct? The same
+/// decision for every fitter; `nearly_singular(p)` tests the Jacobian at p.
+template <class NearlySingular>
+fit_result decide_fit(std::span<fit_candidate> found, std::size_t n, double energy,
+                      const fit_options& options, double illumination_hz,
+                      NearlySingular&& nearly_singular) {
+    fit_result out;
+    if (found.empty()) return out;
+    const double accept = accepted_cost(n, energy, options);
+    std::sort(found.begin(), found.end(),
+              [](const fit_candidate& x, const fit_candidate& y) { return x.cost < y.cost; });
+    constexpr std::size_t max_distinct = 64;
+    std::array<const fit_candidate*, max_distinct> distinct{};
+    std::size_t distinct_count = 0;
+    const double w_g = two_pi * illumination_hz;
+    const double dw_limit = 2.0 * w_g * options.max_speed_mps / speed_of_light * (1.0 + 1e-9);
+    const fit_candidate* best = nullptr; // the best inside the admissible speed range
+    for (const auto& s : found) {
+        if (std::fabs(s.p.doppler_shift) > dw_limit) continue;
+        if (!best) best = &s;
+        if (s.cost > accept) continue;
+        bool seen = false;
+        for (std::size_t k = 0; k < distinct_count; ++k) {
+            const fit_candidate* d = distinct[k];
+            // two refinements that reached the same minimum agree to working precision
+            if (std::fabs(d->p.doppler_shift - s.p.doppler_shift) <=
+                    1e-6 * (1.0 + std::fabs(s.p.doppler_shift)) &&
+                std::fabs(std::remainder(d->p.phase_ref_rad - s.p.phase_ref_rad, two_pi)) < 1e-6)
+                seen = true;
+        }
+        if (!seen && distinct_count < max_distinct) distinct[distinct_count++] = &s;
+    }
+    if (!best) {
+        out.status = fit_status::not_converged;
+        return out;
+    }
+    fill_fit(out, best->p, illumination_hz);
+    out.iterations = best->iterations;
+    out.residual_rms = std::sqrt(best->cost / static_cast<double>(n));
+    out.solutions = static_cast<int>(distinct_count);
+    if (distinct_count > 1) {
+        out.status = fit_status::ambiguous;
+        fit_result alt;
+        fill_fit(alt, distinct[1]->p, illumination_hz);
+        out.alternative_velocity_mps = alt.velocity_mps;
+        out.alternative_depth_m = alt.depth_m;
+    } else if (distinct_count == 0 || !best->converged) {
+        out.status = fit_status::not_converged;
+    } else if (nearly_singular(best->p)) {
+        // Two solutions about to merge (or just missed by the grid): the data
+        // do not pin the answer down, which is ambiguity too.
+        out.status = fit_status::ambiguous;
+    } else {
+        out.status = fit_status::ok;
+    }
+    return out;
+}
+
+/// The Jacobian, with columns scaled to comparable units (a da, dphi, and
+/// the dw that turns the phase by one radian over the capture), is close to
+/// rank-deficient: singular values more than 1000 apart.
+inline bool nearly_singular(const Eigen::Matrix3d& scaled_normal_matrix) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(scaled_normal_matrix, Eigen::EigenvaluesOnly);
+    const auto& ev = eig.eigenvalues(); // ascending
+    return !(ev[0] > 1e-6 * ev[2]);
+}
+
+} // namespace detail
 
 template <periodic_signal Sensor, periodic_signal Illumination>
 class pixel_fitter {
@@ -163,8 +265,7 @@ class pixel_fitter {
             minima.resize(static_cast<std::size_t>(options_.max_candidates));
 
         // 2. refine each candidate on the full model
-        using solution = candidate;
-        std::vector<solution> found;
+        std::vector<candidate> found;
         for (std::size_t g : minima) {
             double dw = grid_[g];
             if (g > 0 && g + 1 < G) { // parabolic vertex through the three grid points
@@ -184,56 +285,8 @@ class pixel_fitter {
         if (found.empty()) return out;
 
         // 3. which solutions explain the data, and are they distinct?
-        const double sigma2 = options_.noise_sigma * options_.noise_sigma;
-        const double dof = static_cast<double>(n) - 3.0;
-        const double chi2 = dof + 5.0 * std::sqrt(2.0 * std::max(dof, 1.0)) + 5.0;
-        const double accept =
-            options_.model_tolerance * options_.model_tolerance * energy + chi2 * sigma2;
-        std::sort(found.begin(), found.end(),
-                  [](const solution& x, const solution& y) { return x.cost < y.cost; });
-        std::vector<const solution*> distinct;
-        const double w_g = two_pi * full_.model().illumination_hz;
-        const double dw_limit = 2.0 * w_g * options_.max_speed_mps / speed_of_light * (1.0 + 1e-9);
-        const solution* best = nullptr; // the best inside the admissible speed range
-        for (const auto& s : found) {
-            if (std::fabs(s.p.doppler_shift) > dw_limit) continue;
-            if (!best) best = &s;
-            if (s.cost > accept) continue;
-            bool seen = false;
-            for (const solution* d : distinct) {
-                // two refinements that reached the same minimum agree to working precision
-                if (std::fabs(d->p.doppler_shift - s.p.doppler_shift) <=
-                        1e-6 * (1.0 + std::fabs(s.p.doppler_shift)) &&
-                    std::fabs(std::remainder(d->p.phase_ref_rad - s.p.phase_ref_rad, two_pi)) <
-                        1e-6)
-                    seen = true;
-            }
-            if (!seen) distinct.push_back(&s);
-        }
-        if (!best) {
-            out.status = fit_status::not_converged;
-            return out;
-        }
-        fill(out, best->p);
-        out.iterations = best->iterations;
-        out.residual_rms = std::sqrt(best->cost / static_cast<double>(n));
-        out.solutions = static_cast<int>(distinct.size());
-        if (distinct.size() > 1) {
-            out.status = fit_status::ambiguous;
-            fit_result alt;
-            fill(alt, distinct[1]->p);
-            out.alternative_velocity_mps = alt.velocity_mps;
-            out.alternative_depth_m = alt.depth_m;
-        } else if (distinct.empty() || !best->converged) {
-            out.status = fit_status::not_converged;
-        } else if (nearly_singular(best->p)) {
-            // Two solutions about to merge (or just missed by the grid): the data
-            // do not pin the answer down, which is ambiguity too.
-            out.status = fit_status::ambiguous;
-        } else {
-            out.status = fit_status::ok;
-        }
-        return out;
+        return detail::decide_fit(found, n, energy, options_, full_.model().illumination_hz,
+                                  [&](const pixel_parameters& p) { return nearly_singular(p); });
     }
 
   private:
@@ -245,9 +298,6 @@ class pixel_fitter {
         return {m.illumination_hz, m.exposure_s, s, g, m.electrons_per_unit};
     }
 
-    /// The Jacobian, with columns scaled to comparable units (a da, dphi, and
-    /// the dw that turns the phase by one radian over the capture), is close to
-    /// rank-deficient: singular values more than 1000 apart.
     bool nearly_singular(const pixel_parameters& p) const {
         Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
         for (std::size_t j = 0; j < full_.size(); ++j) {
@@ -255,26 +305,13 @@ class pixel_fitter {
             const Eigen::Vector3d row(g[0] * p.amplitude, g[1], g[2] * drift_scale_);
             JtJ.noalias() += row * row.transpose();
         }
+        // the eigenvalues by the iterative solver, as this fit has always used
         const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(JtJ, Eigen::EigenvaluesOnly);
         const auto& ev = eig.eigenvalues(); // ascending
         return !(ev[0] > 1e-6 * ev[2]);
     }
 
-    void fill(fit_result& out, const pixel_parameters& p) const {
-        const double w_g = two_pi * full_.model().illumination_hz;
-        out.amplitude = p.amplitude;
-        out.phase_ref_rad = wrap_phase(p.phase_ref_rad);
-        out.doppler_shift_rad_s = p.doppler_shift;
-        out.velocity_mps = p.doppler_shift * speed_of_light / (2.0 * w_g);
-        out.depth_m = speed_of_light * out.phase_ref_rad / (2.0 * w_g);
-    }
-
-    struct candidate {
-        pixel_parameters p;
-        double cost;
-        int iterations;
-        bool converged;
-    };
+    using candidate = detail::fit_candidate;
 
     /// Levenberg-Marquardt on the full model from a profile seed.
     candidate refine(std::span<const double> y, pixel_parameters p) const {

@@ -187,25 +187,30 @@ inline estimate_sigma quadrature_sigma(const frequency_plan& plan, double h0, do
 /// the curvature cannot see, and near-rank-deficient Jacobians (two solutions
 /// about to merge) make the linearisation fail before C diverges. Evaluated at the
 /// estimate, not the truth, the sigma itself carries a relative error O(sigma / a).
-/// Costs 5 forward-model evaluations per subframe (the model's numerical gradient).
-template <periodic_signal Sensor, periodic_signal Illumination>
-estimate_sigma fit_sigma(const pixel_model<Sensor, Illumination>& model,
-                         const pixel_parameters& estimate, std::span<const double> sigma) {
-    if (sigma.size() != model.size())
+/// Costs 5 forward-model evaluations per subframe (the model's numerical gradient); the
+/// overload for the tables (fast_fit.hpp) costs one table evaluation for all subframes.
+namespace detail {
+
+/// fit_sigma from the Jacobian rows of the model at the estimate; `row(j)`
+/// gives d(A - B of subframe j)/d(a, phi, dw).
+template <class Row>
+estimate_sigma fit_sigma_of_rows(std::size_t n, Row&& row, const pixel_parameters& estimate,
+                                 std::span<const double> sigma, double illumination_hz) {
+    if (sigma.size() != n)
         throw domain_error("fit_sigma: " + std::to_string(sigma.size()) + " noise levels for " +
-                           std::to_string(model.size()) + " subframes");
+                           std::to_string(n) + " subframes");
     for (std::size_t j = 0; j < sigma.size(); ++j)
-        if (!detail::valid_noise_sigma(sigma[j]))
-            detail::throw_bad_noise_sigma("fit_sigma", "subframe " + std::to_string(j), sigma[j]);
+        if (!valid_noise_sigma(sigma[j]))
+            throw_bad_noise_sigma("fit_sigma", "subframe " + std::to_string(j), sigma[j]);
     if (!std::isfinite(estimate.amplitude) || !std::isfinite(estimate.phase_ref_rad) ||
         !std::isfinite(estimate.doppler_shift) || estimate.amplitude == 0.0)
         return {};
     Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero(), JtSJ = Eigen::Matrix3d::Zero();
-    for (std::size_t j = 0; j < model.size(); ++j) {
-        const auto g = model.gradient(j, estimate, model.predict(j, estimate));
-        const Eigen::Vector3d row(g[0], g[1], g[2]);
-        JtJ.noalias() += row * row.transpose();
-        JtSJ.noalias() += (sigma[j] * sigma[j]) * row * row.transpose();
+    for (std::size_t j = 0; j < n; ++j) {
+        const std::array<double, 3> g = row(j);
+        const Eigen::Vector3d r(g[0], g[1], g[2]);
+        JtJ.noalias() += r * r.transpose();
+        JtSJ.noalias() += (sigma[j] * sigma[j]) * r * r.transpose();
     }
     // The columns carry different units (electrons per unit a, per rad, per rad/s):
     // equilibrate so that the rank test is about geometry, not units.
@@ -218,11 +223,22 @@ estimate_sigma fit_sigma(const pixel_model<Sensor, Illumination>& model,
     const Eigen::Matrix3d Ainv = lu.inverse();
     const Eigen::Matrix3d C =
         s.asDiagonal() * (Ainv * (s.asDiagonal() * JtSJ * s.asDiagonal()) * Ainv) * s.asDiagonal();
-    const double per_unit = 2.0 * two_pi * model.model().illumination_hz / speed_of_light;
+    const double per_unit = 2.0 * two_pi * illumination_hz / speed_of_light;
     estimate_sigma out;
     if (C(2, 2) >= 0.0 && std::isfinite(C(2, 2))) out.velocity_mps = std::sqrt(C(2, 2)) / per_unit;
     if (C(1, 1) >= 0.0 && std::isfinite(C(1, 1))) out.depth_m = std::sqrt(C(1, 1)) / per_unit;
     return out;
+}
+
+} // namespace detail
+
+template <periodic_signal Sensor, periodic_signal Illumination>
+estimate_sigma fit_sigma(const pixel_model<Sensor, Illumination>& model,
+                         const pixel_parameters& estimate, std::span<const double> sigma) {
+    return detail::fit_sigma_of_rows(
+        model.size(),
+        [&](std::size_t j) { return model.gradient(j, estimate, model.predict(j, estimate)); },
+        estimate, sigma, model.model().illumination_hz);
 }
 
 } // namespace dtof

@@ -20,6 +20,10 @@ struct reconstruct_options {
     double min_snr = 3.0;
     double max_speed_mps = 150.0; ///< the fit's search range, and the out_of_range limit
     int threads = 0;              ///< 0: std::thread::hardware_concurrency()
+    /// The model fit through the reference implementation (pixel_fitter, the
+    /// forward model at every step) instead of its tables (tabulated_fitter):
+    /// the same decisions, ~100x slower; for checking and timing.
+    bool reference_fit = false;
     /// Fraction done, called on the calling thread only; may be empty.
     std::function<void(double)> progress;
     /// Warp the subframes onto the reference subframe (reference_subframe())

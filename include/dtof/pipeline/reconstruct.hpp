@@ -38,7 +38,7 @@
 #include "../core/capture.hpp"
 #include "../core/error.hpp"
 #include "../denoise/velocity.hpp"
-#include "../estimate/fit.hpp"
+#include "../estimate/fast_fit.hpp"
 #include "../estimate/phase.hpp"
 #include "../estimate/ratio.hpp"
 #include "../estimate/uncertainty.hpp"
@@ -607,13 +607,14 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         std::max(1, options.threads > 0 ? options.threads
                                         : static_cast<int>(std::thread::hardware_concurrency()));
 
-    std::optional<pixel_fitter<harmonic_series, harmonic_series>> fitter;
-    std::optional<pixel_fitter<rig_harmonics, rig_harmonics>> rig_fitter; ///< calibrated rig
+    std::optional<tabulated_fitter<harmonic_series, harmonic_series>> fitter;
+    std::optional<tabulated_fitter<rig_harmonics, rig_harmonics>> rig_fitter; ///< calibrated rig
     if (fitting) {
         fit_options fo;
         fo.max_speed_mps = options.max_speed_mps;
         // measurements are divided by each pixel's sigma, so unit noise fits them all
         fo.noise_sigma = have_noise ? 1.0 : 0.0;
+        fo.tabulated = !options.reference_fit;
         if (out.noise.source == noise_source::unknown)
             out.not_applied.push_back(
                 "the fit's noise test: without a noise model it accepts only solutions that "
@@ -761,8 +762,8 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
                 for (double& v : var)
                     v = std::sqrt(v); // the noise std of each scaled measurement
                 const pixel_parameters at{f.amplitude, f.phase_ref_rad, f.doppler_shift_rad_s};
-                const estimate_sigma sg = rig_fitter ? fit_sigma(rig_fitter->model(), at, var)
-                                                     : fit_sigma(fitter->model(), at, var);
+                const estimate_sigma sg =
+                    rig_fitter ? rig_fitter->sigma(at, var) : fitter->sigma(at, var);
                 out.velocity_sigma_mps.pixels[i] = static_cast<float>(sg.velocity_mps);
                 out.depth_sigma_m.pixels[i] = static_cast<float>(sg.depth_m);
             } else if (out.noise.source == noise_source::exact) {

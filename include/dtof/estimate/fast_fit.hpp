@@ -1,0 +1,404 @@
+#pragma once
+// The per-pixel model fit of fit.hpp at sensor rate: the same unknowns, the
+// same candidates, the same decisions (ok, ambiguous, not converged), with
+// everything that depends only on the plan and the timing computed once.
+//
+// What changes against pixel_fitter (the reference, which stays the
+// definition of the fit and is what this one is tested against):
+//  - the model and its Jacobian come from tables (tabulated_model.hpp), exact
+//    to ~1e-10, with analytic derivatives instead of central differences of the
+//    forward model;
+//  - the residual profile over dw, which finds every candidate, runs on a
+//    coarser grid (the profile is smooth on the scale of the phase drift, 0.02 rad
+//    per step by default) with the orthonormalised basis, so a grid point costs
+//    two dot products;
+//  - a candidate that cannot explain the data is not refined: its profile
+//    minimum, less a bound of what the grid and the harmonics can hide, is
+//    already above the accepted cost. The best candidate is always refined.
+// Where the tables cannot represent the model (tabulated_pixel_model::exact()
+// is false) or a plan has more subframes than the fixed scratch holds, every
+// pixel goes to the reference fit.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "fit.hpp"
+#include "tabulated_model.hpp"
+#include "uncertainty.hpp"
+
+namespace dtof {
+
+template <periodic_signal Sensor, periodic_signal Illumination>
+class tabulated_fitter {
+    using table = tabulated_pixel_model<Sensor, Illumination>;
+
+  public:
+    /// Profile grid step, as the phase drift [rad] one step of dw makes over
+    /// the spread of the subframe times.
+    static constexpr double profile_drift_step = 0.02;
+
+    tabulated_fitter(const measurement_model<Sensor, Illumination>& model,
+                     std::vector<exposure_window> subframes, double reference_time_s,
+                     fit_options options = {})
+        : reference_(model, subframes, reference_time_s, options), options_(options),
+          table_(options.tabulated ? table(reference_.model(), 1.25 * max_shift(model, options) + 1.0)
+                                   : table(reference_.model())) {
+        const std::size_t n = subframes.size();
+        fast_ = options.tabulated && table_.exact() && n <= table::max_subframes;
+        double lo = subframes.front().midpoint_s(), hi = lo;
+        for (const auto& w : subframes) {
+            lo = std::min(lo, w.midpoint_s());
+            hi = std::max(hi, w.midpoint_s());
+        }
+        const double T = model.exposure_s;
+        const double spread =
+            std::max({hi - lo, std::fabs(hi - reference_time_s), std::fabs(lo - reference_time_s)});
+        drift_scale_ = 1.0 / std::max(spread, 0.5 * T);
+        if (!fast_) return;
+        const double dw_max = max_shift(model, options);
+        const double step =
+            std::min(profile_drift_step / std::max(spread, 1e-12), 0.1 * two_pi / T);
+        std::size_t count = static_cast<std::size_t>(std::ceil(2.0 * dw_max / step)) + 1;
+        count = std::clamp<std::size_t>(count, 17, 200'000);
+        count_ = count;
+        padded_ = (count + 3) / 4 * 4;
+        step_ = 2.0 * dw_max / static_cast<double>(count - 1);
+        lo_ = -dw_max;
+        q1_.assign(n * padded_, 0.0);
+        q2_.assign(n * padded_, 0.0);
+        seed_.assign(padded_ * 3, 0.0);
+        // The bound on what the model's other orders (harmonics, DC) add to the
+        // fundamental's residual, per unit of the fitted amplitude, against the
+        // fundamental's weakest direction: rho = max H / (min F - max H).
+        double H = 0.0, F = std::numeric_limits<double>::infinity();
+        std::vector<double> P(n), Q(n);
+        for (std::size_t g = 0; g < count; ++g) {
+            const double dw = grid(g);
+            double pp = 0, pq = 0, qq = 0, other = 0;
+            for (std::size_t j = 0; j < n; ++j) {
+                const auto f = table_.at(j, 1, dw);
+                P[j] = f.c;
+                Q[j] = f.s;
+                pp += P[j] * P[j];
+                pq += P[j] * Q[j];
+                qq += Q[j] * Q[j];
+                double h = 0.0;
+                for (std::size_t k : table_.orders())
+                    if (k != 1) {
+                        const auto o = table_.at(j, k, dw);
+                        h += std::fabs(o.c) + std::fabs(o.s);
+                    }
+                other += h * h;
+            }
+            H = std::max(H, std::sqrt(other));
+            const double tr = pp + qq, det = pp * qq - pq * pq;
+            const double small = 0.5 * (tr - std::sqrt(std::max(tr * tr - 4.0 * det, 0.0)));
+            F = std::min(F, std::sqrt(std::max(small, 0.0)));
+            // Gram-Schmidt: u = P / |P|, v = (Q - (u.Q) u) / |...|
+            const double np = std::sqrt(pp);
+            if (!(np > 0)) continue;
+            const double uq = pq / np;
+            const double nw2 = qq - uq * uq;
+            const double nw = nw2 > 1e-24 * qq ? std::sqrt(nw2) : 0.0;
+            for (std::size_t j = 0; j < n; ++j) {
+                const double u = P[j] / np;
+                q1_[j * padded_ + g] = u;
+                q2_[j * padded_ + g] = nw > 0 ? (Q[j] - uq * u) / nw : 0.0;
+            }
+            // (alpha, beta) in the orthonormal basis -> (zc, zs) = (a cos phi, a sin phi)
+            seed_[3 * g] = 1.0 / np;
+            seed_[3 * g + 1] = uq;
+            seed_[3 * g + 2] = nw > 0 ? 1.0 / nw : 0.0;
+        }
+        harmonic_ratio_ = H == 0.0 ? 0.0
+                          : F > H  ? H / (F - H)
+                                   : std::numeric_limits<double>::infinity();
+    }
+
+    std::size_t subframe_count() const { return reference_.subframe_count(); }
+    /// The model behind the fit; predict() and gradient() are the tables' (the
+    /// forward model's where the fit is not tabulated).
+    const table& model() const { return table_; }
+    /// fit_sigma (uncertainty.hpp) of an estimate of this fit.
+    estimate_sigma sigma(const pixel_parameters& estimate, std::span<const double> noise) const;
+    /// The fit this one reproduces, also what it falls back to.
+    const pixel_fitter<Sensor, Illumination>& reference() const { return reference_; }
+    /// False when every pixel goes to the reference fit (see the top of this file).
+    bool tabulated() const { return fast_; }
+    double grid_step_rad_s() const { return step_; }
+
+    fit_result fit(std::span<const double> y) const {
+        if (!fast_) return reference_.fit(y);
+        const std::size_t n = table_.size();
+        if (y.size() != n)
+            throw domain_error("tabulated_fitter::fit: " + std::to_string(y.size()) +
+                               " measurements for " + std::to_string(n) + " subframes");
+        fit_result out;
+        double energy = 0.0;
+        for (double v : y) {
+            if (!std::isfinite(v)) return out;
+            energy += v * v;
+        }
+        if (energy == 0.0) return out;
+
+        // 1. the residual profile E - |Q^T y|^2, four grid points at a time
+        thread_local std::vector<double> R;
+        R.resize(padded_);
+        for (std::size_t g = 0; g < padded_; g += 4) {
+            double a0 = 0, a1 = 0, a2 = 0, a3 = 0, b0 = 0, b1 = 0, b2 = 0, b3 = 0;
+            for (std::size_t j = 0; j < n; ++j) {
+                const double* u = &q1_[j * padded_ + g];
+                const double* v = &q2_[j * padded_ + g];
+                const double yj = y[j];
+                a0 += u[0] * yj;
+                a1 += u[1] * yj;
+                a2 += u[2] * yj;
+                a3 += u[3] * yj;
+                b0 += v[0] * yj;
+                b1 += v[1] * yj;
+                b2 += v[2] * yj;
+                b3 += v[3] * yj;
+            }
+            R[g] = energy - (a0 * a0 + b0 * b0);
+            R[g + 1] = energy - (a1 * a1 + b1 * b1);
+            R[g + 2] = energy - (a2 * a2 + b2 * b2);
+            R[g + 3] = energy - (a3 * a3 + b3 * b3);
+        }
+        // the local minima, lowest first, at most max_candidates of them
+        constexpr std::size_t max_kept = 16;
+        const std::size_t keep = std::min<std::size_t>(
+            max_kept, static_cast<std::size_t>(std::max(options_.max_candidates, 0)));
+        std::array<std::size_t, max_kept> minima{};
+        std::size_t kept = 0;
+        const std::size_t G = count_;
+        for (std::size_t g = 0; g < G && keep > 0; ++g) {
+            const bool left = g == 0 || R[g] < R[g - 1];
+            const bool right = g + 1 == G || R[g] <= R[g + 1];
+            if (!(left && right)) continue;
+            if (kept == keep && !(R[g] < R[minima[kept - 1]])) continue;
+            std::size_t at = kept < keep ? kept++ : kept - 1;
+            while (at > 0 && R[g] < R[minima[at - 1]]) {
+                minima[at] = minima[at - 1];
+                --at;
+            }
+            minima[at] = g;
+        }
+
+        // 2. refine the candidates that can explain the data
+        const double accept = detail::accepted_cost(n, energy, options_);
+        const double reach =
+            std::sqrt(accept) + harmonic_ratio_ * (std::sqrt(energy) + std::sqrt(accept));
+        const double can_explain = reach * reach;
+        const double w_g = two_pi * table_.model().illumination_hz;
+        const double dw_limit = 2.0 * w_g * options_.max_speed_mps / speed_of_light * (1.0 + 1e-9);
+        std::array<detail::fit_candidate, max_kept> found;
+        std::size_t found_count = 0;
+        bool have_best = false;
+        for (std::size_t c = 0; c < kept; ++c) {
+            const std::size_t g = minima[c];
+            double dw = grid(g);
+            double lowest = R[g];
+            if (g > 0 && g + 1 < G) { // parabolic vertex through the three grid points
+                const double d = R[g - 1] - 2 * R[g] + R[g + 1];
+                if (d > 0) {
+                    dw += 0.5 * step_ * (R[g - 1] - R[g + 1]) / d;
+                    // what the basin may hide below its grid points: the vertex, less the
+                    // second difference (a cubic term the parabola does not see)
+                    const double e = R[g - 1] - R[g + 1];
+                    lowest = R[g] - e * e / (8.0 * d) - d;
+                } else {
+                    lowest = -std::numeric_limits<double>::infinity();
+                }
+            } else {
+                lowest = -std::numeric_limits<double>::infinity();
+            }
+            if (have_best && lowest > can_explain) continue;
+            double alpha = 0, beta = 0;
+            for (std::size_t j = 0; j < n; ++j) {
+                alpha += q1_[j * padded_ + g] * y[j];
+                beta += q2_[j * padded_ + g] * y[j];
+            }
+            const double zs = beta * seed_[3 * g + 2];
+            const double zc = (alpha - seed_[3 * g + 1] * zs) * seed_[3 * g];
+            pixel_parameters p{std::hypot(zc, zs), std::atan2(zs, zc), dw};
+            if (!(p.amplitude > 0)) continue;
+            found[found_count] = refine(y, p);
+            if (std::fabs(found[found_count].p.doppler_shift) <= dw_limit) have_best = true;
+            ++found_count;
+        }
+        if (found_count == 0) return out;
+
+        // 3. the reference's decision
+        return detail::decide_fit(std::span<detail::fit_candidate>(found.data(), found_count), n,
+                                  energy, options_, table_.model().illumination_hz,
+                                  [&](const pixel_parameters& p) { return nearly_singular(p); });
+    }
+
+  private:
+    static double max_shift(const measurement_model<Sensor, Illumination>& model,
+                            const fit_options& options) {
+        return 2.0 * two_pi * model.illumination_hz * options.max_speed_mps / speed_of_light;
+    }
+    double grid(std::size_t g) const { return lo_ + step_ * static_cast<double>(g); }
+
+    bool nearly_singular(const pixel_parameters& p) const {
+        std::array<double, table::max_subframes> v;
+        std::array<double, 3 * table::max_subframes> J;
+        if (!table_.covers(p.doppler_shift)) return true;
+        table_.evaluate(p, v.data(), J.data());
+        Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
+        for (std::size_t j = 0; j < table_.size(); ++j) {
+            const Eigen::Vector3d row(J[3 * j] * p.amplitude, J[3 * j + 1],
+                                      J[3 * j + 2] * drift_scale_);
+            JtJ.noalias() += row * row.transpose();
+        }
+        return detail::nearly_singular(JtJ);
+    }
+
+    /// Solves (A + lambda diag(A)) d = b for a symmetric 3 x 3 A by Cholesky;
+    /// false where the damped matrix is not positive definite.
+    static bool solve3(const std::array<double, 6>& A, double lambda, const std::array<double, 3>& b,
+                       std::array<double, 3>& d) {
+        const double a00 = A[0] * (1 + lambda), a11 = A[3] * (1 + lambda), a22 = A[5] * (1 + lambda);
+        const double l00 = std::sqrt(a00);
+        if (!(l00 > 0)) return false;
+        const double l10 = A[1] / l00, l20 = A[2] / l00;
+        const double s11 = a11 - l10 * l10;
+        if (!(s11 > 0)) return false;
+        const double l11 = std::sqrt(s11);
+        const double l21 = (A[4] - l20 * l10) / l11;
+        const double s22 = a22 - l20 * l20 - l21 * l21;
+        if (!(s22 > 0)) return false;
+        const double l22 = std::sqrt(s22);
+        const double z0 = b[0] / l00, z1 = (b[1] - l10 * z0) / l11,
+                     z2 = (b[2] - l20 * z0 - l21 * z1) / l22;
+        d[2] = z2 / l22;
+        d[1] = (z1 - l21 * d[2]) / l11;
+        d[0] = (z0 - l10 * d[1] - l20 * d[2]) / l00;
+        return std::isfinite(d[0]) && std::isfinite(d[1]) && std::isfinite(d[2]);
+    }
+
+    /// Gauss-Newton on the tabulated model from a profile seed, damped
+    /// (Levenberg-Marquardt) only when a step does not lower the cost. It stops
+    /// when a step is below 1e-9 relative: convergence is quadratic, so what is
+    /// left is far below the 1e-6 at which the decision compares solutions, and
+    /// below the tables' own accuracy. A step that leaves the tables is not taken.
+    detail::fit_candidate refine(std::span<const double> y, pixel_parameters p) const {
+        const std::size_t n = table_.size();
+        std::array<double, table::max_subframes> buffers[2];        // the first n filled
+        std::array<double, 3 * table::max_subframes> jacobians[2]; // by evaluate()
+        int current = 0;
+        auto evaluate = [&](const pixel_parameters& q, int k) {
+            table_.evaluate(q, buffers[k].data(), jacobians[k].data());
+            double c = 0;
+            for (std::size_t j = 0; j < n; ++j) {
+                const double e = y[j] - buffers[k][j];
+                c += e * e;
+            }
+            return c;
+        };
+        if (!table_.covers(p.doppler_shift))
+            return {p, std::numeric_limits<double>::infinity(), 0, false};
+        double cost = evaluate(p, current);
+        double lambda = 1e-3;
+        int it = 0;
+        bool converged = false;
+        for (; it < options_.max_iterations && !converged; ++it) {
+            std::array<double, 6> A{}; // JtJ: 00 01 02 11 12 22
+            std::array<double, 3> b{}; // Jt e
+            const double* J = jacobians[current].data();
+            const double* pred = buffers[current].data();
+            for (std::size_t j = 0; j < n; ++j) {
+                const double g0 = J[3 * j], g1 = J[3 * j + 1], g2 = J[3 * j + 2];
+                const double e = y[j] - pred[j];
+                A[0] += g0 * g0;
+                A[1] += g0 * g1;
+                A[2] += g0 * g2;
+                A[3] += g1 * g1;
+                A[4] += g1 * g2;
+                A[5] += g2 * g2;
+                b[0] += g0 * e;
+                b[1] += g1 * e;
+                b[2] += g2 * e;
+            }
+            bool improved = false;
+            for (int tries = 0; tries < 16 && !improved; ++tries) {
+                std::array<double, 3> d{};
+                const bool solved = solve3(A, lambda, b, d);
+                const pixel_parameters q{p.amplitude + d[0], p.phase_ref_rad + d[1],
+                                         p.doppler_shift + d[2]};
+                const bool small = solved && std::fabs(d[0]) <= 1e-8 * std::fabs(p.amplitude) &&
+                                   std::fabs(d[1]) <= 1e-8 &&
+                                   std::fabs(d[2]) <= 1e-8 * (1.0 + std::fabs(p.doppler_shift));
+                if (!solved || !table_.covers(q.doppler_shift)) {
+                    lambda *= 10;
+                    continue;
+                }
+                const double c = evaluate(q, 1 - current);
+                if (c <= cost) {
+                    converged = small || cost - c <= 1e-14 * cost || c == 0.0;
+                    p = q;
+                    cost = c;
+                    current = 1 - current;
+                    lambda = std::max(lambda * 0.2, 1e-12);
+                    improved = true;
+                } else if (small) {
+                    converged = true; // at the rounding floor: the step only adds noise
+                    break;
+                } else {
+                    lambda *= 10;
+                }
+            }
+            if (!improved) converged = true; // no step lowers the cost
+        }
+        if (p.amplitude < 0) {
+            p.amplitude = -p.amplitude;
+            p.phase_ref_rad += pi;
+        }
+        return {p, cost, it, converged};
+    }
+
+    pixel_fitter<Sensor, Illumination> reference_;
+    fit_options options_;
+    table table_;
+    bool fast_ = false;
+    double drift_scale_ = 1.0;
+    std::size_t count_ = 0, padded_ = 0;
+    double step_ = 0.0, lo_ = 0.0;
+    double harmonic_ratio_ = 0.0;
+    std::vector<double> q1_, q2_; ///< [subframe][grid point] orthonormal basis of the fundamental
+    std::vector<double> seed_;    ///< per grid point: 1/|P|, u.Q, 1/|w| (back to a cos, a sin)
+};
+
+template <periodic_signal Sensor, periodic_signal Illumination>
+estimate_sigma tabulated_fitter<Sensor, Illumination>::sigma(const pixel_parameters& estimate,
+                                                             std::span<const double> noise) const {
+    return fit_sigma(table_, estimate, noise);
+}
+
+/// fit_sigma (uncertainty.hpp) on the tables: one evaluation for every
+/// subframe's Jacobian row, analytic in phi and dw.
+template <periodic_signal Sensor, periodic_signal Illumination>
+estimate_sigma fit_sigma(const tabulated_pixel_model<Sensor, Illumination>& model,
+                         const pixel_parameters& estimate, std::span<const double> sigma) {
+    using table = tabulated_pixel_model<Sensor, Illumination>;
+    if (!model.exact() || model.size() > table::max_subframes ||
+        !model.covers(estimate.doppler_shift) || !std::isfinite(estimate.amplitude) ||
+        !std::isfinite(estimate.phase_ref_rad))
+        return fit_sigma(model.forward(), estimate, sigma);
+    std::array<double, table::max_subframes> v;
+    std::array<double, 3 * table::max_subframes> J;
+    model.evaluate(estimate, v.data(), J.data());
+    return detail::fit_sigma_of_rows(
+        model.size(),
+        [&](std::size_t j) { return std::array<double, 3>{J[3 * j], J[3 * j + 1], J[3 * j + 2]}; },
+        estimate, sigma, model.model().illumination_hz);
+}
+
+} // namespace dtof
