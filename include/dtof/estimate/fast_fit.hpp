@@ -8,10 +8,11 @@
 //  - the model and its Jacobian come from tables (tabulated_model.hpp), exact
 //    to ~1e-10, with analytic derivatives instead of central differences of the
 //    forward model;
-//  - the residual profile over dw, which finds every candidate, runs on a
-//    coarser grid (the profile is smooth on the scale of the phase drift, 0.02 rad
-//    per step by default) with the orthonormalised basis, so a grid point costs
-//    two dot products;
+//  - the residual profile over dw, which finds every candidate, runs on a grid
+//    five times coarser (the profile is smooth on the scale of the phase drift:
+//    0.02 rad per step), and only around its minima on the reference's grid, so
+//    that two minima closer than a coarse step are still told apart; with the
+//    orthonormalised basis a grid point costs two dot products;
 //  - a candidate that cannot explain the data is not refined: its profile
 //    minimum, less a bound of what the grid and the harmonics can hide, is
 //    already above the accepted cost. The best candidate is always refined.
@@ -39,16 +40,17 @@ class tabulated_fitter {
     using table = tabulated_pixel_model<Sensor, Illumination>;
 
   public:
-    /// Profile grid step, as the phase drift [rad] one step of dw makes over
-    /// the spread of the subframe times.
-    static constexpr double profile_drift_step = 0.02;
+    /// The coarse profile's step, as the phase drift [rad] one step of dw
+    /// makes over the spread of the subframe times (the reference's grid: 0.004).
+    static constexpr double coarse_drift_step = 0.02;
 
     tabulated_fitter(const measurement_model<Sensor, Illumination>& model,
                      std::vector<exposure_window> subframes, double reference_time_s,
                      fit_options options = {})
         : reference_(model, subframes, reference_time_s, options), options_(options),
-          table_(options.tabulated ? table(reference_.model(), 1.25 * max_shift(model, options) + 1.0)
-                                   : table(reference_.model())) {
+          table_(options.tabulated
+                     ? table(reference_.model(), 1.25 * max_shift(model, options) + 1.0)
+                     : table(reference_.model())) {
         const std::size_t n = subframes.size();
         fast_ = options.tabulated && table_.exact() && n <= table::max_subframes;
         double lo = subframes.front().midpoint_s(), hi = lo;
@@ -61,18 +63,14 @@ class tabulated_fitter {
             std::max({hi - lo, std::fabs(hi - reference_time_s), std::fabs(lo - reference_time_s)});
         drift_scale_ = 1.0 / std::max(spread, 0.5 * T);
         if (!fast_) return;
+        // the fine grid: the reference's, point for point
         const double dw_max = max_shift(model, options);
-        const double step =
-            std::min(profile_drift_step / std::max(spread, 1e-12), 0.1 * two_pi / T);
-        std::size_t count = static_cast<std::size_t>(std::ceil(2.0 * dw_max / step)) + 1;
-        count = std::clamp<std::size_t>(count, 17, 200'000);
+        const std::size_t count = reference_.grid_size();
         count_ = count;
-        padded_ = (count + 3) / 4 * 4;
         step_ = 2.0 * dw_max / static_cast<double>(count - 1);
         lo_ = -dw_max;
-        q1_.assign(n * padded_, 0.0);
-        q2_.assign(n * padded_, 0.0);
-        seed_.assign(padded_ * 3, 0.0);
+        fine_.assign(count * n * 2, 0.0);
+        seed_.assign(count * 3, 0.0);
         // The bound on what the model's other orders (harmonics, DC) add to the
         // fundamental's residual, per unit of the fitted amplitude, against the
         // fundamental's weakest direction: rho = max H / (min F - max H).
@@ -108,8 +106,8 @@ class tabulated_fitter {
             const double nw = nw2 > 1e-24 * qq ? std::sqrt(nw2) : 0.0;
             for (std::size_t j = 0; j < n; ++j) {
                 const double u = P[j] / np;
-                q1_[j * padded_ + g] = u;
-                q2_[j * padded_ + g] = nw > 0 ? (Q[j] - uq * u) / nw : 0.0;
+                fine_[(g * n + j) * 2] = u;
+                fine_[(g * n + j) * 2 + 1] = nw > 0 ? (Q[j] - uq * u) / nw : 0.0;
             }
             // (alpha, beta) in the orthonormal basis -> (zc, zs) = (a cos phi, a sin phi)
             seed_[3 * g] = 1.0 / np;
@@ -119,6 +117,21 @@ class tabulated_fitter {
         harmonic_ratio_ = H == 0.0 ? 0.0
                           : F > H  ? H / (F - H)
                                    : std::numeric_limits<double>::infinity();
+        // the coarse grid: every stride-th fine point and the last, [subframe][point]
+        const double coarse_step =
+            std::min(coarse_drift_step / std::max(spread, 1e-12), 0.1 * two_pi / T);
+        stride_ = std::max<std::size_t>(1, static_cast<std::size_t>(coarse_step / step_));
+        coarse_count_ = (count - 1) / stride_ + 1;
+        if ((coarse_count_ - 1) * stride_ != count - 1) ++coarse_count_;
+        padded_ = (coarse_count_ + 3) / 4 * 4;
+        coarse_.assign(n * 2 * padded_, 0.0);
+        for (std::size_t c = 0; c < coarse_count_; ++c) {
+            const std::size_t g = fine_index(c);
+            for (std::size_t j = 0; j < n; ++j) {
+                coarse_[(2 * j) * padded_ + c] = fine_[(g * n + j) * 2];
+                coarse_[(2 * j + 1) * padded_ + c] = fine_[(g * n + j) * 2 + 1];
+            }
+        }
     }
 
     std::size_t subframe_count() const { return reference_.subframe_count(); }
@@ -131,7 +144,6 @@ class tabulated_fitter {
     const pixel_fitter<Sensor, Illumination>& reference() const { return reference_; }
     /// False when every pixel goes to the reference fit (see the top of this file).
     bool tabulated() const { return fast_; }
-    double grid_step_rad_s() const { return step_; }
 
     fit_result fit(std::span<const double> y) const {
         if (!fast_) return reference_.fit(y);
@@ -147,14 +159,14 @@ class tabulated_fitter {
         }
         if (energy == 0.0) return out;
 
-        // 1. the residual profile E - |Q^T y|^2, four grid points at a time
-        thread_local std::vector<double> R;
-        R.resize(padded_);
-        for (std::size_t g = 0; g < padded_; g += 4) {
+        // 1. the coarse residual profile E - |Q^T y|^2, four points at a time
+        thread_local std::vector<double> Rc;
+        Rc.resize(padded_);
+        for (std::size_t c = 0; c < padded_; c += 4) {
             double a0 = 0, a1 = 0, a2 = 0, a3 = 0, b0 = 0, b1 = 0, b2 = 0, b3 = 0;
             for (std::size_t j = 0; j < n; ++j) {
-                const double* u = &q1_[j * padded_ + g];
-                const double* v = &q2_[j * padded_ + g];
+                const double* u = &coarse_[(2 * j) * padded_ + c];
+                const double* v = &coarse_[(2 * j + 1) * padded_ + c];
                 const double yj = y[j];
                 a0 += u[0] * yj;
                 a1 += u[1] * yj;
@@ -165,32 +177,62 @@ class tabulated_fitter {
                 b2 += v[2] * yj;
                 b3 += v[3] * yj;
             }
-            R[g] = energy - (a0 * a0 + b0 * b0);
-            R[g + 1] = energy - (a1 * a1 + b1 * b1);
-            R[g + 2] = energy - (a2 * a2 + b2 * b2);
-            R[g + 3] = energy - (a3 * a3 + b3 * b3);
+            Rc[c] = energy - (a0 * a0 + b0 * b0);
+            Rc[c + 1] = energy - (a1 * a1 + b1 * b1);
+            Rc[c + 2] = energy - (a2 * a2 + b2 * b2);
+            Rc[c + 3] = energy - (a3 * a3 + b3 * b3);
         }
-        // the local minima, lowest first, at most max_candidates of them
+        // 2. around every coarse minimum, the fine grid two coarse steps either
+        // side: the minima of the reference's profile there, with their neighbours
         constexpr std::size_t max_kept = 16;
         const std::size_t keep = std::min<std::size_t>(
             max_kept, static_cast<std::size_t>(std::max(options_.max_candidates, 0)));
-        std::array<std::size_t, max_kept> minima{};
+        struct minimum {
+            std::size_t g;
+            double left, at, right; ///< fine R at g - 1, g, g + 1 (at the ends: at)
+        };
+        std::array<minimum, max_kept> minima;
         std::size_t kept = 0;
-        const std::size_t G = count_;
-        for (std::size_t g = 0; g < G && keep > 0; ++g) {
-            const bool left = g == 0 || R[g] < R[g - 1];
-            const bool right = g + 1 == G || R[g] <= R[g + 1];
-            if (!(left && right)) continue;
-            if (kept == keep && !(R[g] < R[minima[kept - 1]])) continue;
-            std::size_t at = kept < keep ? kept++ : kept - 1;
-            while (at > 0 && R[g] < R[minima[at - 1]]) {
-                minima[at] = minima[at - 1];
-                --at;
+        const std::size_t G = count_, C = coarse_count_;
+        std::size_t scanned_to = 0; // fine points below this are done
+        auto fine_R = [&](std::size_t g) {
+            const double* q = &fine_[g * n * 2];
+            double a = 0, b = 0;
+            for (std::size_t j = 0; j < n; ++j) {
+                a += q[2 * j] * y[j];
+                b += q[2 * j + 1] * y[j];
             }
-            minima[at] = g;
+            return energy - (a * a + b * b);
+        };
+        for (std::size_t c = 0; c < C && keep > 0; ++c) {
+            const bool left = c == 0 || Rc[c] < Rc[c - 1];
+            const bool right = c + 1 == C || Rc[c] <= Rc[c + 1];
+            if (!(left && right)) continue;
+            std::size_t first = fine_index(c >= 2 ? c - 2 : 0);
+            const std::size_t last = fine_index(std::min(c + 2, C - 1));
+            first = std::max(first, scanned_to);
+            if (first > last) continue;
+            scanned_to = last + 1;
+            double previous = first > 0 ? fine_R(first - 1) : 0.0;
+            double here = fine_R(first);
+            for (std::size_t g = first; g <= last; ++g) {
+                const double next = g + 1 < G ? fine_R(g + 1) : 0.0;
+                const bool l = g == 0 || here < previous;
+                const bool r = g + 1 == G || here <= next;
+                if (l && r && (kept < keep || here < minima[kept - 1].at)) {
+                    std::size_t at = kept < keep ? kept++ : kept - 1;
+                    while (at > 0 && here < minima[at - 1].at) {
+                        minima[at] = minima[at - 1];
+                        --at;
+                    }
+                    minima[at] = {g, g > 0 ? previous : here, here, g + 1 < G ? next : here};
+                }
+                previous = here;
+                here = next;
+            }
         }
 
-        // 2. refine the candidates that can explain the data
+        // 3. refine the candidates that can explain the data
         const double accept = detail::accepted_cost(n, energy, options_);
         const double reach =
             std::sqrt(accept) + harmonic_ratio_ * (std::sqrt(energy) + std::sqrt(accept));
@@ -200,29 +242,27 @@ class tabulated_fitter {
         std::array<detail::fit_candidate, max_kept> found;
         std::size_t found_count = 0;
         bool have_best = false;
-        for (std::size_t c = 0; c < kept; ++c) {
-            const std::size_t g = minima[c];
+        for (std::size_t k = 0; k < kept; ++k) {
+            const minimum& m = minima[k];
+            const std::size_t g = m.g;
             double dw = grid(g);
-            double lowest = R[g];
+            // what the basin may hide below its grid points: the parabola's vertex,
+            // less its second difference (a cubic term the parabola does not see)
+            double lowest = -std::numeric_limits<double>::infinity();
             if (g > 0 && g + 1 < G) { // parabolic vertex through the three grid points
-                const double d = R[g - 1] - 2 * R[g] + R[g + 1];
+                const double d = m.left - 2 * m.at + m.right;
                 if (d > 0) {
-                    dw += 0.5 * step_ * (R[g - 1] - R[g + 1]) / d;
-                    // what the basin may hide below its grid points: the vertex, less the
-                    // second difference (a cubic term the parabola does not see)
-                    const double e = R[g - 1] - R[g + 1];
-                    lowest = R[g] - e * e / (8.0 * d) - d;
-                } else {
-                    lowest = -std::numeric_limits<double>::infinity();
+                    dw += 0.5 * step_ * (m.left - m.right) / d;
+                    const double e = m.left - m.right;
+                    lowest = m.at - e * e / (8.0 * d) - d;
                 }
-            } else {
-                lowest = -std::numeric_limits<double>::infinity();
             }
             if (have_best && lowest > can_explain) continue;
+            const double* q = &fine_[g * n * 2];
             double alpha = 0, beta = 0;
             for (std::size_t j = 0; j < n; ++j) {
-                alpha += q1_[j * padded_ + g] * y[j];
-                beta += q2_[j * padded_ + g] * y[j];
+                alpha += q[2 * j] * y[j];
+                beta += q[2 * j + 1] * y[j];
             }
             const double zs = beta * seed_[3 * g + 2];
             const double zc = (alpha - seed_[3 * g + 1] * zs) * seed_[3 * g];
@@ -234,7 +274,7 @@ class tabulated_fitter {
         }
         if (found_count == 0) return out;
 
-        // 3. the reference's decision
+        // 4. the reference's decision
         return detail::decide_fit(std::span<detail::fit_candidate>(found.data(), found_count), n,
                                   energy, options_, table_.model().illumination_hz,
                                   [&](const pixel_parameters& p) { return nearly_singular(p); });
@@ -246,6 +286,7 @@ class tabulated_fitter {
         return 2.0 * two_pi * model.illumination_hz * options.max_speed_mps / speed_of_light;
     }
     double grid(std::size_t g) const { return lo_ + step_ * static_cast<double>(g); }
+    std::size_t fine_index(std::size_t c) const { return std::min(c * stride_, count_ - 1); }
 
     bool nearly_singular(const pixel_parameters& p) const {
         std::array<double, table::max_subframes> v;
@@ -263,9 +304,10 @@ class tabulated_fitter {
 
     /// Solves (A + lambda diag(A)) d = b for a symmetric 3 x 3 A by Cholesky;
     /// false where the damped matrix is not positive definite.
-    static bool solve3(const std::array<double, 6>& A, double lambda, const std::array<double, 3>& b,
-                       std::array<double, 3>& d) {
-        const double a00 = A[0] * (1 + lambda), a11 = A[3] * (1 + lambda), a22 = A[5] * (1 + lambda);
+    static bool solve3(const std::array<double, 6>& A, double lambda,
+                       const std::array<double, 3>& b, std::array<double, 3>& d) {
+        const double a00 = A[0] * (1 + lambda), a11 = A[3] * (1 + lambda),
+                     a22 = A[5] * (1 + lambda);
         const double l00 = std::sqrt(a00);
         if (!(l00 > 0)) return false;
         const double l10 = A[1] / l00, l20 = A[2] / l00;
@@ -284,14 +326,14 @@ class tabulated_fitter {
         return std::isfinite(d[0]) && std::isfinite(d[1]) && std::isfinite(d[2]);
     }
 
-    /// Gauss-Newton on the tabulated model from a profile seed, damped
-    /// (Levenberg-Marquardt) only when a step does not lower the cost. It stops
-    /// when a step is below 1e-9 relative: convergence is quadratic, so what is
-    /// left is far below the 1e-6 at which the decision compares solutions, and
-    /// below the tables' own accuracy. A step that leaves the tables is not taken.
+    /// Levenberg-Marquardt on the tables from a profile seed, with the
+    /// reference's damping and stopping rules. A step below the stopping
+    /// threshold that does not lower the cost ends it at once (the reference
+    /// first tries 16 dampings, to the same end); a step that leaves the tables
+    /// is not taken.
     detail::fit_candidate refine(std::span<const double> y, pixel_parameters p) const {
         const std::size_t n = table_.size();
-        std::array<double, table::max_subframes> buffers[2];        // the first n filled
+        std::array<double, table::max_subframes> buffers[2];       // the first n filled
         std::array<double, 3 * table::max_subframes> jacobians[2]; // by evaluate()
         int current = 0;
         auto evaluate = [&](const pixel_parameters& q, int k) {
@@ -333,9 +375,9 @@ class tabulated_fitter {
                 const bool solved = solve3(A, lambda, b, d);
                 const pixel_parameters q{p.amplitude + d[0], p.phase_ref_rad + d[1],
                                          p.doppler_shift + d[2]};
-                const bool small = solved && std::fabs(d[0]) <= 1e-8 * std::fabs(p.amplitude) &&
-                                   std::fabs(d[1]) <= 1e-8 &&
-                                   std::fabs(d[2]) <= 1e-8 * (1.0 + std::fabs(p.doppler_shift));
+                const bool small = solved && std::fabs(d[0]) <= 1e-13 * std::fabs(p.amplitude) &&
+                                   std::fabs(d[1]) <= 1e-13 &&
+                                   std::fabs(d[2]) <= 1e-11 * (1.0 + std::fabs(p.doppler_shift));
                 if (!solved || !table_.covers(q.doppler_shift)) {
                     lambda *= 10;
                     continue;
@@ -369,11 +411,13 @@ class tabulated_fitter {
     table table_;
     bool fast_ = false;
     double drift_scale_ = 1.0;
-    std::size_t count_ = 0, padded_ = 0;
+    std::size_t count_ = 0, stride_ = 1, coarse_count_ = 0, padded_ = 0;
     double step_ = 0.0, lo_ = 0.0;
     double harmonic_ratio_ = 0.0;
-    std::vector<double> q1_, q2_; ///< [subframe][grid point] orthonormal basis of the fundamental
-    std::vector<double> seed_;    ///< per grid point: 1/|P|, u.Q, 1/|w| (back to a cos, a sin)
+    /// per fine grid point and subframe: the orthonormal basis (u, v) of the fundamental
+    std::vector<double> fine_;
+    std::vector<double> coarse_; ///< [subframe][u, v][coarse point], padded to 4
+    std::vector<double> seed_;   ///< per fine point: 1/|P|, u.Q, 1/|w| (back to a cos, a sin)
 };
 
 template <periodic_signal Sensor, periodic_signal Illumination>
@@ -397,7 +441,9 @@ estimate_sigma fit_sigma(const tabulated_pixel_model<Sensor, Illumination>& mode
     model.evaluate(estimate, v.data(), J.data());
     return detail::fit_sigma_of_rows(
         model.size(),
-        [&](std::size_t j) { return std::array<double, 3>{J[3 * j], J[3 * j + 1], J[3 * j + 2]}; },
+        [&](std::size_t j) {
+            return std::array<double, 3>{J[3 * j], J[3 * j + 1], J[3 * j + 2]};
+        },
         estimate, sigma, model.model().illumination_hz);
 }
 

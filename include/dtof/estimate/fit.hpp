@@ -221,6 +221,8 @@ class pixel_fitter {
     std::size_t subframe_count() const { return full_.size(); }
     const pixel_model<Sensor, Illumination>& model() const { return full_; }
     double grid_step_rad_s() const { return step_; }
+    /// Points of the dw grid the residual is profiled on.
+    std::size_t grid_size() const { return grid_.size(); }
 
     fit_result fit(std::span<const double> measurements) const {
         const std::size_t n = full_.size();

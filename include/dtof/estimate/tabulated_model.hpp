@@ -50,8 +50,8 @@ class tabulated_pixel_model {
         // the longest lever arm of dw on any phase: any instant of any window from t_ref
         double tau = 0.5 * T;
         for (const auto& w : exact.subframes())
-            tau = std::max({tau, std::fabs(w.start_s - t_ref),
-                            std::fabs(w.start_s + w.exposure_s - t_ref)});
+            tau = std::max(
+                {tau, std::fabs(w.start_s - t_ref), std::fabs(w.start_s + w.exposure_s - t_ref)});
         const double harmonics = static_cast<double>(std::max<std::size_t>(orders_ - 1, 1));
         // Hermite error ~ (h tau n)^4 / 384 of the signal: 0.01 rad per node keeps it ~3e-11
         double h = 0.01 / (harmonics * tau);
@@ -208,9 +208,9 @@ class tabulated_pixel_model {
 
   private:
     struct locator {
-        std::size_t g;               ///< left node
-        double h00, h10, h01, h11;   ///< Hermite basis (the slope terms times the step)
-        double d00, d10, d01, d11;   ///< its derivative per unit dw
+        std::size_t g;             ///< left node
+        double h00, h10, h01, h11; ///< Hermite basis (the slope terms times the step)
+        double d00, d10, d01, d11; ///< its derivative per unit dw
     };
     double node(std::size_t g) const { return lo_ + step_ * static_cast<double>(g); }
     locator locate(double dw) const {
