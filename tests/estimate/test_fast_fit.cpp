@@ -70,15 +70,18 @@ const std::vector<exposure_window> paper_sequential{
     {fh, 0, 0, T}, {fg, 0, 3e-3, T}, {fg, pi / 2, 6e-3, T}};
 const std::vector<exposure_window> quadrature_sequential{
     {fh, 0, 0, T}, {fh, pi / 2, 3e-3, T}, {fg, 0, 6e-3, T}, {fg, pi / 2, 9e-3, T}};
-} // namespace
-
-TEST_CASE("the tables reproduce the forward model and its gradient between their nodes") {
+/// Known, unequal harmonics on both sides (test_fit.cpp's model).
+measurement_model<harmonic_signal<3>, harmonic_signal<5>> harmonic_model() {
     auto sensor = square_wave<3>();
     sensor.coefficients[2] = {0.12, 0.3};
     auto light = triangle_wave<5>(1.0);
     light.coefficients[1] = {0.05, -0.7};
-    const measurement_model<harmonic_signal<3>, harmonic_signal<5>> model{fg, T, sensor, light,
-                                                                          electrons};
+    return {fg, T, sensor, light, electrons};
+}
+} // namespace
+
+TEST_CASE("the tables reproduce the forward model and its gradient between their nodes") {
+    const auto model = harmonic_model();
     const pixel_model exact(model, quadrature_sequential, 4.5e-3);
     const double dw_max = 2.0 * two_pi * fg * 120.0 / speed_of_light;
     const tabulated_pixel_model table(exact, dw_max);
@@ -146,12 +149,7 @@ TEST_CASE("tabulated fit: the reference's decisions on random pixels, ambiguous 
 }
 
 TEST_CASE("tabulated fit with known harmonics: the reference's decisions and values") {
-    auto sensor = square_wave<3>();
-    sensor.coefficients[2] = {0.12, 0.3};
-    auto light = triangle_wave<5>(1.0);
-    light.coefficients[1] = {0.05, -0.7};
-    const measurement_model<harmonic_signal<3>, harmonic_signal<5>> model{fg, T, sensor, light,
-                                                                          electrons};
+    const auto model = harmonic_model();
     for (double noise : {0.0, 300.0}) {
         CAPTURE(noise);
         const auto a = compare(model, quadrature_sequential, 4.5e-3, 120.0, noise, 400, 6);
