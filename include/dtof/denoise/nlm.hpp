@@ -19,27 +19,33 @@
 // other pixel shares), so corners would not be denoised at all; the centre
 // term only asks "same object?" and leaves the pattern to the velocity patches.
 //
-// The patch sums for each search offset come from an integral image, so the
-// cost is O(pixels x search window) whatever the patch size (Darbon et al.
-// 2008). The result carries its variance sigma^2 sum_q s^2 w_q / (sum_q s w_q)^2
-// (the similarities taken as fixed), which a following pass uses as its
-// guide variance.
+// The patch sums for each search offset are separable box sums over the
+// pair terms, a few rows at a time, so the cost is O(pixels x search window
+// x (2 r + 1)) with every loop a plain row loop the compiler vectorizes. The
+// result carries its variance sigma^2 sum_q s^2 w_q / (sum_q s w_q)^2 (the
+// similarities taken as fixed), which a following pass uses as its guide
+// variance. The means are accumulated as offsets from the pixel's own value
+// (out_p = x_p + sum_q s w_q (x_q - x_p) / sum_q s w_q): the same mean, but
+// in single precision a constant field stays exactly constant.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
+#include "../align/row_loop.hpp"
 #include "../core/view.hpp"
 
 namespace dtof::detail {
 
-/// A w x h map of doubles with what a pass needs about each pixel; the size
-/// is that of `value` (the other maps are empty or of the same size).
+/// A w x h map with what a pass needs about each pixel; the size is that of
+/// `value` (the other maps are empty or of the same size).
 struct nlm_plane {
-    image_buffer<double> value;    ///< x (data) or g (guide)
-    image_buffer<double> variance; ///< absolute variance; only read for guides
-    image_buffer<double> weight;   ///< inverse-variance weight of data; 0 = unusable
+    image_buffer<float> value;    ///< x (data) or g (guide)
+    image_buffer<float> variance; ///< absolute variance; only read for guides
+    image_buffer<float> weight;   ///< inverse-variance weight of data; 0 = unusable
     int width() const { return value.width; }
     int height() const { return value.height; }
     std::size_t size() const { return value.pixel_count(); }
@@ -53,37 +59,6 @@ struct nlm_pass_settings {
     double depth_scale = 0.1; ///< h_z [m] of the depth guide
 };
 
-/// Summed-area table of w x h terms: box sums in four reads.
-class integral_image {
-  public:
-    integral_image(int w, int h)
-        : stride_(static_cast<std::size_t>(w) + 1),
-          sum_(stride_ * (static_cast<std::size_t>(h) + 1), 0.0) {}
-    /// Builds from terms t, row-major w x h.
-    void build(const double* t, int w, int h) {
-        for (int y = 0; y < h; ++y) {
-            const double* row = t + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-            const double* above = sum_.data() + static_cast<std::size_t>(y) * stride_;
-            double* here = sum_.data() + static_cast<std::size_t>(y + 1) * stride_;
-            double run = 0.0;
-            for (int x = 0; x < w; ++x) {
-                run += row[x];
-                here[x + 1] = above[x + 1] + run;
-            }
-        }
-    }
-    /// Sum over [x0, x1] x [y0, y1] (inclusive, inside the map).
-    double box(int x0, int y0, int x1, int y1) const {
-        const double* top = sum_.data() + static_cast<std::size_t>(y0) * stride_;
-        const double* bottom = sum_.data() + static_cast<std::size_t>(y1 + 1) * stride_;
-        return bottom[x1 + 1] - bottom[x0] - top[x1 + 1] + top[x0];
-    }
-
-  private:
-    std::size_t stride_;
-    std::vector<double> sum_;
-};
-
 /// One pass: averages `data` with similarities computed on `guide` (and the
 /// values of `depth`, if not null; a NaN depth drops the depth term of its
 /// pairs). `guide` must have a variance for every usable pixel. Writes
@@ -94,87 +69,151 @@ class integral_image {
 inline void nlm_pass(const nlm_plane& data, const nlm_plane& guide, const nlm_plane* depth,
                      const nlm_pass_settings& s, nlm_plane& out) {
     const int w = data.width(), h = data.height();
-    const std::size_t n = data.size();
     // A squared difference this far beyond its variance already makes s = 0; the
-    // clamp keeps the integral images finite and their sums exact enough.
-    constexpr double term_limit = 1e6;
-    const double scale = 2.0 / (s.strength * s.strength);
-    const double depth_norm = 1.0 / (2.0 * s.depth_scale * s.depth_scale);
-    const double* value = data.value.data();
-    const double* weight = data.weight.data();
-    const double* g = guide.value.data();
-    const double* gv = guide.variance.data();
-    const double* z = depth ? depth->value.data() : nullptr;
-    std::vector<double> num(n, 0.0), den(n, 0.0), sq(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i)
-        if (weight[i] > 0) { // the pixel itself, similarity 1
-            num[i] = weight[i] * value[i];
-            den[i] = weight[i];
-            sq[i] = weight[i];
+    // clamp keeps the sums finite.
+    constexpr float term_limit = 1e6f;
+    const float scale = static_cast<float>(2.0 / (s.strength * s.strength));
+    const float depth_norm = static_cast<float>(1.0 / (2.0 * s.depth_scale * s.depth_scale));
+    const int R = s.search_radius, P = s.patch_radius, rows = 2 * P + 1;
+    // Padded maps: pixel (x, y) at row y, column x + pad, rows `stride` apart,
+    // every row loop over W4 (or T4) columns, multiples of 4. Padding is unusable
+    // (mask 0) with neutral values, so pairs reaching outside the map add zero
+    // and products with the mask never meet a NaN.
+    const std::size_t W = static_cast<std::size_t>(w), W4 = round_up_4(W);
+    const std::size_t T4 = round_up_4(W4 + 2 * static_cast<std::size_t>(P));
+    const std::size_t pad = static_cast<std::size_t>(R + P);
+    const std::size_t stride = round_up_4(T4 + 2 * pad);
+    const std::size_t total = stride * static_cast<std::size_t>(h) + stride;
+    std::vector<float> mask(total, 0.0f), value(total, 0.0f), weight(total, 0.0f), g(total, 0.0f),
+        gv(total, 1.0f), z, zmask;
+    auto at = [&](int x, int y) {
+        return static_cast<std::size_t>(y) * stride + pad + static_cast<std::size_t>(x);
+    };
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * W + static_cast<std::size_t>(x);
+            if (!(data.weight.pixels[i] > 0)) continue;
+            const std::size_t k = at(x, y);
+            mask[k] = 1.0f;
+            value[k] = data.value.pixels[i];
+            weight[k] = data.weight.pixels[i];
+            g[k] = guide.value.pixels[i];
+            gv[k] = guide.variance.pixels[i];
         }
-    std::vector<double> term(n), count(n);
-    integral_image term_sum(w, h), count_sum(w, h);
-    const int R = s.search_radius, P = s.patch_radius;
-    for (int oy = 0; oy <= R; ++oy)
-        for (int ox = -R; ox <= R; ++ox) {
-            if (oy == 0 && ox <= 0) continue; // the other half is the opposite offsets
-            const std::ptrdiff_t shift = static_cast<std::ptrdiff_t>(oy) * w + ox;
-            // pair terms t(a) for (a, a + o); zero where a + o is outside or unusable
-            std::fill(term.begin(), term.end(), 0.0);
-            std::fill(count.begin(), count.end(), 0.0);
-            for (int y = 0; y + oy < h; ++y) {
-                const int x_lo = std::max(0, -ox), x_hi = std::min(w, w - ox);
-                for (int x = x_lo; x < x_hi; ++x) {
-                    const std::size_t a =
-                        static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                        static_cast<std::size_t>(x);
-                    const std::size_t b =
-                        static_cast<std::size_t>(static_cast<std::ptrdiff_t>(a) + shift);
-                    if (!(weight[a] > 0) || !(weight[b] > 0)) continue;
-                    const double d = g[a] - g[b];
-                    term[a] = std::min(d * d / (gv[a] + gv[b]), term_limit);
-                    count[a] = 1.0;
-                }
+    if (depth) {
+        z.assign(total, 0.0f);
+        zmask.assign(total, 0.0f);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const float zi =
+                    depth->value
+                        .pixels[static_cast<std::size_t>(y) * W + static_cast<std::size_t>(x)];
+                if (!std::isfinite(zi)) continue;
+                z[at(x, y)] = zi;
+                zmask[at(x, y)] = 1.0f;
             }
-            term_sum.build(term.data(), w, h);
-            count_sum.build(count.data(), w, h);
-            for (int y = 0; y + oy < h; ++y) {
-                const int y0 = std::max(y - P, 0), y1 = std::min(y + P, h - 1);
-                const int x_lo = std::max(0, -ox), x_hi = std::min(w, w - ox);
-                for (int x = x_lo; x < x_hi; ++x) {
-                    const std::size_t p =
-                        static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                        static_cast<std::size_t>(x);
-                    const std::size_t q =
-                        static_cast<std::size_t>(static_cast<std::ptrdiff_t>(p) + shift);
-                    if (!(weight[p] > 0) || !(weight[q] > 0)) continue;
-                    const int x0 = std::max(x - P, 0), x1 = std::min(x + P, w - 1);
-                    const double c = count_sum.box(x0, y0, x1, y1); // >= 1: the centre pair
-                    double exponent = scale * std::max(term_sum.box(x0, y0, x1, y1) / c - 1.0, 0.0);
-                    if (z) {
-                        const double dz = z[p] - z[q];
-                        if (std::isfinite(dz)) exponent += dz * dz * depth_norm;
+    }
+    // accumulators; the pixel itself has similarity 1 (and adds nothing to num)
+    std::vector<float> num(total, 0.0f), den(weight), sq(weight);
+
+    // per pair row: the terms (P columns either side), their horizontal box
+    // sums (a ring of 2 P + 1 rows), and the patch sums of one output row
+    std::vector<float> term(T4 + 4 * static_cast<std::size_t>(P)), count(term.size()),
+        ring_term(static_cast<std::size_t>(rows) * W4), ring_count(ring_term.size()), sim_row(W4);
+    // Strips of output rows, every offset for one strip before the next: the
+    // strip's rows of every map stay in the cache across the offsets.
+    constexpr int strip = 8;
+    for (int y0 = 0; y0 < h; y0 += strip)
+        for (int oy = 0; oy <= R; ++oy)
+            for (int ox = -R; ox <= R; ++ox) {
+                if (oy == 0 && ox <= 0) continue; // the other half is the opposite offsets
+                const std::ptrdiff_t shift =
+                    static_cast<std::ptrdiff_t>(oy) * static_cast<std::ptrdiff_t>(stride) + ox;
+                const int pair_rows = h - oy; // rows a with a + o inside the map
+                const int y_end = std::min(y0 + strip, pair_rows);
+                if (y0 >= y_end) continue;
+                // the horizontal box sums of pair row r into its ring slot
+                auto horizontal = [&](int r) {
+                    const std::size_t a0 =
+                        static_cast<std::size_t>(r) * stride + pad - static_cast<std::size_t>(P);
+                    const std::size_t b0 =
+                        static_cast<std::size_t>(static_cast<std::ptrdiff_t>(a0) + shift);
+                    for (std::size_t k = 0; k < T4; k += 4) {
+                        const f32x4 d = load4(&g[a0 + k]) - load4(&g[b0 + k]);
+                        const f32x4 m = load4(&mask[a0 + k]) * load4(&mask[b0 + k]);
+                        const f32x4 t = d * d / (load4(&gv[a0 + k]) + load4(&gv[b0 + k]));
+                        store4(&term[k], m * min4(t, splat4(term_limit)));
+                        store4(&count[k], m);
                     }
-                    const double sim = std::exp(-exponent);
-                    const double sp = sim * weight[p], sqw = sim * weight[q];
-                    num[p] += sqw * value[q];
-                    den[p] += sqw;
-                    sq[p] += sim * sqw;
-                    num[q] += sp * value[p];
-                    den[q] += sp;
-                    sq[q] += sim * sp;
+                    float* rt = ring_term.data() + static_cast<std::size_t>(r % rows) * W4;
+                    float* rc = ring_count.data() + static_cast<std::size_t>(r % rows) * W4;
+                    for (std::size_t x = 0; x < W4; x += 4) {
+                        f32x4 st = load4(&term[x]), sc = load4(&count[x]);
+                        for (int j = 1; j < rows; ++j) {
+                            st += load4(&term[x + static_cast<std::size_t>(j)]);
+                            sc += load4(&count[x + static_cast<std::size_t>(j)]);
+                        }
+                        store4(rt + x, st);
+                        store4(rc + x, sc);
+                    }
+                };
+                for (int r = std::max(0, y0 - P); r < std::min(y0 + P, pair_rows); ++r)
+                    horizontal(r);
+                for (int y = y0; y < y_end; ++y) {
+                    if (y + P < pair_rows) horizontal(y + P);
+                    // patch sums: rows y - P .. y + P of the pair rows (zero beyond)
+                    const int r0 = std::max(0, y - P), r1 = std::min(pair_rows - 1, y + P);
+                    const std::size_t p0 = at(0, y);
+                    const std::size_t q0 =
+                        static_cast<std::size_t>(static_cast<std::ptrdiff_t>(p0) + shift);
+                    for (std::size_t k = 0; k < W4; k += 4) {
+                        f32x4 st = splat4(0.0f), sc = splat4(0.0f);
+                        for (int r = r0; r <= r1; ++r) {
+                            const std::size_t slot = static_cast<std::size_t>(r % rows) * W4 + k;
+                            st += load4(&ring_term[slot]);
+                            sc += load4(&ring_count[slot]);
+                        }
+                        // the count is >= 1 (the centre pair) wherever the pair is usable
+                        f32x4 e = splat4(scale) *
+                                  max4(st / max4(sc, splat4(1.0f)) - splat4(1.0f), splat4(0.0f));
+                        if (depth) {
+                            const f32x4 dz = load4(&z[p0 + k]) - load4(&z[q0 + k]);
+                            e += load4(&zmask[p0 + k]) * load4(&zmask[q0 + k]) * dz * dz *
+                                 splat4(depth_norm);
+                        }
+                        const f32x4 sim = load4(&mask[p0 + k]) * load4(&mask[q0 + k]) *
+                                          exp_negative4(min4(e, splat4(100.0f)));
+                        store4(&sim_row[k], sim);
+                    }
+                    // p's sums, then q's: the two rows may overlap (oy = 0)
+                    for (std::size_t k = 0; k < W4; k += 4) {
+                        const f32x4 sim = load4(&sim_row[k]);
+                        const f32x4 sw = sim * load4(&weight[q0 + k]);
+                        const f32x4 dv = load4(&value[q0 + k]) - load4(&value[p0 + k]);
+                        store4(&num[p0 + k], load4(&num[p0 + k]) + sw * dv);
+                        store4(&den[p0 + k], load4(&den[p0 + k]) + sw);
+                        store4(&sq[p0 + k], load4(&sq[p0 + k]) + sim * sw);
+                    }
+                    for (std::size_t k = 0; k < W4; k += 4) {
+                        const f32x4 sim = load4(&sim_row[k]);
+                        const f32x4 sp = sim * load4(&weight[p0 + k]);
+                        const f32x4 dv = load4(&value[q0 + k]) - load4(&value[p0 + k]);
+                        store4(&num[q0 + k], load4(&num[q0 + k]) - sp * dv);
+                        store4(&den[q0 + k], load4(&den[q0 + k]) + sp);
+                        store4(&sq[q0 + k], load4(&sq[q0 + k]) + sim * sp);
+                    }
                 }
             }
-        }
-    out.value = image_buffer<double>(w, h, std::numeric_limits<double>::quiet_NaN());
-    out.variance = image_buffer<double>(w, h, std::numeric_limits<double>::quiet_NaN());
+    out.value = image_buffer<float>(w, h, std::numeric_limits<float>::quiet_NaN());
+    out.variance = image_buffer<float>(w, h, std::numeric_limits<float>::quiet_NaN());
     out.weight = data.weight;
-    double* out_value = out.value.data();
-    double* out_variance = out.variance.data();
-    for (std::size_t i = 0; i < n; ++i)
-        if (den[i] > 0) {
-            out_value[i] = num[i] / den[i];
-            out_variance[i] = s.sigma2 * sq[i] / (den[i] * den[i]);
+    const float sigma2 = static_cast<float>(s.sigma2);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const std::size_t k = at(x, y);
+            if (!(den[k] > 0) || !(mask[k] > 0)) continue;
+            out.value(x, y) = value[k] + num[k] / den[k];
+            out.variance(x, y) = sigma2 * sq[k] / (den[k] * den[k]);
         }
 }
 

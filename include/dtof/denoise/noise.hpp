@@ -21,7 +21,8 @@ namespace detail {
 
 /// sigma at unit weight; `weight` row-major w x h, 0 marks unusable pixels.
 /// Returns 0 when no 3 x 3 neighbourhood is complete.
-inline double noise_sigma_of(image_view<const float> map, const std::vector<double>& weight) {
+template <class Weight>
+double noise_sigma_of(image_view<const float> map, const std::vector<Weight>& weight) {
     static constexpr double k[3] = {1.0, -2.0, 1.0};
     const int w = map.width, h = map.height;
     std::vector<double> z;

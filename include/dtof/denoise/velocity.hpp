@@ -92,21 +92,22 @@ inline void check_velocity_options(const velocity_denoise_options& o) {
 /// b x b inverse-variance binning of `full` (value, weight; variance set from sigma2).
 inline nlm_plane bin_plane(const nlm_plane& full, int b, double sigma2) {
     const int bw = (full.width() + b - 1) / b, bh = (full.height() + b - 1) / b;
-    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-    nlm_plane out{image_buffer<double>(bw, bh, nan), image_buffer<double>(bw, bh, nan),
-                  image_buffer<double>(bw, bh, 0.0)};
-    image_buffer<double> sum(bw, bh, 0.0);
+    constexpr float nan = std::numeric_limits<float>::quiet_NaN();
+    nlm_plane out{image_buffer<float>(bw, bh, nan), image_buffer<float>(bw, bh, nan),
+                  image_buffer<float>(bw, bh, 0.0f)};
+    image_buffer<double> sum(bw, bh, 0.0), weight(bw, bh, 0.0);
     for (int y = 0; y < full.height(); ++y)
         for (int x = 0; x < full.width(); ++x) {
             const double wi = full.weight(x, y);
             if (!(wi > 0)) continue;
             sum(x / b, y / b) += wi * full.value(x, y);
-            out.weight(x / b, y / b) += wi;
+            weight(x / b, y / b) += wi;
         }
     for (std::size_t k = 0; k < out.size(); ++k)
-        if (out.weight.pixels[k] > 0) {
-            out.value.pixels[k] = sum.pixels[k] / out.weight.pixels[k];
-            out.variance.pixels[k] = sigma2 / out.weight.pixels[k];
+        if (weight.pixels[k] > 0) {
+            out.value.pixels[k] = static_cast<float>(sum.pixels[k] / weight.pixels[k]);
+            out.variance.pixels[k] = static_cast<float>(sigma2 / weight.pixels[k]);
+            out.weight.pixels[k] = static_cast<float>(weight.pixels[k]);
         }
     return out;
 }
@@ -115,7 +116,7 @@ inline nlm_plane bin_plane(const nlm_plane& full, int b, double sigma2) {
 inline nlm_plane bin_guide(const nlm_plane& full, int b) {
     const int bw = (full.width() + b - 1) / b, bh = (full.height() + b - 1) / b;
     nlm_plane out;
-    out.value = image_buffer<double>(bw, bh, std::numeric_limits<double>::quiet_NaN());
+    out.value = image_buffer<float>(bw, bh, std::numeric_limits<float>::quiet_NaN());
     image_buffer<double> sum(bw, bh, 0.0), count(bw, bh, 0.0);
     for (int y = 0; y < full.height(); ++y)
         for (int x = 0; x < full.width(); ++x) {
@@ -125,7 +126,8 @@ inline nlm_plane bin_guide(const nlm_plane& full, int b) {
             count(x / b, y / b) += 1.0;
         }
     for (std::size_t k = 0; k < out.size(); ++k)
-        if (count.pixels[k] > 0) out.value.pixels[k] = sum.pixels[k] / count.pixels[k];
+        if (count.pixels[k] > 0)
+            out.value.pixels[k] = static_cast<float>(sum.pixels[k] / count.pixels[k]);
     return out;
 }
 
@@ -166,21 +168,21 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
         if (!(result.reference_amplitude > 0)) return result; // no usable pixel
     }
     detail::nlm_plane raw;
-    raw.value = image_buffer<double>(w, h);
-    raw.weight = image_buffer<double>(w, h, 0.0);
+    raw.value = image_buffer<float>(w, h);
+    raw.weight = image_buffer<float>(w, h, 0.0f);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
-            const double v = velocity(x, y);
+            const float v = velocity(x, y);
             raw.value(x, y) = v;
             if (!std::isfinite(v)) continue;
             if (use_amplitude) {
                 const double a = guides.amplitude(x, y);
                 if (a > 0 && std::isfinite(a)) {
                     const double r = a / result.reference_amplitude;
-                    raw.weight(x, y) = r * r;
+                    raw.weight(x, y) = static_cast<float>(r * r);
                 }
             } else {
-                raw.weight(x, y) = 1.0;
+                raw.weight(x, y) = 1.0f;
             }
         }
     result.noise_sigma = options.noise_sigma > 0
@@ -189,15 +191,16 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
     if (!(result.noise_sigma > 0))
         return result; // noise-free (or too small to tell): nothing to remove
     const double sigma2 = result.noise_sigma * result.noise_sigma;
-    raw.variance = image_buffer<double>(w, h);
+    raw.variance = image_buffer<float>(w, h);
     for (std::size_t i = 0; i < n; ++i)
-        raw.variance.pixels[i] = raw.weight.pixels[i] > 0 ? sigma2 / raw.weight.pixels[i] : 0.0;
+        raw.variance.pixels[i] =
+            raw.weight.pixels[i] > 0 ? static_cast<float>(sigma2 / raw.weight.pixels[i]) : 0.0f;
 
     // depth guide
     detail::nlm_plane depth;
     const bool use_depth = !guides.depth.empty();
     if (use_depth) {
-        depth.value = image_buffer<double>(w, h);
+        depth.value = image_buffer<float>(w, h);
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x)
                 depth.value(x, y) = guides.depth(x, y);
@@ -218,8 +221,8 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
         detail::nlm_plane small;
         detail::nlm_pass(binned, binned, use_depth ? &binned_depth : nullptr, pilot_settings,
                          small);
-        pilot.value = image_buffer<double>(w, h);
-        pilot.variance = image_buffer<double>(w, h);
+        pilot.value = image_buffer<float>(w, h);
+        pilot.variance = image_buffer<float>(w, h);
         pilot.weight = raw.weight;
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x) {
@@ -238,7 +241,7 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
     const detail::nlm_plane& out = options.guided_pass ? final_plane : pilot;
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-            if (raw.weight(x, y) > 0) result.velocity(x, y) = static_cast<float>(out.value(x, y));
+            if (raw.weight(x, y) > 0) result.velocity(x, y) = out.value(x, y);
     return result;
 }
 
