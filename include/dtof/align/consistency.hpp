@@ -31,8 +31,8 @@ consistent_flow_mask(const flow_field& forward, const flow_field& backward, doub
     for (int y = 0; y < forward.height(); ++y)
         for (int x = 0; x < forward.width(); ++x) {
             const double ux = forward.dx(x, y), uy = forward.dy(x, y);
-            const double bx = sample_bilinear(backward.dx.view(), x + ux, y + uy);
-            const double by = sample_bilinear(backward.dy.view(), x + ux, y + uy);
+            const double bx = detail::sample_bilinear_inside(backward.dx.view(), x + ux, y + uy);
+            const double by = detail::sample_bilinear_inside(backward.dy.view(), x + ux, y + uy);
             if (!std::isfinite(bx) || !std::isfinite(by)) continue; // outside the frame
             keep(x, y) = std::hypot(ux + bx, uy + by) <= tolerance_px ? 1 : 0;
         }

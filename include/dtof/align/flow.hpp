@@ -38,6 +38,7 @@
 #include "flow_field.hpp"
 #include "median.hpp"
 #include "pyramid.hpp"
+#include "row_loop.hpp"
 #include "sample.hpp"
 
 namespace dtof {
@@ -96,29 +97,57 @@ class gaussian_window {
         for (int t = -r; t <= r; ++t)
             taps_.push_back(static_cast<float>(std::exp(-0.5 * t * t / (sigma * sigma))));
     }
+    /// Smooths the w x h plane `v` (dense rows) in place; `scratch` is reused storage.
     void apply(std::vector<float>& v, int w, int h, std::vector<float>& scratch) const {
         const int r = static_cast<int>(taps_.size() / 2);
-        scratch.assign(v.size(), 0.0f);
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) {
-                float s = 0.0f;
-                for (int t = std::max(-r, -x); t <= std::min(r, w - 1 - x); ++t)
-                    s += taps_[static_cast<std::size_t>(t + r)] *
-                         v[static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x + t)];
-                scratch[static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x)] = s;
+        const std::size_t W = static_cast<std::size_t>(w), W4 = round_up_4(W);
+        const std::size_t n = W * static_cast<std::size_t>(h);
+        // rows along x: each row copied between r + 4 zeros either side
+        scratch.resize(n + W4 + 2 * static_cast<std::size_t>(r) + 8);
+        float* padded = scratch.data() + n;
+        std::fill(padded, padded + W4 + 2 * static_cast<std::size_t>(r) + 8, 0.0f);
+        float* rowbuf = line_.data();
+        if (line_.size() < W4) {
+            line_.resize(W4);
+            rowbuf = line_.data();
+        }
+        for (int y = 0; y < h; ++y) {
+            float* row = v.data() + static_cast<std::size_t>(y) * W;
+            std::copy(row, row + w, padded + r);
+            for (std::size_t x = 0; x < W4; x += 4) {
+                f32x4 s = splat4(0.0f);
+                for (int t = 0; t <= 2 * r; ++t)
+                    s += splat4(taps_[static_cast<std::size_t>(t)]) *
+                         load4(padded + x + static_cast<std::size_t>(t));
+                store4(rowbuf + x, s);
             }
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) {
-                float s = 0.0f;
-                for (int t = std::max(-r, -y); t <= std::min(r, h - 1 - y); ++t)
-                    s += taps_[static_cast<std::size_t>(t + r)] *
-                         scratch[static_cast<std::size_t>(y + t) * w + static_cast<std::size_t>(x)];
-                v[static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x)] = s;
+            std::copy(rowbuf, rowbuf + w, scratch.data() + static_cast<std::size_t>(y) * W);
+        }
+        // columns along y, four columns at a time, terms outside the frame absent
+        const std::size_t x4 = W & ~static_cast<std::size_t>(3);
+        for (int y = 0; y < h; ++y) {
+            const int t0 = std::max(-r, -y), t1 = std::min(r, h - 1 - y);
+            float* out = v.data() + static_cast<std::size_t>(y) * W;
+            for (std::size_t x = 0; x < x4; x += 4) {
+                f32x4 s = splat4(0.0f);
+                for (int t = t0; t <= t1; ++t)
+                    s += splat4(taps_[static_cast<std::size_t>(t + r)]) *
+                         load4(scratch.data() + static_cast<std::size_t>(y + t) * W + x);
+                store4(out + x, s);
             }
+            for (std::size_t x = x4; x < W; ++x) {
+                float s = 0.0f;
+                for (int t = t0; t <= t1; ++t)
+                    s += taps_[static_cast<std::size_t>(t + r)] *
+                         scratch[static_cast<std::size_t>(y + t) * W + x];
+                out[x] = s;
+            }
+        }
     }
 
   private:
     std::vector<float> taps_;
+    mutable std::vector<float> line_;
 };
 
 /// Central difference along x or y; NaN at the frame's border or next to no data.
@@ -132,50 +161,83 @@ inline float central_difference(const image_buffer<float>& img, int x, int y, bo
     return 0.5f * (img(x, y + 1) - img(x, y - 1));
 }
 
+/// Storage reused by every level and iteration of a flow (no allocation
+/// inside the loops): the window sums, the reference's gradients, the warped image.
+struct flow_workspace {
+    std::vector<float> gxx, gxy, gyy, gxe, gye, count, scratch, ref_gx, ref_gy, warped;
+    void size_for(std::size_t n) {
+        for (auto* v : {&gxx, &gxy, &gyy, &gxe, &gye, &count, &ref_gx, &ref_gy, &warped})
+            v->resize(n);
+    }
+};
+
+/// `image` warped by u with sample_cubic into `out` (w x h, dense).
+inline void warp_cubic(const image_buffer<float>& image, const flow_field& u, float* out) {
+    const int w = image.width, h = image.height;
+    for (int y = 0; y < h; ++y) {
+        const float* dx = u.dx.row(y);
+        const float* dy = u.dy.row(y);
+        float* o = out + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+        for (int x = 0; x < w; ++x)
+            o[x] = sample_cubic_inside(image.view(), x + dx[x], y + dy[x]);
+    }
+}
+
 /// The iterated Lucas-Kanade refinement of `u` at one level.
 inline void refine_level(const image_buffer<float>& ref, const image_buffer<float>& moving,
-                         flow_field& u, const flow_options& o) {
+                         flow_field& u, const flow_options& o, const gaussian_window& window,
+                         flow_workspace& ws) {
     const int w = ref.width, h = ref.height;
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    const gaussian_window window(o.window_sigma_px);
-    std::vector<float> gxx(n), gxy(n), gyy(n), gxe(n), gye(n), count(n), scratch;
-    image_buffer<float> warped(w, h);
+    ws.size_for(n);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
+            ws.ref_gx[i] = central_difference(ref, x, y, true);
+            ws.ref_gy[i] = central_difference(ref, x, y, false);
+        }
+    constexpr float nan = std::numeric_limits<float>::quiet_NaN();
     for (int it = 0; it < o.iterations; ++it) {
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x)
-                warped(x, y) = sample_cubic(moving.view(), x + u.dx(x, y), y + u.dy(x, y));
-        for (int y = 0; y < h; ++y)
+        warp_cubic(moving, u, ws.warped.data());
+        for (int y = 0; y < h; ++y) {
+            const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+            const float* wp = ws.warped.data() + row;
+            const float* up = y > 0 ? wp - w : nullptr;
+            const float* down = y + 1 < h ? wp + w : nullptr;
+            const float* rp = ref.row(y);
             for (int x = 0; x < w; ++x) {
-                const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
-                const float gx = 0.5f * (central_difference(ref, x, y, true) +
-                                         central_difference(warped, x, y, true));
-                const float gy = 0.5f * (central_difference(ref, x, y, false) +
-                                         central_difference(warped, x, y, false));
-                const float e = warped(x, y) - ref(x, y);
+                const std::size_t i = row + static_cast<std::size_t>(x);
+                // central differences of the warped image, NaN at the border
+                const float wgx = x > 0 && x + 1 < w ? 0.5f * (wp[x + 1] - wp[x - 1]) : nan;
+                const float wgy = up && down ? 0.5f * (down[x] - up[x]) : nan;
+                const float gx = 0.5f * (ws.ref_gx[i] + wgx);
+                const float gy = 0.5f * (ws.ref_gy[i] + wgy);
+                const float e = wp[x] - rp[x];
                 if (!std::isfinite(gx) || !std::isfinite(gy) || !std::isfinite(e)) {
-                    gxx[i] = gxy[i] = gyy[i] = gxe[i] = gye[i] = count[i] = 0.0f;
+                    ws.gxx[i] = ws.gxy[i] = ws.gyy[i] = ws.gxe[i] = ws.gye[i] = ws.count[i] = 0.0f;
                     continue;
                 }
-                gxx[i] = gx * gx;
-                gxy[i] = gx * gy;
-                gyy[i] = gy * gy;
-                gxe[i] = gx * e;
-                gye[i] = gy * e;
-                count[i] = 1.0f;
+                ws.gxx[i] = gx * gx;
+                ws.gxy[i] = gx * gy;
+                ws.gyy[i] = gy * gy;
+                ws.gxe[i] = gx * e;
+                ws.gye[i] = gy * e;
+                ws.count[i] = 1.0f;
             }
-        for (auto* v : {&gxx, &gxy, &gyy, &gxe, &gye, &count})
-            window.apply(*v, w, h, scratch);
+        }
+        for (auto* v : {&ws.gxx, &ws.gxy, &ws.gyy, &ws.gxe, &ws.gye, &ws.count})
+            window.apply(*v, w, h, ws.scratch);
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x) {
                 const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
                 // a window with (almost) no data keeps the current estimate
-                if (!(count[i] > 0.05f)) continue;
-                const double c = count[i];
-                const double a = gxx[i] / c + o.regularization, b = gxy[i] / c,
-                             d = gyy[i] / c + o.regularization;
+                if (!(ws.count[i] > 0.05f)) continue;
+                const double c = ws.count[i];
+                const double a = ws.gxx[i] / c + o.regularization, b = ws.gxy[i] / c,
+                             d = ws.gyy[i] / c + o.regularization;
                 // the prior pulls the total displacement, not the step, to zero
-                const double bx = gxe[i] / c + o.regularization * u.dx(x, y),
-                             by = gye[i] / c + o.regularization * u.dy(x, y);
+                const double bx = ws.gxe[i] / c + o.regularization * u.dx(x, y),
+                             by = ws.gye[i] / c + o.regularization * u.dy(x, y);
                 const double det = a * d - b * b;
                 double ux = -(d * bx - b * by) / det, uy = -(a * by - b * bx) / det;
                 ux = std::clamp(ux, -1.0, 1.0);
@@ -193,30 +255,77 @@ inline void refine_level(const image_buffer<float>& ref, const image_buffer<floa
 /// period; a coarse level, where that texture is blurred away, can hand it
 /// a neighbour's motion, and the local refinement then settles on the alias.
 inline void prefer_rest(const image_buffer<float>& ref, const image_buffer<float>& moving,
-                        flow_field& u, const flow_options& o) {
+                        flow_field& u, const flow_options& o, const gaussian_window& window,
+                        flow_workspace& ws) {
     const int w = ref.width, h = ref.height;
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    const gaussian_window window(o.window_sigma_px);
-    std::vector<float> moved(n, 0.0f), still(n, 0.0f), count(n, 0.0f), scratch;
+    ws.size_for(n);
+    auto& moved = ws.gxx;
+    auto& still = ws.gxy;
+    auto& count = ws.count;
+    warp_cubic(moving, u, ws.warped.data());
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
-            const float e_moved =
-                sample_cubic(moving.view(), x + u.dx(x, y), y + u.dy(x, y)) - ref(x, y);
+            const float e_moved = ws.warped[i] - ref(x, y);
             const float e_still = moving(x, y) - ref(x, y);
-            if (!std::isfinite(e_moved) || !std::isfinite(e_still)) continue;
+            if (!std::isfinite(e_moved) || !std::isfinite(e_still)) {
+                moved[i] = still[i] = count[i] = 0.0f;
+                continue;
+            }
             moved[i] = e_moved * e_moved;
             still[i] = e_still * e_still;
             count[i] = 1.0f;
         }
     for (auto* v : {&moved, &still, &count})
-        window.apply(*v, w, h, scratch);
+        window.apply(*v, w, h, ws.scratch);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
             if (count[i] > 0.05f && still[i] <= (1.0 + o.rest_margin) * moved[i])
                 u.dx(x, y) = u.dy(x, y) = 0.0f;
         }
+}
+
+/// The flow between two pyramids of the same sizes (build_pyramid, `levels` levels).
+inline flow_field estimate_flow_on_pyramids(const std::vector<image_buffer<float>>& ref,
+                                            const std::vector<image_buffer<float>>& mov,
+                                            const flow_options& options,
+                                            flow_workspace* workspace = nullptr) {
+    const int levels = static_cast<int>(ref.size());
+    const gaussian_window window(options.window_sigma_px);
+    flow_workspace own;
+    flow_workspace& ws = workspace ? *workspace : own;
+    ws.size_for(ref.front().pixel_count());
+    flow_field u;
+    for (int l = levels - 1; l >= 0; --l) {
+        const auto& r = ref[static_cast<std::size_t>(l)];
+        if (l == levels - 1) {
+            u = flow_field(r.width, r.height);
+        } else {
+            flow_field finer;
+            finer.dx = upsample_double(u.dx.view(), r.width, r.height, 2.0f);
+            finer.dy = upsample_double(u.dy.view(), r.width, r.height, 2.0f);
+            u = std::move(finer);
+        }
+        refine_level(r, mov[static_cast<std::size_t>(l)], u, options, window, ws);
+        if (options.rest_margin >= 0)
+            prefer_rest(r, mov[static_cast<std::size_t>(l)], u, options, window, ws);
+        if (options.median_radius > 0) {
+            u.dx = median_filtered(u.dx.view(), options.median_radius);
+            u.dy = median_filtered(u.dy.view(), options.median_radius);
+        }
+    }
+    return u;
+}
+
+/// Checks what estimate_flow needs of its images.
+inline void check_flow_images(image_view<const float> reference, image_view<const float> moving) {
+    require_same_size(reference, "estimate_flow: reference", moving, "moving image");
+    const int w = reference.width, h = reference.height;
+    if (w < 3 || h < 3)
+        throw domain_error("estimate_flow: the images are " + std::to_string(w) + " x " +
+                           std::to_string(h) + " pixels; the gradients need at least 3 x 3");
 }
 
 } // namespace detail
@@ -234,35 +343,11 @@ inline int flow_levels(int w, int h, const flow_options& o = {}) {
 /// file comment). Both images the same size; NaN marks pixels without data.
 inline flow_field estimate_flow(image_view<const float> reference, image_view<const float> moving,
                                 const flow_options& options = {}) {
-    require_same_size(reference, "estimate_flow: reference", moving, "moving image");
+    detail::check_flow_images(reference, moving);
     detail::check_flow_options(options);
-    const int w = reference.width, h = reference.height;
-    if (w < 3 || h < 3)
-        throw domain_error("estimate_flow: the images are " + std::to_string(w) + " x " +
-                           std::to_string(h) + " pixels; the gradients need at least 3 x 3");
-    const int levels = flow_levels(w, h, options);
-    const auto ref = build_pyramid(reference, levels);
-    const auto mov = build_pyramid(moving, levels);
-    flow_field u;
-    for (int l = levels - 1; l >= 0; --l) {
-        const auto& r = ref[static_cast<std::size_t>(l)];
-        if (l == levels - 1) {
-            u = flow_field(r.width, r.height);
-        } else {
-            flow_field finer;
-            finer.dx = upsample_double(u.dx.view(), r.width, r.height, 2.0f);
-            finer.dy = upsample_double(u.dy.view(), r.width, r.height, 2.0f);
-            u = std::move(finer);
-        }
-        detail::refine_level(r, mov[static_cast<std::size_t>(l)], u, options);
-        if (options.rest_margin >= 0)
-            detail::prefer_rest(r, mov[static_cast<std::size_t>(l)], u, options);
-        if (options.median_radius > 0) {
-            u.dx = median_filtered(u.dx.view(), options.median_radius);
-            u.dy = median_filtered(u.dy.view(), options.median_radius);
-        }
-    }
-    return u;
+    const int levels = flow_levels(reference.width, reference.height, options);
+    return detail::estimate_flow_on_pyramids(build_pyramid(reference, levels),
+                                             build_pyramid(moving, levels), options);
 }
 
 } // namespace dtof

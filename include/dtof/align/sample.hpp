@@ -2,6 +2,7 @@
 // Interpolation for the alignment stage: bicubic inside the flow, bilinear
 // (core/sample.hpp) for warps, and a clamped variant for smooth fields.
 #include <cmath>
+#include <limits>
 
 #include "../core/sample.hpp"
 
@@ -39,9 +40,66 @@ inline float sample_cubic(image_view<const float> image, double x, double y) {
     return static_cast<float>(v);
 }
 
+namespace detail {
+
+/// sample_cubic(image, x, y), the same value, with the common case (the 4 x 4
+/// neighbourhood inside the frame) found without a call to floor.
+inline float sample_cubic_inside(image_view<const float> image, double x, double y) {
+    if (!(x >= 1.0) || !(y >= 1.0) || !(x < image.width) || !(y < image.height))
+        return sample_cubic(image, x, y);
+    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y); // floor: x, y >= 1
+    if (x0 + 2 > image.width - 1 || y0 + 2 > image.height - 1) return sample_cubic(image, x, y);
+    auto weights = [](double t, double* w) {
+        const double t2 = t * t, t3 = t2 * t;
+        w[0] = -0.5 * t3 + t2 - 0.5 * t;
+        w[1] = 1.5 * t3 - 2.5 * t2 + 1.0;
+        w[2] = -1.5 * t3 + 2.0 * t2 + 0.5 * t;
+        w[3] = 0.5 * t3 - 0.5 * t2;
+    };
+    double wx[4], wy[4];
+    weights(x - x0, wx);
+    weights(y - y0, wy);
+    double v = 0.0;
+    for (int j = 0; j < 4; ++j) {
+        const float* row = image.row(y0 - 1 + j) + (x0 - 1);
+        double r = 0.0;
+        for (int i = 0; i < 4; ++i)
+            r += wx[i] * row[i];
+        v += wy[j] * r;
+    }
+    if (!std::isfinite(v)) return sample_bilinear(image, x, y);
+    return static_cast<float>(v);
+}
+
+/// sample_bilinear(image, x, y) (footprint border), the same value, with the
+/// common case (a position inside the grid of pixel centres) found without
+/// the calls to fmin and fmax.
+inline float sample_bilinear_inside(image_view<const float> image, double x, double y) {
+    if (!(x >= 0.0) || !(y >= 0.0) || !(x < image.width - 1.0) || !(y < image.height - 1.0))
+        return sample_bilinear(image, x, y);
+    const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+    const double fx = x - x0, fy = y - y0;
+    const float* r0 = image.row(y0) + x0;
+    const double v00 = r0[0];
+    const double top = fx > 0.0 ? (1.0 - fx) * v00 + fx * static_cast<double>(r0[1]) : v00;
+    double v = top;
+    if (fy > 0.0) {
+        const float* r1 = image.row(y0 + 1) + x0;
+        const double v01 = r1[0];
+        const double bottom = fx > 0.0 ? (1.0 - fx) * v01 + fx * static_cast<double>(r1[1]) : v01;
+        v = (1.0 - fy) * top + fy * bottom;
+    }
+    return std::isfinite(v) ? static_cast<float>(v) : std::numeric_limits<float>::quiet_NaN();
+}
+
+} // namespace detail
+
 /// Like sample_bilinear, but a position outside the frame is clamped onto it
 /// (for smooth fields such as a flow being upsampled, never for measurements).
 inline float sample_bilinear_clamped(image_view<const float> image, double x, double y) {
+    const double cx = x > 0.0 ? (x < image.width - 1.0 ? x : image.width - 1.0) : 0.0;
+    const double cy = y > 0.0 ? (y < image.height - 1.0 ? y : image.height - 1.0) : 0.0;
+    if (!std::isnan(x) && !std::isnan(y)) return detail::sample_bilinear_inside(image, cx, cy);
     return sample_bilinear(image, std::fmin(std::fmax(x, 0.0), image.width - 1.0),
                            std::fmin(std::fmax(y, 0.0), image.height - 1.0));
 }

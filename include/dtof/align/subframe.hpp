@@ -73,11 +73,19 @@ inline subframe_alignment align_subframe(image_view<const float> reference_inten
                            "; expected > 0 pixels");
     const auto ref = flow_image_of_intensity(reference_intensity);
     const auto mov = flow_image_of_intensity(moving_intensity);
+    detail::check_flow_images(ref.view(), mov.view());
+    detail::check_flow_options(options.flow);
+    // one pyramid per image, for the forward and the backward flow
+    const int levels = flow_levels(ref.width, ref.height, options.flow);
+    const auto ref_pyramid = build_pyramid(ref.view(), levels);
+    const auto mov_pyramid = build_pyramid(mov.view(), levels);
+    detail::flow_workspace workspace;
     subframe_alignment a;
-    a.flow = estimate_flow(ref.view(), mov.view(), options.flow);
+    a.flow = detail::estimate_flow_on_pyramids(ref_pyramid, mov_pyramid, options.flow, &workspace);
     const int w = a.flow.width(), h = a.flow.height();
     if (options.occlusion_check) {
-        const flow_field back = estimate_flow(mov.view(), ref.view(), options.flow);
+        const flow_field back =
+            detail::estimate_flow_on_pyramids(mov_pyramid, ref_pyramid, options.flow, &workspace);
         a.keep = consistent_flow_mask(a.flow, back, options.consistency_tolerance_px);
     } else {
         a.keep = image_buffer<std::uint8_t>(w, h, 1);
@@ -87,9 +95,9 @@ inline subframe_alignment align_subframe(image_view<const float> reference_inten
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             // a source outside the frame is no source either
-            if (a.keep(x, y) &&
-                !std::isfinite(sample_bilinear(mov.view(), x + static_cast<double>(a.flow.dx(x, y)),
-                                               y + static_cast<double>(a.flow.dy(x, y)))))
+            if (a.keep(x, y) && !std::isfinite(detail::sample_bilinear_inside(
+                                    mov.view(), x + static_cast<double>(a.flow.dx(x, y)),
+                                    y + static_cast<double>(a.flow.dy(x, y)))))
                 a.keep(x, y) = 0;
             if (!a.keep(x, y)) {
                 ++a.dropped;

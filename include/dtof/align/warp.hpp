@@ -27,8 +27,9 @@ inline void warp_bilinear(image_view<const float> moving, const flow_field& flow
                 out(x, y) = std::numeric_limits<float>::quiet_NaN();
                 continue;
             }
-            out(x, y) = sample_bilinear(moving, x + static_cast<double>(flow.dx(x, y)),
-                                        y + static_cast<double>(flow.dy(x, y)));
+            out(x, y) =
+                detail::sample_bilinear_inside(moving, x + static_cast<double>(flow.dx(x, y)),
+                                               y + static_cast<double>(flow.dy(x, y)));
         }
 }
 
