@@ -114,11 +114,13 @@ class gaussian_window {
         for (int y = 0; y < h; ++y) {
             float* row = v.data() + static_cast<std::size_t>(y) * W;
             std::copy(row, row + w, padded + r);
+            // the taps are symmetric: pairs of terms share one product
             for (std::size_t x = 0; x < W4; x += 4) {
-                f32x4 s = splat4(0.0f);
-                for (int t = 0; t <= 2 * r; ++t)
-                    s += splat4(taps_[static_cast<std::size_t>(t)]) *
-                         load4(padded + x + static_cast<std::size_t>(t));
+                const float* c = padded + x + static_cast<std::size_t>(r);
+                f32x4 s = splat4(taps_[static_cast<std::size_t>(r)]) * load4(c);
+                for (int t = 1; t <= r; ++t)
+                    s += splat4(taps_[static_cast<std::size_t>(r + t)]) *
+                         (load4(c - t) + load4(c + t));
                 store4(rowbuf + x, s);
             }
             std::copy(rowbuf, rowbuf + w, scratch.data() + static_cast<std::size_t>(y) * W);
@@ -128,12 +130,25 @@ class gaussian_window {
         for (int y = 0; y < h; ++y) {
             const int t0 = std::max(-r, -y), t1 = std::min(r, h - 1 - y);
             float* out = v.data() + static_cast<std::size_t>(y) * W;
-            for (std::size_t x = 0; x < x4; x += 4) {
-                f32x4 s = splat4(0.0f);
-                for (int t = t0; t <= t1; ++t)
-                    s += splat4(taps_[static_cast<std::size_t>(t + r)]) *
-                         load4(scratch.data() + static_cast<std::size_t>(y + t) * W + x);
-                store4(out + x, s);
+            const float* centre = scratch.data() + static_cast<std::size_t>(y) * W;
+            const std::ptrdiff_t S = static_cast<std::ptrdiff_t>(W);
+            if (t0 == -r && t1 == r) {
+                for (std::size_t x = 0; x < x4; x += 4) {
+                    const float* c = centre + x;
+                    f32x4 s = splat4(taps_[static_cast<std::size_t>(r)]) * load4(c);
+                    for (int t = 1; t <= r; ++t)
+                        s += splat4(taps_[static_cast<std::size_t>(r + t)]) *
+                             (load4(c - t * S) + load4(c + t * S));
+                    store4(out + x, s);
+                }
+            } else {
+                for (std::size_t x = 0; x < x4; x += 4) {
+                    f32x4 s = splat4(0.0f);
+                    for (int t = t0; t <= t1; ++t)
+                        s += splat4(taps_[static_cast<std::size_t>(t + r)]) *
+                             load4(centre + t * S + static_cast<std::ptrdiff_t>(x));
+                    store4(out + x, s);
+                }
             }
             for (std::size_t x = x4; x < W; ++x) {
                 float s = 0.0f;
@@ -165,9 +180,31 @@ inline float central_difference(const image_buffer<float>& img, int x, int y, bo
 /// inside the loops): the window sums, the reference's gradients, the warped image.
 struct flow_workspace {
     std::vector<float> gxx, gxy, gyy, gxe, gye, count, scratch, ref_gx, ref_gy, warped;
+    /// The sums of `count` where every pixel has data ([0]: the pixels off the
+    /// frame's border, where the gradients are defined; [1]: every pixel), for
+    /// a frame_w[k] x frame_h[k] level.
+    std::vector<float> frame_count[2];
+    int frame_w[2] = {0, 0}, frame_h[2] = {0, 0};
     void size_for(std::size_t n) {
         for (auto* v : {&gxx, &gxy, &gyy, &gxe, &gye, &count, &ref_gx, &ref_gy, &warped})
             v->resize(n);
+    }
+    /// frame_count[k] for a w x h level.
+    const float* frame_count_for(int k, int w, int h, const gaussian_window& window) {
+        auto& c = frame_count[k];
+        if (frame_w[k] != w || frame_h[k] != h) {
+            c.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 1.0f);
+            if (k == 0)
+                for (int y = 0; y < h; ++y)
+                    for (int x = 0; x < w; ++x)
+                        if (x == 0 || y == 0 || x == w - 1 || y == h - 1)
+                            c[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                              static_cast<std::size_t>(x)] = 0.0f;
+            window.apply(c, w, h, scratch);
+            frame_w[k] = w;
+            frame_h[k] = h;
+        }
+        return c.data();
     }
 };
 
@@ -199,6 +236,8 @@ inline void refine_level(const image_buffer<float>& ref, const image_buffer<floa
     constexpr float nan = std::numeric_limits<float>::quiet_NaN();
     for (int it = 0; it < o.iterations; ++it) {
         warp_cubic(moving, u, ws.warped.data());
+        // every pixel off the border has data: the count's sums are frame_count[0]
+        bool complete = true;
         for (int y = 0; y < h; ++y) {
             const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
             const float* wp = ws.warped.data() + row;
@@ -215,6 +254,7 @@ inline void refine_level(const image_buffer<float>& ref, const image_buffer<floa
                 const float e = wp[x] - rp[x];
                 if (!std::isfinite(gx) || !std::isfinite(gy) || !std::isfinite(e)) {
                     ws.gxx[i] = ws.gxy[i] = ws.gyy[i] = ws.gxe[i] = ws.gye[i] = ws.count[i] = 0.0f;
+                    if (x > 0 && y > 0 && x + 1 < w && y + 1 < h) complete = false;
                     continue;
                 }
                 ws.gxx[i] = gx * gx;
@@ -225,14 +265,16 @@ inline void refine_level(const image_buffer<float>& ref, const image_buffer<floa
                 ws.count[i] = 1.0f;
             }
         }
-        for (auto* v : {&ws.gxx, &ws.gxy, &ws.gyy, &ws.gxe, &ws.gye, &ws.count})
+        for (auto* v : {&ws.gxx, &ws.gxy, &ws.gyy, &ws.gxe, &ws.gye})
             window.apply(*v, w, h, ws.scratch);
+        if (!complete) window.apply(ws.count, w, h, ws.scratch);
+        const float* count = complete ? ws.frame_count_for(0, w, h, window) : ws.count.data();
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x) {
                 const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
                 // a window with (almost) no data keeps the current estimate
-                if (!(ws.count[i] > 0.05f)) continue;
-                const double c = ws.count[i];
+                if (!(count[i] > 0.05f)) continue;
+                const double c = count[i];
                 const double a = ws.gxx[i] / c + o.regularization, b = ws.gxy[i] / c,
                              d = ws.gyy[i] / c + o.regularization;
                 // the prior pulls the total displacement, not the step, to zero
@@ -262,7 +304,7 @@ inline void prefer_rest(const image_buffer<float>& ref, const image_buffer<float
     ws.size_for(n);
     auto& moved = ws.gxx;
     auto& still = ws.gxy;
-    auto& count = ws.count;
+    bool complete = true;
     warp_cubic(moving, u, ws.warped.data());
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
@@ -270,15 +312,18 @@ inline void prefer_rest(const image_buffer<float>& ref, const image_buffer<float
             const float e_moved = ws.warped[i] - ref(x, y);
             const float e_still = moving(x, y) - ref(x, y);
             if (!std::isfinite(e_moved) || !std::isfinite(e_still)) {
-                moved[i] = still[i] = count[i] = 0.0f;
+                moved[i] = still[i] = ws.count[i] = 0.0f;
+                complete = false;
                 continue;
             }
             moved[i] = e_moved * e_moved;
             still[i] = e_still * e_still;
-            count[i] = 1.0f;
+            ws.count[i] = 1.0f;
         }
-    for (auto* v : {&moved, &still, &count})
+    for (auto* v : {&moved, &still})
         window.apply(*v, w, h, ws.scratch);
+    if (!complete) window.apply(ws.count, w, h, ws.scratch);
+    const float* count = complete ? ws.frame_count_for(1, w, h, window) : ws.count.data();
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);

@@ -16,59 +16,59 @@
 
 namespace dtof {
 
-namespace detail {
-
-/// One separable pass of the binomial kernel along x (horizontal) or y,
-/// renormalised over finite pixels; `weight` carries the kernel mass used.
-inline void binomial_pass(const image_buffer<float>& in, const image_buffer<float>& in_weight,
-                          bool horizontal, image_buffer<float>& out,
-                          image_buffer<float>& out_weight) {
-    static constexpr std::array<float, 5> k{1.0f / 16, 4.0f / 16, 6.0f / 16, 4.0f / 16, 1.0f / 16};
-    const int w = in.width, h = in.height;
-    out = image_buffer<float>(w, h, std::numeric_limits<float>::quiet_NaN());
-    out_weight = image_buffer<float>(w, h, 0.0f);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            // mass_in is relative to the kernel's part inside the frame, so the
-            // border alone never makes a coarse pixel look as if data were missing.
+/// The next coarser level of `fine`: (w + 1) / 2 x (h + 1) / 2 pixels. The
+/// two passes of binomial smoothing, evaluated only where the coarse level keeps
+/// them (even columns along x, then even rows along y): the same values.
+inline image_buffer<float> downsample_half(image_view<const float> fine) {
+    require_valid(fine, "downsample_half: image");
+    static constexpr std::array<double, 5> k{1.0 / 16, 4.0 / 16, 6.0 / 16, 4.0 / 16, 1.0 / 16};
+    const int w = fine.width, h = fine.height, cw = (w + 1) / 2, ch = (h + 1) / 2;
+    constexpr float nan = std::numeric_limits<float>::quiet_NaN();
+    // along x at the even columns of every row: value (NaN: none) and weight
+    image_buffer<float> a(cw, h, nan), aw(cw, h, 0.0f);
+    for (int y = 0; y < h; ++y) {
+        const float* row = fine.row(y);
+        for (int X = 0; X < cw; ++X) {
+            const int x = 2 * X;
             double sum = 0.0, mass = 0.0, mass_in = 0.0, mass_frame = 0.0;
             for (int t = -2; t <= 2; ++t) {
-                const int xx = horizontal ? x + t : x, yy = horizontal ? y : y + t;
-                if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
+                const int xx = x + t;
+                if (xx < 0 || xx >= w) continue;
                 const double kw = k[static_cast<std::size_t>(t + 2)];
                 mass_frame += kw;
-                const float v = in(xx, yy);
+                const float v = row[xx];
                 if (!std::isfinite(v)) continue;
                 sum += kw * v;
                 mass += kw;
-                mass_in += kw * in_weight(xx, yy);
+                mass_in += kw; // the input's weight is 1 where it has data
             }
             if (mass > 0.0) {
-                out(x, y) = static_cast<float>(sum / mass);
-                out_weight(x, y) = static_cast<float>(mass_in / mass_frame);
+                a(X, y) = static_cast<float>(static_cast<float>(sum / mass));
+                aw(X, y) = static_cast<float>(mass_in / mass_frame);
             }
         }
-}
-
-} // namespace detail
-
-/// The next coarser level of `fine`: (w + 1) / 2 x (h + 1) / 2 pixels.
-inline image_buffer<float> downsample_half(image_view<const float> fine) {
-    require_valid(fine, "downsample_half: image");
-    image_buffer<float> in(fine.width, fine.height), weight(fine.width, fine.height, 0.0f);
-    for (int y = 0; y < fine.height; ++y)
-        for (int x = 0; x < fine.width; ++x) {
-            in(x, y) = fine(x, y);
-            weight(x, y) = std::isfinite(fine(x, y)) ? 1.0f : 0.0f;
+    }
+    // along y at the even rows
+    image_buffer<float> out(cw, ch, nan);
+    for (int Y = 0; Y < ch; ++Y) {
+        const int y = 2 * Y;
+        for (int X = 0; X < cw; ++X) {
+            double sum = 0.0, mass = 0.0, mass_in = 0.0, mass_frame = 0.0;
+            for (int t = -2; t <= 2; ++t) {
+                const int yy = y + t;
+                if (yy < 0 || yy >= h) continue;
+                const double kw = k[static_cast<std::size_t>(t + 2)];
+                mass_frame += kw;
+                const float v = a(X, yy);
+                if (!std::isfinite(v)) continue;
+                sum += kw * v;
+                mass += kw;
+                mass_in += kw * aw(X, yy);
+            }
+            if (mass > 0.0 && static_cast<float>(mass_in / mass_frame) >= 0.5f)
+                out(X, Y) = static_cast<float>(sum / mass);
         }
-    image_buffer<float> a, aw, b, bw;
-    detail::binomial_pass(in, weight, true, a, aw);
-    detail::binomial_pass(a, aw, false, b, bw);
-    image_buffer<float> out((fine.width + 1) / 2, (fine.height + 1) / 2,
-                            std::numeric_limits<float>::quiet_NaN());
-    for (int y = 0; y < out.height; ++y)
-        for (int x = 0; x < out.width; ++x)
-            if (bw(2 * x, 2 * y) >= 0.5f) out(x, y) = b(2 * x, 2 * y);
+    }
     return out;
 }
 

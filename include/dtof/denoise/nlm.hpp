@@ -119,7 +119,7 @@ inline void nlm_pass(const nlm_plane& data, const nlm_plane& guide, const nlm_pl
     // per pair row: the terms (P columns either side), their horizontal box
     // sums (a ring of 2 P + 1 rows), and the patch sums of one output row
     std::vector<float> term(T4 + 4 * static_cast<std::size_t>(P)), count(term.size()),
-        ring_term(static_cast<std::size_t>(rows) * W4), ring_count(ring_term.size()), sim_row(W4);
+        ring_term(static_cast<std::size_t>(rows) * W4), ring_count(ring_term.size());
     // Strips of output rows, every offset for one strip before the next: the
     // strip's rows of every map stay in the cache across the offsets.
     constexpr int strip = 8;
@@ -183,21 +183,14 @@ inline void nlm_pass(const nlm_plane& data, const nlm_plane& guide, const nlm_pl
                         }
                         const f32x4 sim = load4(&mask[p0 + k]) * load4(&mask[q0 + k]) *
                                           exp_negative4(min4(e, splat4(100.0f)));
-                        store4(&sim_row[k], sim);
-                    }
-                    // p's sums, then q's: the two rows may overlap (oy = 0)
-                    for (std::size_t k = 0; k < W4; k += 4) {
-                        const f32x4 sim = load4(&sim_row[k]);
-                        const f32x4 sw = sim * load4(&weight[q0 + k]);
+                        // p's sums, then q's (stored before q's are loaded: with oy = 0
+                        // the two may be the same pixels)
                         const f32x4 dv = load4(&value[q0 + k]) - load4(&value[p0 + k]);
+                        const f32x4 sw = sim * load4(&weight[q0 + k]);
                         store4(&num[p0 + k], load4(&num[p0 + k]) + sw * dv);
                         store4(&den[p0 + k], load4(&den[p0 + k]) + sw);
                         store4(&sq[p0 + k], load4(&sq[p0 + k]) + sim * sw);
-                    }
-                    for (std::size_t k = 0; k < W4; k += 4) {
-                        const f32x4 sim = load4(&sim_row[k]);
                         const f32x4 sp = sim * load4(&weight[p0 + k]);
-                        const f32x4 dv = load4(&value[q0 + k]) - load4(&value[p0 + k]);
                         store4(&num[q0 + k], load4(&num[q0 + k]) - sp * dv);
                         store4(&den[q0 + k], load4(&den[q0 + k]) + sp);
                         store4(&sq[q0 + k], load4(&sq[q0 + k]) + sim * sp);
