@@ -180,6 +180,7 @@ inline float central_difference(const image_buffer<float>& img, int x, int y, bo
 /// inside the loops): the window sums, the reference's gradients, the warped image.
 struct flow_workspace {
     std::vector<float> gxx, gxy, gyy, gxe, gye, count, scratch, ref_gx, ref_gy, warped;
+    image_buffer<float> median; ///< the median of one flow component
     /// The sums of `count` where every pixel has data ([0]: the pixels off the
     /// frame's border, where the gradients are defined; [1]: every pixel), for
     /// a frame_w[k] x frame_h[k] level.
@@ -357,8 +358,10 @@ inline flow_field estimate_flow_on_pyramids(const std::vector<image_buffer<float
         if (options.rest_margin >= 0)
             prefer_rest(r, mov[static_cast<std::size_t>(l)], u, options, window, ws);
         if (options.median_radius > 0) {
-            u.dx = median_filtered(u.dx.view(), options.median_radius);
-            u.dy = median_filtered(u.dy.view(), options.median_radius);
+            median_filtered_into(u.dx.view(), options.median_radius, ws.median);
+            std::swap(u.dx, ws.median);
+            median_filtered_into(u.dy.view(), options.median_radius, ws.median);
+            std::swap(u.dy, ws.median);
         }
     }
     return u;

@@ -119,10 +119,13 @@ inline int median5x5_interior(image_view<const float> field, image_buffer<float>
 
 /// The median of every pixel's window; where a window holds one value only
 /// (a field at rest, a uniform motion) that value is taken without a sort.
-inline image_buffer<float> median_filtered(image_view<const float> field, int radius) {
-    require_valid(field, "median_filtered: field");
+namespace detail {
+
+/// median_filtered into `out` (resized to the field's size; its storage is reused).
+inline void median_filtered_into(image_view<const float> field, int radius,
+                                 image_buffer<float>& out) {
     const int w = field.width, h = field.height;
-    image_buffer<float> out(w, h);
+    if (!out.same_size(w, h) || !out.contiguous()) out = image_buffer<float>(w, h);
     bool finite = true;
     for (int y = 0; y < h && finite; ++y)
         for (int x = 0; x < w; ++x)
@@ -171,6 +174,14 @@ inline image_buffer<float> median_filtered(image_view<const float> field, int ra
             std::nth_element(window.begin(), mid, window.end());
             out(x, y) = *mid;
         }
+}
+
+} // namespace detail
+
+inline image_buffer<float> median_filtered(image_view<const float> field, int radius) {
+    require_valid(field, "median_filtered: field");
+    image_buffer<float> out;
+    detail::median_filtered_into(field, radius, out);
     return out;
 }
 

@@ -43,8 +43,10 @@ inline float sample_cubic(image_view<const float> image, double x, double y) {
 namespace detail {
 
 /// sample_cubic(image, x, y), the same value, with the common case (the 4 x 4
-/// neighbourhood inside the frame) found without a call to floor.
-inline float sample_cubic_inside(image_view<const float> image, double x, double y) {
+/// neighbourhood inside the frame) found without a call to floor; inlined
+/// into the flow's warp loop.
+[[gnu::always_inline]] inline float sample_cubic_inside(image_view<const float> image, double x,
+                                                        double y) {
     if (!(x >= 1.0) || !(y >= 1.0) || !(x < image.width) || !(y < image.height))
         return sample_cubic(image, x, y);
     const int x0 = static_cast<int>(x), y0 = static_cast<int>(y); // floor: x, y >= 1
