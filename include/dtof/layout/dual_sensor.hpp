@@ -35,6 +35,39 @@ inline affine2 inverse(const affine2& a) {
     return affine2{{i0, i1, -(i0 * m[2] + i1 * m[5]), i3, i4, -(i3 * m[2] + i4 * m[5])}};
 }
 
+namespace detail {
+
+/// std::floor(v) for |v| < 2^52 by a conversion (no call, same value); std::floor beyond.
+inline double floor_of(double v) {
+    if (!(std::fabs(v) < 4503599627370496.0)) return std::floor(v);
+    const double t = static_cast<double>(static_cast<long long>(v));
+    return t > v ? t - 1.0 : t;
+}
+
+/// sample_bilinear(in, u, v, sample_border::centres) (core/sample.hpp), the same
+/// arithmetic written out for the resampling loop below.
+inline float sample_centres(image_view<const float> in, double u, double v) {
+    constexpr float nan = std::numeric_limits<float>::quiet_NaN();
+    constexpr double margin = 1e-9;
+    const double right = in.width - 1.0, bottom = in.height - 1.0;
+    if (!(u >= -margin) || !(v >= -margin) || u > right + margin || v > bottom + margin) return nan;
+    // not NaN here: the clamp of fmin(fmax(., 0), last) without the calls
+    u = u < 0.0 ? 0.0 : (u > right ? right : u);
+    v = v < 0.0 ? 0.0 : (v > bottom ? bottom : v);
+    const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
+    const double fx = u - x0, fy = v - y0;
+    const int x1 = fx > 0.0 ? x0 + 1 : x0, y1 = fy > 0.0 ? y0 + 1 : y0;
+    const float* r0 = in.row(y0);
+    const float* r1 = in.row(y1);
+    const double v00 = r0[x0], v10 = r0[x1], v01 = r1[x0], v11 = r1[x1];
+    const double top = fx > 0.0 ? (1.0 - fx) * v00 + fx * v10 : v00;
+    const double low = fx > 0.0 ? (1.0 - fx) * v01 + fx * v11 : v01;
+    const double value = fy > 0.0 ? (1.0 - fy) * top + fy * low : top;
+    return std::isfinite(value) ? static_cast<float>(value) : nan;
+}
+
+} // namespace detail
+
 struct dual_sensor {
     static constexpr std::string_view name = "dual_sensor";
 
@@ -93,28 +126,35 @@ struct dual_sensor {
         const auto& s = m.subframes[static_cast<std::size_t>(subframe)];
         const auto in = masks.view(s.plane);
         if (s.sensor == 0 || !m.registration) {
-            for (int y = 0; y < m.height; ++y)
-                for (int x = 0; x < m.width; ++x)
-                    out(x, y) = in(x, y) ? 1 : 0;
+            for (int y = 0; y < m.height; ++y) {
+                const std::uint8_t* __restrict from = in.row(y);
+                std::uint8_t* __restrict to = out.row(y);
+                for (int x = 0, w = m.width; x < w; ++x)
+                    to[x] = from[x] ? 1 : 0;
+            }
             return;
         }
         const affine2 to_sensor1 = inverse(*m.registration);
-        for (int y = 0; y < m.height; ++y)
+        for (int y = 0; y < m.height; ++y) {
+            std::uint8_t* o = out.row(y);
             for (int x = 0; x < m.width; ++x) {
                 const auto [u, v] = to_sensor1.apply(x, y);
                 std::uint8_t flag = 0;
                 if (std::isfinite(u) && std::isfinite(v)) {
-                    const double fu = std::floor(u), fv = std::floor(v);
-                    for (int dy = 0; dy <= 1; ++dy)
+                    const double fu = detail::floor_of(u), fv = detail::floor_of(v);
+                    for (int dy = 0; dy <= 1; ++dy) {
+                        const double qy = fv + dy;
+                        if (!(qy >= 0 && qy < m.height)) continue;
+                        const std::uint8_t* r = in.row(static_cast<int>(qy));
                         for (int dx = 0; dx <= 1; ++dx) {
-                            const double qx = fu + dx, qy = fv + dy;
-                            if (qx >= 0 && qy >= 0 && qx < m.width && qy < m.height &&
-                                in(static_cast<int>(qx), static_cast<int>(qy)))
-                                flag = 1;
+                            const double qx = fu + dx;
+                            if (qx >= 0 && qx < m.width && r[static_cast<int>(qx)]) flag = 1;
                         }
+                    }
                 }
-                out(x, y) = flag;
+                o[x] = flag;
             }
+        }
     }
 
     void demultiplex(const capture_meta& m, const raw_planes& raw, int subframe,
@@ -143,21 +183,29 @@ struct dual_sensor {
             return;
         }
         const affine2 to_sensor1 = inverse(*m.registration);
-        for (int y = 0; y < m.height; ++y)
+        for (int y = 0; y < m.height; ++y) {
+            float* o = out.row(y);
+            std::uint8_t* ok_row = valid.row(y);
+            float* scale_row = scale_wanted ? noise_scale.row(y) : nullptr;
             for (int x = 0; x < m.width; ++x) {
                 const auto [u, v] = to_sensor1.apply(x, y);
-                const double value = sample_bilinear(in, u, v, sample_border::centres);
+                const double value = detail::sample_centres(in, u, v);
                 const bool ok = std::isfinite(value);
-                out(x, y) = ok ? static_cast<float>(value) : nan;
-                valid(x, y) = ok ? 1 : 0;
-                if (scale_wanted) {
+                o[x] = ok ? static_cast<float>(value) : nan;
+                ok_row[x] = ok ? 1 : 0;
+                if (scale_row) {
+                    if (!ok) {
+                        scale_row[x] = nan;
+                        continue;
+                    }
                     // the weights (1 - fx, fx) x (1 - fy, fy) of sample_bilinear()
-                    const double fx = u - std::floor(u), fy = v - std::floor(v);
+                    const double fx = u - detail::floor_of(u), fy = v - detail::floor_of(v);
                     const double sx = (1 - fx) * (1 - fx) + fx * fx;
                     const double sy = (1 - fy) * (1 - fy) + fy * fy;
-                    noise_scale(x, y) = ok ? static_cast<float>(sx * sy) : nan;
+                    scale_row[x] = static_cast<float>(sx * sy);
                 }
             }
+        }
     }
 };
 

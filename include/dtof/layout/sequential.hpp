@@ -47,9 +47,12 @@ struct sequential {
                           int subframe, image_view<std::uint8_t> out) const {
         layout_checks::mask_shape(name, m, masks, subframe, out);
         const auto in = masks.view(m.subframes[static_cast<std::size_t>(subframe)].plane);
-        for (int y = 0; y < m.height; ++y)
-            for (int x = 0; x < m.width; ++x)
-                out(x, y) = in(x, y) ? 1 : 0;
+        for (int y = 0; y < m.height; ++y) {
+            const std::uint8_t* __restrict from = in.row(y);
+            std::uint8_t* __restrict to = out.row(y);
+            for (int x = 0, w = m.width; x < w; ++x)
+                to[x] = from[x] ? 1 : 0;
+        }
     }
 
     /// Copies the plane; non-finite samples are marked invalid (NaN).
