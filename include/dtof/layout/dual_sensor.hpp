@@ -142,13 +142,17 @@ struct dual_sensor {
                 std::uint8_t flag = 0;
                 if (std::isfinite(u) && std::isfinite(v)) {
                     const double fu = detail::floor_of(u), fv = detail::floor_of(v);
-                    for (int dy = 0; dy <= 1; ++dy) {
-                        const double qy = fv + dy;
-                        if (!(qy >= 0 && qy < m.height)) continue;
-                        const std::uint8_t* r = in.row(static_cast<int>(qy));
-                        for (int dx = 0; dx <= 1; ++dx) {
-                            const double qx = fu + dx;
-                            if (qx >= 0 && qx < m.width && r[static_cast<int>(qx)]) flag = 1;
+                    // the samples (fu + 0/1, fv + 0/1) inside the frame, in integers
+                    if (fu >= -1 && fu < m.width && fv >= -1 && fv < m.height) {
+                        const int ix = static_cast<int>(fu), iy = static_cast<int>(fv);
+                        const bool left = ix >= 0, right = ix + 1 < m.width;
+                        if (iy >= 0) {
+                            const std::uint8_t* r = in.row(iy);
+                            flag |= (left && r[ix]) || (right && r[ix + 1]) ? 1 : 0;
+                        }
+                        if (iy + 1 < m.height) {
+                            const std::uint8_t* r = in.row(iy + 1);
+                            flag |= (left && r[ix]) || (right && r[ix + 1]) ? 1 : 0;
                         }
                     }
                 }

@@ -430,9 +430,9 @@ inline void closed_form_rows(const closed_form_inputs& in, reconstruction& out, 
         bool quad, linear, from_intensity, exact, have_noise;
         double min_snr, max_speed, gain, mid, beat, per_unit, shot_gain, floor_e2;
     };
-    const constants shared{W,          nk,         quad,    linear,          from_intensity,
-                           exact,      have_noise, min_snr, max_speed,       gain,
-                           mid,        beat,       per_unit, noise.shot_gain, noise.floor_e2};
+    const constants shared{W,     nk,         quad,     linear,          from_intensity,
+                           exact, have_noise, min_snr,  max_speed,       gain,
+                           mid,   beat,       per_unit, noise.shot_gain, noise.floor_e2};
     detail::parallel_rows(bands, in.threads, in.options.progress, [&](int band) {
         const auto [W, nk, quad, linear, from_intensity, exact, have_noise, min_snr, max_speed,
                     gain, mid, beat, per_unit, shot_gain, floor_e2] = shared;
@@ -507,11 +507,10 @@ inline void closed_form_rows(const closed_form_inputs& in, reconstruction& out, 
                 // the variance of the value [electrons^2]: the noise model at the pixel's
                 // A + B (or signal level), times the layout's noise scale
                 if (have_noise)
-                    variance_row(variances.data() + static_cast<std::size_t>(k) * W,
-                                 from_intensity ? in.sums[u].value.view().row(y)
-                                                : in.level.data() + row,
-                                 v.scale.empty() ? nullptr : v.scale.row(y), W, shot_gain,
-                                 floor_e2);
+                    variance_row(
+                        variances.data() + static_cast<std::size_t>(k) * W,
+                        from_intensity ? in.sums[u].value.view().row(y) : in.level.data() + row,
+                        v.scale.empty() ? nullptr : v.scale.row(y), W, shot_gain, floor_e2);
             }
             const std::size_t band_row = static_cast<std::size_t>(y - y0) * W;
             const double* var0 = variances.data();
@@ -551,9 +550,9 @@ inline void closed_form_rows(const closed_form_inputs& in, reconstruction& out, 
                     // |M| of float inputs: the squares are exact in double
                     const double mm = m0 * m0 + m90 * m90;
                     const double denominator = quad ? std::sqrt(mm) : std::fabs(m0);
-                    const bool low = denominator == 0.0 || (have_noise && denominator <
-                                                                            min_snr * std::sqrt(
-                                                                                denominator_var));
+                    const bool low =
+                        denominator == 0.0 ||
+                        (have_noise && denominator < min_snr * std::sqrt(denominator_var));
                     const double v = velocity[x];
                     pixel_reason r = pixel_reason::ok;
                     if (nd[x] || !variance_ok)
@@ -610,12 +609,10 @@ inline void closed_form_rows(const closed_form_inputs& in, reconstruction& out, 
                         add(dw_dr * 0.0, -m0 * inv_mm, s_m90);
                     }
                     constexpr double inf = std::numeric_limits<double>::infinity();
-                    const double sv = determined && !std::isnan(var_dw)
-                                          ? std::sqrt(var_dw) * per_unit
-                                          : inf;
-                    const double sd = determined && !std::isnan(var_phi)
-                                          ? std::sqrt(var_phi) * per_unit
-                                          : inf;
+                    const double sv =
+                        determined && !std::isnan(var_dw) ? std::sqrt(var_dw) * per_unit : inf;
+                    const double sd =
+                        determined && !std::isnan(var_phi) ? std::sqrt(var_phi) * per_unit : inf;
                     velocity_sigma[x] = static_cast<float>(sv);
                     depth_sigma[x] = static_cast<float>(sd);
                 }
@@ -655,19 +652,21 @@ inline void closed_form_rows(const closed_form_inputs& in, reconstruction& out, 
                     depth = corrected_depth(plan, ph.phase_rad, dw, in.t_mid_phase, in.t_ref);
                     amp = amplitude_of_magnitude(plan, ph.magnitude, dw) / gain;
                 }
-                if (!std::isfinite(v) || std::fabs(v) > max_speed) return pixel_reason::out_of_range;
+                if (!std::isfinite(v) || std::fabs(v) > max_speed)
+                    return pixel_reason::out_of_range;
                 out.velocity_mps.pixels[i] = static_cast<float>(v);
                 out.depth_m.pixels[i] = static_cast<float>(depth);
                 out.amplitude.pixels[i] = static_cast<float>(amp);
                 if (have_noise) {
                     const estimate_sigma s =
-                        quad ? quadrature_sigma(plan, h0, m[3], m0, m90,
-                                                {std::sqrt(var[0]), std::sqrt(var[3]),
-                                                 std::sqrt(var[1]), std::sqrt(var[2])},
-                                                mid)
-                             : ratio_sigma(plan, h0, m0, m90,
-                                           {std::sqrt(var[0]), std::sqrt(var[1]), std::sqrt(var[2])},
-                                           mid, linear);
+                        quad
+                            ? quadrature_sigma(plan, h0, m[3], m0, m90,
+                                               {std::sqrt(var[0]), std::sqrt(var[3]),
+                                                std::sqrt(var[1]), std::sqrt(var[2])},
+                                               mid)
+                            : ratio_sigma(plan, h0, m0, m90,
+                                          {std::sqrt(var[0]), std::sqrt(var[1]), std::sqrt(var[2])},
+                                          mid, linear);
                     out.velocity_sigma_mps.pixels[i] = static_cast<float>(s.velocity_mps);
                     out.depth_sigma_m.pixels[i] = static_cast<float>(s.depth_m);
                 } else if (exact) {
@@ -1047,13 +1046,13 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         roles.m0 >= 0 ? meta.subframes[static_cast<std::size_t>(roles.m0)].start_s + 0.5 * T : 0.0;
 
     // The closed forms: kernel, validity and sigma maps per band of rows (closed_form_band)
-    const bool closed_form_counted = !fitting && !rig_calibrated &&
-                                     !(cal && cal->method == calibration_method::paper);
+    const bool closed_form_counted =
+        !fitting && !rig_calibrated && !(cal && cal->method == calibration_method::paper);
     if (!fitting)
         pipeline_detail::closed_form_rows(
-            pipeline_detail::closed_form_inputs{meta, plan, out.used, roles, values, sums, saturation, level,
-                                       options, have_intensity, have_noise, gain, t_mid_phase,
-                                       t_ref, threads},
+            pipeline_detail::closed_form_inputs{meta, plan, out.used, roles, values, sums,
+                                                saturation, level, options, have_intensity,
+                                                have_noise, gain, t_mid_phase, t_ref, threads},
             out, closed_form_counted);
 
     auto solve_pixel = [&](std::size_t i, std::vector<double>& y, std::vector<double>& var) {
