@@ -28,7 +28,9 @@ def load(path):
     for b in doc["benchmarks"]:
         if b.get("run_type", "iteration") != "iteration":
             continue
-        name = b.get("run_name", b["name"]).removesuffix("/real_time")
+        # without the "/min_time:..." and "/real_time" parts the options add
+        name = "/".join(p for p in b.get("run_name", b["name"]).split("/")
+                        if not p.startswith("min_time:") and p != "real_time")
         if name not in best or to_ms(b) < to_ms(best[name]):
             best[name] = b
     return doc.get("context", {}), best
