@@ -7,6 +7,9 @@
 //   three_seq_fit      3-subframe paper plan, sequential, model fit
 //   quad_seq_fit       4-subframe quadrature plan, sequential, model fit
 //   quad_checker_fit   4-subframe quadrature plan, checkerboard, model fit
+//   three_seq_fit_reference, quad_seq_fit_reference
+//                      the first two through the fit's reference implementation
+//                      (pixel_fitter, reference_fit): the baseline, 160x120 only
 //   quad_dual_closed   quadrature, dual_sensor exposed simultaneously: the
 //                      closed form, sensor-1 planes resampled
 //   quad_seq_closed    quadrature, sequential with simultaneous timing: the
@@ -62,6 +65,7 @@ struct path_spec {
     bool align;
     bool denoise;
     estimator_kind estimator;
+    bool reference_fit = false; ///< the fit's reference implementation: the baseline of the fit
 };
 
 const path_spec paths[] = {
@@ -71,6 +75,10 @@ const path_spec paths[] = {
      estimator_kind::automatic},
     {"quad_checker_fit", sim::plan_kind::quadrature, "checkerboard", false, true, false, false,
      estimator_kind::automatic},
+    {"three_seq_fit_reference", sim::plan_kind::three, "sequential", false, true, false, false,
+     estimator_kind::automatic, true},
+    {"quad_seq_fit_reference", sim::plan_kind::quadrature, "sequential", false, true, false,
+     false, estimator_kind::automatic, true},
     {"quad_dual_closed", sim::plan_kind::quadrature, "dual_sensor", true, false, false, false,
      estimator_kind::automatic},
     {"quad_seq_closed", sim::plan_kind::quadrature, "sequential", true, false, false, false,
@@ -130,6 +138,7 @@ reconstruct_options options_of(const path_spec& p, int threads) {
     o.threads = threads;
     o.align = p.align;
     o.denoise = p.denoise;
+    o.reference_fit = p.reference_fit;
     return o;
 }
 
@@ -181,7 +190,7 @@ std::filesystem::path scratch(const std::string& name) {
 }
 
 void bench_write_result(benchmark::State& state, int w, int h) {
-    const path_spec& p = paths[3]; // quad_dual_closed
+    const path_spec& p = paths[5]; // quad_dual_closed
     const capture& cap = capture_of(p, w, h).sim.cap;
     const reconstruct_options o = options_of(p, 1);
     const reconstruction rec = reconstruct(cap, o);
@@ -197,7 +206,7 @@ void bench_write_result(benchmark::State& state, int w, int h) {
 }
 
 void bench_read_capture(benchmark::State& state, int w, int h) {
-    const path_spec& p = paths[3]; // quad_dual_closed
+    const path_spec& p = paths[5]; // quad_dual_closed
     const rendered& r = capture_of(p, w, h);
     const auto dir = scratch("capture_" + std::to_string(w) + "x" + std::to_string(h));
     sim::write_simulation(dir, r.sim, r.dev, true);
@@ -222,6 +231,8 @@ int main(int argc, char** argv) {
     for (const auto& p : paths)
         for (auto [w, h] : sizes)
             for (int t : thread_counts) {
+                if (p.reference_fit && w > 160) continue; // tens of seconds a frame beyond
+
                 const std::string name = std::string("reconstruct/") + p.name + "/" +
                                          std::to_string(w) + "x" + std::to_string(h) +
                                          "/threads:" + std::to_string(t);
