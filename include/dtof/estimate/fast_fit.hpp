@@ -308,21 +308,22 @@ class tabulated_fitter {
                        const std::array<double, 3>& b, std::array<double, 3>& d) {
         const double a00 = A[0] * (1 + lambda), a11 = A[3] * (1 + lambda),
                      a22 = A[5] * (1 + lambda);
-        const double l00 = std::sqrt(a00);
-        if (!(l00 > 0)) return false;
-        const double l10 = A[1] / l00, l20 = A[2] / l00;
+        // three square roots and three divisions on the critical path, not nine
+        if (!(a00 > 0)) return false;
+        const double r0 = 1.0 / std::sqrt(a00);
+        const double l10 = A[1] * r0, l20 = A[2] * r0;
         const double s11 = a11 - l10 * l10;
         if (!(s11 > 0)) return false;
-        const double l11 = std::sqrt(s11);
-        const double l21 = (A[4] - l20 * l10) / l11;
+        const double r1 = 1.0 / std::sqrt(s11);
+        const double l21 = (A[4] - l20 * l10) * r1;
         const double s22 = a22 - l20 * l20 - l21 * l21;
         if (!(s22 > 0)) return false;
-        const double l22 = std::sqrt(s22);
-        const double z0 = b[0] / l00, z1 = (b[1] - l10 * z0) / l11,
-                     z2 = (b[2] - l20 * z0 - l21 * z1) / l22;
-        d[2] = z2 / l22;
-        d[1] = (z1 - l21 * d[2]) / l11;
-        d[0] = (z0 - l10 * d[1] - l20 * d[2]) / l00;
+        const double r2 = 1.0 / std::sqrt(s22);
+        const double z0 = b[0] * r0, z1 = (b[1] - l10 * z0) * r1,
+                     z2 = (b[2] - l20 * z0 - l21 * z1) * r2;
+        d[2] = z2 * r2;
+        d[1] = (z1 - l21 * d[2]) * r1;
+        d[0] = (z0 - l10 * d[1] - l20 * d[2]) * r0;
         return std::isfinite(d[0]) && std::isfinite(d[1]) && std::isfinite(d[2]);
     }
 

@@ -22,8 +22,8 @@ struct pixel_parameters {
 template <periodic_signal Sensor, periodic_signal Illumination>
 class pixel_model {
   public:
-    pixel_model(const measurement_model<Sensor, Illumination>& model, std::vector<exposure_window> subframes,
-                double reference_time_s)
+    pixel_model(const measurement_model<Sensor, Illumination>& model,
+                std::vector<exposure_window> subframes, double reference_time_s)
         : model_(model), subframes_(std::move(subframes)), t_ref_(reference_time_s) {}
 
     std::size_t size() const { return subframes_.size(); }
@@ -50,7 +50,8 @@ class pixel_model {
         };
         const double da = p.amplitude != 0.0 ? value / p.amplitude
                                              : predict(j, {1.0, p.phase_ref_rad, p.doppler_shift});
-        return {da, (at(h_phi, 0) - at(-h_phi, 0)) / (2 * h_phi), (at(0, h_dw) - at(0, -h_dw)) / (2 * h_dw)};
+        return {da, (at(h_phi, 0) - at(-h_phi, 0)) / (2 * h_phi),
+                (at(0, h_dw) - at(0, -h_dw)) / (2 * h_dw)};
     }
 
   private:

@@ -39,11 +39,13 @@ enum class ratio_phase { psi_0, psi_90 };
 /// The factor the sum-frequency terms multiply the difference-term ratio by,
 /// at y = dw T / 2: (1 -+ eps_h) / (1 +- eps_m), eps_h = (pi q - y) / (pi (k + l) + y),
 /// eps_m = y / (2 pi k + y); upper signs for psi = 0.
-inline double sum_term_factor(const frequency_plan& plan, double y, ratio_phase psi = ratio_phase::psi_0) {
+inline double sum_term_factor(const frequency_plan& plan, double y,
+                              ratio_phase psi = ratio_phase::psi_0) {
     const double q = static_cast<double>(plan.l - plan.k);
     const double eps_h = (pi * q - y) / (pi * static_cast<double>(plan.k + plan.l) + y);
     const double eps_m = y / (two_pi * static_cast<double>(plan.k) + y);
-    return psi == ratio_phase::psi_0 ? (1.0 - eps_h) / (1.0 + eps_m) : (1.0 + eps_h) / (1.0 - eps_m);
+    return psi == ratio_phase::psi_0 ? (1.0 - eps_h) / (1.0 + eps_m)
+                                     : (1.0 + eps_h) / (1.0 - eps_m);
 }
 
 /// Exact Doppler shift [rad/s] of a ratio, sum-frequency terms included.
@@ -57,7 +59,8 @@ inline double exact_doppler_shift_of_ratio(const frequency_plan& plan, double r,
 }
 
 /// Radial velocity [m/s, towards the camera positive] from the ratio, exact.
-inline double velocity_of_ratio(const frequency_plan& plan, double r, ratio_phase psi = ratio_phase::psi_0) {
+inline double velocity_of_ratio(const frequency_plan& plan, double r,
+                                ratio_phase psi = ratio_phase::psi_0) {
     return plan.velocity_of_shift(exact_doppler_shift_of_ratio(plan, r, psi));
 }
 

@@ -155,6 +155,23 @@ class tabulated_pixel_model {
     void evaluate(const pixel_parameters& p, double* value, double* jacobian) const {
         const locator l = locate(p.doppler_shift);
         const std::size_t n = exact_.size();
+        if (active_.size() == 1 && active_[0] == 1) { // the fundamental alone: a sinusoid
+            const double c1 = std::cos(p.phase_ref_rad), s1 = std::sin(p.phase_ref_rad);
+            for (std::size_t j = 0; j < n; ++j) {
+                const std::size_t e = j * orders_ * 2 + 2;
+                double c, dc, s, ds;
+                interpolate(l, e, c, dc);
+                interpolate(l, e + 1, s, ds);
+                const double v = c * c1 + s * s1;
+                value[j] = p.amplitude * v;
+                if (jacobian) {
+                    jacobian[3 * j] = v;
+                    jacobian[3 * j + 1] = p.amplitude * (s * c1 - c * s1);
+                    jacobian[3 * j + 2] = p.amplitude * (dc * c1 + ds * s1);
+                }
+            }
+            return;
+        }
         // cos(k phi), sin(k phi) by the angle-addition recurrence
         std::array<double, max_orders> ck, sk; // filled up to `top`, no further read
         const std::size_t top = active_.empty() ? 0 : active_.back();

@@ -23,8 +23,8 @@ struct velocity3 {
 /// P' from pixel (u, v), its ToF distance along the ray [m] (the depth dtof
 /// reports), the radial speed [m/s, towards the camera positive] and the
 /// optical flow [pixels/s].
-inline velocity3 velocity_field(const pinhole& cam, double u, double v, double distance_m, double radial_mps,
-                                double flow_u, double flow_v) {
+inline velocity3 velocity_field(const pinhole& cam, double u, double v, double distance_m,
+                                double radial_mps, double flow_u, double flow_v) {
     const double F = cam.focal_px;
     if (!(F > 0)) throw domain_error("velocity_field: the focal length must be positive (pixels)");
     if (!(distance_m > 0)) throw domain_error("velocity_field: the distance must be positive");
@@ -42,8 +42,8 @@ inline velocity3 velocity_field(const pinhole& cam, double u, double v, double d
 }
 
 /// The paper's approximation: v_x = f_x Z / F, v_y = f_y Z / F, v_z = -v_r.
-inline velocity3 paper_velocity_field(const pinhole& cam, double u, double v, double distance_m, double radial_mps,
-                                      double flow_u, double flow_v) {
+inline velocity3 paper_velocity_field(const pinhole& cam, double u, double v, double distance_m,
+                                      double radial_mps, double flow_u, double flow_v) {
     const double F = cam.focal_px;
     const double x = u - cam.cx, y = v - cam.cy;
     const double Z = distance_m * F / std::sqrt(x * x + y * y + F * F);
