@@ -3,9 +3,13 @@
 // back with stb_image.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -129,6 +133,124 @@ TEST_CASE("colormap: robust automatic limits") {
     CHECK(c.hi == 6.0);
     const std::vector<float> zeros(10, 0.0f);
     CHECK(io::auto_range(zeros, io::range_kind::symmetric).hi == 1.0);
+}
+
+TEST_CASE("colormap: automatic limits are nearest-rank percentiles of a full sort") {
+    // Many values, with duplicates and non-finite ones, against a sorted copy.
+    std::vector<float> v;
+    unsigned state = 12345;
+    auto next = [&] { return state = state * 1103515245u + 12345u; };
+    for (int i = 0; i < 5000; ++i)
+        v.push_back(static_cast<float>(static_cast<int>(next() >> 16) % 700 - 300) * 0.25f);
+    v.push_back(std::numeric_limits<float>::quiet_NaN());
+    v.push_back(-std::numeric_limits<float>::infinity());
+    for (double clip : {0.0, 0.5, 1.0, 5.0, 25.0, 49.0}) {
+        std::vector<double> sorted, sorted_abs;
+        for (float x : v)
+            if (std::isfinite(x)) {
+                sorted.push_back(x);
+                sorted_abs.push_back(std::fabs(x));
+            }
+        std::sort(sorted.begin(), sorted.end());
+        std::sort(sorted_abs.begin(), sorted_abs.end());
+        auto rank = [&](const std::vector<double>& s, double q) {
+            return s[static_cast<std::size_t>(std::lround(q * static_cast<double>(s.size() - 1)))];
+        };
+        const double p = clip / 100.0;
+        const auto r = io::auto_range(v, io::range_kind::percentile, clip);
+        CHECK(r.lo == rank(sorted, p));
+        CHECK(r.hi == rank(sorted, 1.0 - p));
+        CHECK(io::auto_range(v, io::range_kind::from_zero, clip).hi == rank(sorted, 1.0 - p));
+        CHECK(io::auto_range(v, io::range_kind::symmetric, clip).hi == rank(sorted_abs, 1.0 - p));
+    }
+}
+
+TEST_CASE("colormap: colours are the rounded interpolation of the tables") {
+    // The reference: std::lround of the linear interpolation between entries.
+    auto reference = [](io::colormap map, double t) {
+        const std::span<const std::uint32_t> table = io::detail::table_of(map);
+        const double x = std::clamp(t, 0.0, 1.0) * static_cast<double>(table.size() - 1);
+        const std::size_t i = std::min(static_cast<std::size_t>(x), table.size() - 2);
+        const double f = x - static_cast<double>(i);
+        auto channel = [&](int shift) {
+            const double a = static_cast<double>((table[i] >> shift) & 0xff);
+            const double b = static_cast<double>((table[i + 1] >> shift) & 0xff);
+            return static_cast<std::uint8_t>(std::lround(a + (b - a) * f));
+        };
+        return io::rgb8{channel(16), channel(8), channel(0)};
+    };
+    for (auto map : {io::colormap::viridis, io::colormap::diverging_blue_red}) {
+        for (int i = -10; i <= 10010; ++i) {
+            const double t = i / 10000.0;
+            REQUIRE(io::colour_at(map, t) == reference(map, t));
+        }
+        // Halfway between entries (ties round up, as lround does).
+        const double n = static_cast<double>(io::detail::table_of(map).size() - 1);
+        for (int k = 0; k < static_cast<int>(n); ++k)
+            CHECK(io::colour_at(map, (k + 0.5) / n) == reference(map, (k + 0.5) / n));
+        // A row of values colours as colour_of colours each, repeated.
+        const std::vector<float> row{-1.0f, 0.0f, 0.25f, std::nanf(""), 1.0f, 3.0f};
+        std::vector<std::uint8_t> out(row.size() * 2 * 3);
+        io::detail::colour_row(map, row.data(), row.size(), -0.5, 2.0, 2, out.data());
+        for (std::size_t x = 0; x < row.size(); ++x) {
+            const io::rgb8 c = io::colour_of(map, row[x], -0.5, 2.0);
+            for (std::size_t k = 0; k < 2; ++k) {
+                const std::size_t o = (2 * x + k) * 3;
+                CHECK(io::rgb8{out[o], out[o + 1], out[o + 2]} == c);
+            }
+        }
+    }
+}
+
+TEST_CASE("png: the encoder's checksums and files") {
+    namespace z = io::detail::png_zlib;
+    // The standard check values of CRC-32 and Adler-32.
+    const std::string digits = "123456789";
+    CHECK(z::crc32(reinterpret_cast<const unsigned char*>(digits.data()), digits.size()) ==
+          0xcbf43926u);
+    const std::string wiki = "Wikipedia";
+    CHECK(z::adler32(reinterpret_cast<const unsigned char*>(wiki.data()), wiki.size()) ==
+          0x11e60398u);
+    // Adler-32 over many blocks against the serial definition.
+    std::vector<unsigned char> bytes(20000);
+    for (std::size_t i = 0; i < bytes.size(); ++i)
+        bytes[i] = static_cast<unsigned char>(255 - (i * 37) % 7);
+    std::uint32_t s1 = 1, s2 = 0;
+    for (unsigned char b : bytes) {
+        s1 = (s1 + b) % 65521;
+        s2 = (s2 + s1) % 65521;
+    }
+    CHECK(z::adler32(bytes.data(), bytes.size()) == (s2 << 16 | s1));
+
+    // Images decode to exactly their pixels: noise (literals), few values
+    // (short matches), one colour (long matches), sparse dots, and rows wider
+    // than the 32 KiB window.
+    unsigned state = 7;
+    auto next = [&] { return state = state * 1103515245u + 12345u; };
+    struct shape {
+        int w, h, kind;
+    };
+    for (const shape s :
+         {shape{1, 1, 0}, shape{2, 1, 1}, shape{97, 31, 0}, shape{64, 64, 1}, shape{200, 50, 2},
+          shape{333, 40, 3}, shape{12000, 3, 3}, shape{11000, 4, 1}}) {
+        io::rgb_image img(s.w, s.h, {255, 255, 255});
+        for (auto& b : img.pixels) {
+            const unsigned r = next() >> 8;
+            b = static_cast<std::uint8_t>(s.kind == 0   ? r
+                                          : s.kind == 1 ? r % 3
+                                          : s.kind == 2 ? 200
+                                                        : (r % 97 == 0 ? r : 9));
+        }
+        const std::string png = io::encode_png(img);
+        int w = 0, h = 0, n = 0;
+        unsigned char* data = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(png.data()),
+                                                    static_cast<int>(png.size()), &w, &h, &n, 3);
+        REQUIRE(data != nullptr);
+        CHECK(w == s.w);
+        CHECK(h == s.h);
+        CHECK(std::memcmp(data, img.pixels.data(), img.pixels.size()) == 0);
+        stbi_image_free(data);
+    }
 }
 
 TEST_CASE("png: nice ticks") {

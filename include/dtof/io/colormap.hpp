@@ -71,17 +71,40 @@ inline constexpr std::array<std::uint32_t, 11> blue_red_table{
     0xfddbc7, 0xf4a582, 0xd6604d, 0xb2182b, 0x67001f,
 };
 
-template <std::size_t N>
-rgb8 lerp_table(const std::array<std::uint32_t, N>& table, double t) {
-    const double x = t * static_cast<double>(N - 1);
-    const std::size_t i = std::min(static_cast<std::size_t>(x), N - 2);
+/// std::lround for 0 <= v < 2^31, without the library call: v - trunc(v) is
+/// exact, so comparing it with one half rounds halves up as lround does.
+inline std::uint32_t round_nonnegative(double v) {
+    const auto i = static_cast<std::uint32_t>(v);
+    return i + (v - static_cast<double>(i) >= 0.5 ? 1u : 0u);
+}
+
+/// Linear interpolation in a table of `n` >= 2 colours at t in [0, 1].
+inline rgb8 lerp_table(const std::uint32_t* table, std::size_t n, double t) {
+    const double x = t * static_cast<double>(n - 1);
+    const std::size_t i = std::min(static_cast<std::size_t>(x), n - 2);
     const double f = x - static_cast<double>(i);
     auto channel = [&](int shift) {
         const double a = static_cast<double>((table[i] >> shift) & 0xff);
         const double b = static_cast<double>((table[i + 1] >> shift) & 0xff);
-        return static_cast<std::uint8_t>(std::lround(a + (b - a) * f));
+        return static_cast<std::uint8_t>(round_nonnegative(a + (b - a) * f));
     };
     return {channel(16), channel(8), channel(0)};
+}
+
+template <std::size_t N>
+rgb8 lerp_table(const std::array<std::uint32_t, N>& table, double t) {
+    return lerp_table(table.data(), N, t);
+}
+
+/// The colours of a map.
+inline std::span<const std::uint32_t> table_of(colormap map) {
+    switch (map) {
+    case colormap::viridis:
+        return viridis_table;
+    case colormap::diverging_blue_red:
+        return blue_red_table;
+    }
+    return {};
 }
 
 } // namespace detail
@@ -89,13 +112,9 @@ rgb8 lerp_table(const std::array<std::uint32_t, N>& table, double t) {
 /// The colour at position t in [0, 1] (clamped) of a map.
 inline rgb8 colour_at(colormap map, double t) {
     t = std::clamp(t, 0.0, 1.0);
-    switch (map) {
-    case colormap::viridis:
-        return detail::lerp_table(detail::viridis_table, t);
-    case colormap::diverging_blue_red:
-        return detail::lerp_table(detail::blue_red_table, t);
-    }
-    return nan_colour;
+    const auto table = detail::table_of(map);
+    if (table.size() < 2) return nan_colour;
+    return detail::lerp_table(table.data(), table.size(), t);
 }
 
 /// The colour of value v with display limits [lo, hi]: values outside clamp to
@@ -105,6 +124,34 @@ inline rgb8 colour_of(colormap map, double v, double lo, double hi) {
     if (!(hi > lo)) return colour_at(map, 0.5);
     return colour_at(map, (v - lo) / (hi - lo));
 }
+
+namespace detail {
+
+/// colour_of for a row of values, written as RGB bytes, each value repeated
+/// `repeat` times across (the upscaling): the same colours, with the map's
+/// table looked up once per row instead of once per value.
+inline void colour_row(colormap map, const float* values, std::size_t count, double lo, double hi,
+                       int repeat, std::uint8_t* out) {
+    const auto table = table_of(map);
+    for (std::size_t x = 0; x < count; ++x) {
+        const double v = values[x];
+        rgb8 c;
+        if (std::isnan(v))
+            c = nan_colour;
+        else if (!(hi > lo) || table.size() < 2)
+            c = colour_at(map, 0.5);
+        else
+            c = lerp_table(table.data(), table.size(), std::clamp((v - lo) / (hi - lo), 0.0, 1.0));
+        for (int k = 0; k < repeat; ++k) {
+            out[0] = c.r;
+            out[1] = c.g;
+            out[2] = c.b;
+            out += 3;
+        }
+    }
+}
+
+} // namespace detail
 
 /// Display limits [lo, hi] of a map.
 struct display_range {
@@ -124,19 +171,26 @@ enum class range_kind {
 /// finite limits with lo < hi (no finite data gives [0, 1], or [-1, 1] symmetric).
 inline display_range auto_range(std::span<const float> values, range_kind kind,
                                 double clip_percent = 1.0) {
-    std::vector<double> v;
-    v.reserve(values.size());
+    // The finite values as float (|v| for symmetric): exact, and half the
+    // bytes to partition of double.
+    std::vector<float> v(values.size());
+    std::size_t finite = 0;
     for (float x : values)
-        if (std::isfinite(x))
-            v.push_back(kind == range_kind::symmetric ? std::fabs(static_cast<double>(x))
-                                                      : static_cast<double>(x));
+        if (std::isfinite(x)) v[finite++] = kind == range_kind::symmetric ? std::fabs(x) : x;
+    v.resize(finite);
     const double p = std::clamp(clip_percent, 0.0, 49.0) / 100.0;
-    // Nearest-rank percentile on the sorted values.
+    // Nearest-rank percentile on the sorted values. A later, lower rank
+    // partitions only the part below the rank before it, which holds the
+    // smallest values already (nth_element's guarantee).
+    std::size_t partitioned = v.size();
     auto percentile = [&](double q) {
         const std::size_t k =
             static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
-        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-        return v[k];
+        const auto end =
+            v.begin() + static_cast<std::ptrdiff_t>(k < partitioned ? partitioned : v.size());
+        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), end);
+        partitioned = k;
+        return static_cast<double>(v[k]);
     };
     display_range r;
     if (v.empty()) return kind == range_kind::symmetric ? display_range{-1.0, 1.0} : r;
