@@ -1,18 +1,22 @@
 #pragma once
 // Writes a folder completely or not at all. The contents are written into a
 // sibling staging folder (same parent, so the final rename does not cross file
-// systems), every file is flushed to the device, and only then is the staging
-// folder renamed to the target. An existing target is replaced only after the
-// new folder is complete: on Linux the two are swapped in one atomic step
-// (renameat2 RENAME_EXCHANGE); elsewhere the old folder is renamed aside, the
-// new one renamed in, and the old one removed. On any failure the staging
-// folder is removed and the existing target is left untouched.
+// systems), every file and folder in it is flushed to the device (sync_tree),
+// and only then is the staging folder renamed to the target. An existing target is replaced only
+// after the new folder is complete: on Linux the two are swapped in one atomic step (renameat2
+// RENAME_EXCHANGE); elsewhere the old folder is renamed aside, the new one renamed in, and the old
+// one removed. On any failure the staging folder is removed and the existing target is left
+// untouched.
+#include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <string>
 #include <system_error>
+#include <thread>
+#include <vector>
 
 #include "error.hpp"
 #include "file.hpp"
@@ -59,8 +63,106 @@ inline bool exchange_paths(const std::filesystem::path& a, const std::filesystem
 #endif
 }
 
+/// Calls `work(i)` for every i in [0, n) on up to `threads` threads, the
+/// caller's among them; `work` must not throw. For system calls that wait on
+/// the device, not for computing: with fewer threads than asked for (one
+/// could not be started) the work is still all done.
+template <class Work>
+void run_concurrently(std::size_t n, std::size_t threads, const Work& work) {
+    std::atomic<std::size_t> next{0};
+    auto loop = [&] {
+        for (std::size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1))
+            work(i);
+    };
+    std::vector<std::thread> helpers;
+    try {
+        for (std::size_t t = 1; t < std::min(threads, n); ++t)
+            helpers.emplace_back(loop);
+    } catch (...) {
+        // no more threads: the ones started and this one share the work
+    }
+    loop();
+    for (auto& t : helpers)
+        t.join();
+}
+
+/// The regular files and the folders under `root` (not following links),
+/// folders in pre-order.
+inline void list_tree(const std::filesystem::path& root, std::vector<std::filesystem::path>& files,
+                      std::vector<std::filesystem::path>& folders, std::error_code& ec) {
+    namespace fs = std::filesystem;
+    for (fs::recursive_directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
+        const auto st = it->symlink_status(ec);
+        if (ec) break;
+        if (fs::is_regular_file(st))
+            files.push_back(it->path());
+        else if (fs::is_directory(st))
+            folders.push_back(it->path());
+    }
+}
+
+/// At most this many fsyncs or unlinks wait on the device at once.
+inline constexpr std::size_t max_concurrent_io = 8;
+
+/// Flushes everything under `root` to the device: the data of every regular
+/// file, then every folder's entries (the deepest first, `root` last).
+///
+/// Flushing only the folders would not do: a folder's fsync makes its names
+/// durable, not the files' data, so after a power cut a renamed-in folder
+/// could hold empty or partly written files (delayed allocation on ext4 and
+/// XFS writes the data long after the rename is in the journal), replacing a
+/// good folder. So every file is fsynced, but not one after the other: each
+/// fsync waits for a journal commit or a device cache flush of its own (some
+/// 4 ms each on a virtual disk), while concurrent fsyncs share them (the
+/// journal commits once for all waiting, the block layer merges the
+/// flushes). For a result folder, ten files, that is about one commit and
+/// one flush instead of ten. Each file's error is still its own. The files
+/// are reopened for this: fsync flushes a file, not a descriptor, and a
+/// write error since the writer closed its descriptor is still reported.
+/// (syncfs would flush as well in one call, but flushes every other dirty
+/// file of the file system too, such as a capture being recorded.)
+inline void sync_tree(const std::filesystem::path& root) {
+#if DTOF_IO_POSIX
+    namespace fs = std::filesystem;
+    std::vector<fs::path> files, folders;
+    std::error_code ec;
+    list_tree(root, files, folders, ec);
+    if (ec) throw io_error(root.string() + ": cannot list the folder to flush it: " + ec.message());
+    std::vector<std::string> errors(files.size());
+    run_concurrently(files.size(), max_concurrent_io, [&](std::size_t i) {
+        const int fd = ::open(files[i].c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd < 0) {
+            errors[i] = files[i].string() + ": cannot open to flush it: " + errno_text(errno);
+            return;
+        }
+        if (::fsync(fd) != 0)
+            errors[i] = files[i].string() + ": fsync failed: " + errno_text(errno);
+        ::close(fd);
+    });
+    for (const auto& e : errors)
+        if (!e.empty()) throw io_error(e);
+    for (auto it = folders.rbegin(); it != folders.rend();
+         ++it) // pre-order reversed: children first
+        sync_folder(*it);
+    sync_folder(root);
+#else
+    (void)root;
+#endif
+}
+
+/// Removes a folder and everything in it, ignoring errors. The files are
+/// unlinked concurrently: on some file systems each unlink of a freshly
+/// written file waits on the device (some 4 ms each on a virtual disk).
 inline void remove_quietly(const std::filesystem::path& p) {
     std::error_code ec;
+    std::vector<std::filesystem::path> files, folders;
+    if (std::filesystem::is_directory(std::filesystem::symlink_status(p, ec))) {
+        list_tree(p, files, folders, ec);
+        run_concurrently(files.size(), max_concurrent_io, [&](std::size_t i) {
+            std::error_code ignored;
+            std::filesystem::remove(files[i], ignored);
+        });
+    }
     std::filesystem::remove_all(p, ec);
 }
 
@@ -93,8 +195,9 @@ inline void check_writable_folder(const std::filesystem::path& target,
 }
 
 /// Calls `fill(staging)` to write the folder's files into an empty staging
-/// folder (use durable writes, e.g. write_file(..., true)), then moves it to
-/// `target` as described above. Throws io_error, and leaves `target` as it
+/// folder, flushes them all to the device (sync_tree: `fill` need not write
+/// durably, and is faster if it does not), then moves it to `target` as
+/// described above. Throws io_error, and leaves `target` as it
 /// was, when the target exists and `policy` does not allow replacing it, or
 /// when anything fails.
 inline void write_folder_atomically(const std::filesystem::path& target,
@@ -121,7 +224,7 @@ inline void write_folder_atomically(const std::filesystem::path& target,
     }
     try {
         fill(staging);
-        sync_folder(staging);
+        detail::sync_tree(staging);
         if (check_replaceable()) {
             if (detail::exchange_paths(staging, t)) {
                 sync_folder(parent);

@@ -381,7 +381,7 @@ inline void write_calibration(const std::filesystem::path& dir, const calibratio
         [&](const std::filesystem::path& staging) {
             auto put = [&](const char* file, std::span<const std::size_t> shape,
                            const std::vector<float>& v) {
-                detail::write_npy_file(staging / file, shape, std::span<const float>(v), true);
+                detail::write_npy_file(staging / file, shape, std::span<const float>(v));
             };
             put(fixed_pattern_file, hw, cal.fixed_pattern_rad.pixels);
             put(residual_rms_file, hw, cal.residuals.rms_map.pixels);
@@ -392,7 +392,7 @@ inline void write_calibration(const std::filesystem::path& dir, const calibratio
                 put(doppler_gain_file, hw, cal.paper.doppler_gain.pixels);
             }
             // Last: a folder with calibration.json is complete.
-            write_file(staging / calibration_file, {text}, true);
+            write_file(staging / calibration_file, {text});
         },
         {overwrite, calibration_file, "calibration"});
 }

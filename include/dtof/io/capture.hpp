@@ -338,7 +338,7 @@ inline void write_truth_files(const std::filesystem::path& staging, const captur
     const std::vector<std::size_t> hw{static_cast<std::size_t>(t.height()),
                                       static_cast<std::size_t>(t.width())};
     auto put = [&](const char* name, const image_buffer<float>& v) {
-        if (!v.empty()) write_npy_file(staging / name, hw, std::span<const float>(v.pixels), true);
+        if (!v.empty()) write_npy_file(staging / name, hw, std::span<const float>(v.pixels));
     };
     put(truth_velocity_file, t.velocity_mps);
     put(truth_depth_file, t.depth_m);
@@ -391,13 +391,13 @@ write_capture(const std::filesystem::path& dir, const capture& cap,
     write_folder_atomically(
         dir,
         [&](const std::filesystem::path& staging) {
-            write_file(staging / meta_file, {meta_text}, true);
+            write_file(staging / meta_file, {meta_text});
             const std::vector<std::size_t> shape{static_cast<std::size_t>(cap.raw.planes),
                                                  static_cast<std::size_t>(cap.raw.height),
                                                  static_cast<std::size_t>(cap.raw.width)};
             const auto raw_path = staging / m.raw;
             std::filesystem::create_directories(raw_path.parent_path());
-            detail::write_npy_file(raw_path, shape, std::span<const float>(cap.raw.pixels), true);
+            detail::write_npy_file(raw_path, shape, std::span<const float>(cap.raw.pixels));
             if (has_intensity) {
                 const auto in_path = staging / *m.intensity;
                 std::filesystem::create_directories(in_path.parent_path());
@@ -435,10 +435,10 @@ inline void write_capture_dn(const std::filesystem::path& dir, const capture_met
                        std::to_string(shape[0] * shape[1] * shape[2]));
     write_folder_atomically(dir,
                             [&](const std::filesystem::path& staging) {
-                                write_file(staging / meta_file, {meta_text}, true);
+                                write_file(staging / meta_file, {meta_text});
                                 const auto raw_path = staging / meta.raw;
                                 std::filesystem::create_directories(raw_path.parent_path());
-                                detail::write_npy_file(raw_path, shape, raw_dn, true);
+                                detail::write_npy_file(raw_path, shape, raw_dn);
                             },
                             {overwrite, meta_file, "capture"});
 }

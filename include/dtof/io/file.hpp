@@ -61,18 +61,35 @@ inline std::string read_file(const std::filesystem::path& path) {
     return bytes;
 }
 
+namespace detail {
+
+/// What write_file does once the bytes are written.
+enum class flush { none, start, wait };
+
+} // namespace detail
+
 /// Writes the concatenation of `chunks` to `path` (created or truncated). With
 /// `durable`, the data is flushed to the device before returning.
 inline void write_file(const std::filesystem::path& path,
-                       std::initializer_list<std::string_view> chunks, bool durable = false) {
+                       std::initializer_list<std::string_view> chunks, bool durable = false);
+
+namespace detail {
+
+/// write_file with a choice of flush: `start` asks the system to begin
+/// writing the data to the device without waiting for it (sync_file_range on
+/// Linux; elsewhere nothing), for a file of a folder that is flushed whole
+/// later (sync_tree): the device then takes this file while the caller
+/// prepares the next.
+inline void write_file_flushed(const std::filesystem::path& path,
+                               std::initializer_list<std::string_view> chunks, flush mode) {
+    [[maybe_unused]] const bool durable = mode == flush::wait;
 #if DTOF_IO_POSIX
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (fd < 0)
-        throw io_error(path.string() + ": cannot open for writing: " + detail::errno_text(errno));
+    if (fd < 0) throw io_error(path.string() + ": cannot open for writing: " + errno_text(errno));
     auto fail = [&](const char* what) {
         const int e = errno;
         ::close(fd);
-        throw io_error(path.string() + ": " + what + ": " + detail::errno_text(e));
+        throw io_error(path.string() + ": " + what + ": " + errno_text(e));
     };
     for (std::string_view chunk : chunks) {
         const char* p = chunk.data();
@@ -88,10 +105,11 @@ inline void write_file(const std::filesystem::path& path,
         }
     }
     if (durable && ::fsync(fd) != 0) fail("fsync failed");
-    if (::close(fd) != 0)
-        throw io_error(path.string() + ": close failed: " + detail::errno_text(errno));
+#if defined(__linux__)
+    if (mode == flush::start) (void)::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE); // a hint
+#endif
+    if (::close(fd) != 0) throw io_error(path.string() + ": close failed: " + errno_text(errno));
 #else
-    (void)durable;
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     if (!out) throw io_error(path.string() + ": cannot open for writing");
     for (std::string_view chunk : chunks)
@@ -99,6 +117,13 @@ inline void write_file(const std::filesystem::path& path,
     out.flush();
     if (!out) throw io_error(path.string() + ": write failed");
 #endif
+}
+
+} // namespace detail
+
+inline void write_file(const std::filesystem::path& path,
+                       std::initializer_list<std::string_view> chunks, bool durable) {
+    detail::write_file_flushed(path, chunks, durable ? detail::flush::wait : detail::flush::none);
 }
 
 /// Flushes a folder's entries (names created or renamed in it) to the device.

@@ -325,9 +325,9 @@ inline void write_layout_comparison(const std::filesystem::path& dir,
     write_folder_atomically(
         dir,
         [&](const std::filesystem::path& staging) {
-            write_file(staging / "comparison.csv", {csv}, true);
-            write_file(staging / "sheet.png", {png}, true);
-            write_file(staging / "comparison.json", {json}, true);
+            write_file(staging / "comparison.csv", {csv});
+            write_file(staging / "sheet.png", {png});
+            write_file(staging / "comparison.json", {json});
         },
         comparison_folder_policy());
 }

@@ -571,14 +571,17 @@ std::string_view le_bytes(std::span<const T> data, std::vector<T>& scratch) {
     }
 }
 
-/// Writes a .npy file directly (no temporary); inside a staging folder.
+/// Writes a .npy file directly (no temporary); inside a staging folder, whose
+/// writer flushes it (sync_tree): the flush is only started here, unless
+/// `durable` waits for it.
 template <npy_element T>
 void write_npy_file(const std::filesystem::path& path, std::span<const std::size_t> shape,
-                    std::span<const T> data, bool durable) {
+                    std::span<const T> data, bool durable = false) {
     check_write(path, shape, data);
     std::vector<T> scratch;
     const std::string header = npy_header_bytes(npy_traits<T>::dtype, shape);
-    write_file(path, {header, le_bytes(data, scratch)}, durable);
+    write_file_flushed(path, {header, le_bytes(data, scratch)},
+                       durable ? flush::wait : flush::start);
 }
 
 } // namespace detail

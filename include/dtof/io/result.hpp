@@ -92,13 +92,13 @@ inline void write_result(const std::filesystem::path& dir, const result_maps& ma
          images.amplitude_range, "amplitude [" + images.amplitude_unit + "]"},
     };
     // Render before touching the disk: a bad range fails with nothing written.
-    std::vector<std::string> pngs;
+    std::vector<rgb_image> rendered;
     for (const auto& p : plots) {
         const std::span<const float> data(p.data->pixels);
         const display_range r = p.range ? *p.range : auto_range(data, p.kind, images.clip_percent);
         try {
-            pngs.push_back(encode_png(
-                render_map(data, width, height, {p.map, r, p.label, images.scale}).image));
+            rendered.push_back(
+                render_map(data, width, height, {p.map, r, p.label, images.scale}).image);
         } catch (const io_error& e) {
             throw io_error((dir / (std::string(p.name) + ".png")).string() + ": " + e.what());
         }
@@ -108,22 +108,33 @@ inline void write_result(const std::filesystem::path& dir, const result_maps& ma
     write_folder_atomically(
         dir,
         [&](const std::filesystem::path& staging) {
-            for (std::size_t i = 0; i < 3; ++i) {
-                const std::string name = plots[i].name;
-                detail::write_npy_file(staging / (name + ".npy"), hw,
-                                       std::span<const float>(plots[i].data->pixels), true);
-                write_file(staging / (name + ".png"), {pngs[i]}, true);
-            }
+            // The maps first, each handed to the device as it is written
+            // (write_npy_file starts the flush), so that the device writes
+            // them while the PNGs are encoded; write_folder_atomically then
+            // waits for all of it.
+            for (const auto& p : plots)
+                detail::write_npy_file(staging / (std::string(p.name) + ".npy"), hw,
+                                       std::span<const float>(p.data->pixels));
             const std::pair<const char*, const image_buffer<float>*> sigmas[] = {
                 {"velocity_sigma", &maps.velocity_sigma_mps}, {"depth_sigma", &maps.depth_sigma_m}};
             for (const auto& [name, data] : sigmas)
                 if (!data->empty())
                     detail::write_npy_file(staging / (std::string(name) + ".npy"), hw,
-                                           std::span<const float>(data->pixels), true);
+                                           std::span<const float>(data->pixels));
             if (!maps.reason.empty())
                 detail::write_npy_file(staging / "reason.npy", hw,
-                                       std::span<const std::uint8_t>(maps.reason.pixels), true);
-            write_file(staging / result_file, {info_text}, true);
+                                       std::span<const std::uint8_t>(maps.reason.pixels));
+            for (std::size_t i = 0; i < rendered.size(); ++i) {
+                const auto png = staging / (std::string(plots[i].name) + ".png");
+                std::string bytes;
+                try {
+                    bytes = encode_png(rendered[i]);
+                } catch (const io_error& e) {
+                    throw io_error((dir / png.filename()).string() + ": " + e.what());
+                }
+                detail::write_file_flushed(png, {bytes}, detail::flush::start);
+            }
+            write_file(staging / result_file, {info_text});
         },
         {overwrite, result_file, "result"});
 }
