@@ -3,6 +3,7 @@
 // of the right kind are replaced. Result folders round trip.
 #include <doctest/doctest.h>
 
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -84,6 +85,41 @@ TEST_CASE("atomic: a failing fill leaves no output, and an existing folder untou
     CHECK(entries(tmp.path()) == std::vector<std::string>{"out"});
     CHECK(entries(target) == std::vector<std::string>{"b.txt", "c.txt"});
     CHECK(slurp(target / "b.txt") == "new");
+}
+
+TEST_CASE("atomic: nested files written without flushing arrive whole, the old folder goes") {
+    temp_dir tmp;
+    const fs::path target = tmp / "nested";
+    auto fill = [](const std::string& text) {
+        return [text](const fs::path& s) {
+            fs::create_directories(s / "a" / "b");
+            for (int i = 0; i < 20; ++i)
+                io::write_file(s / ("f" + std::to_string(i) + ".txt"), {text});
+            io::write_file(s / "a" / "b" / "deep.txt", {text, "!"});
+            io::detail::write_file_flushed(s / "a" / "started.txt", {text},
+                                           io::detail::flush::start);
+        };
+    };
+    io::write_folder_atomically(target, fill("one"));
+    CHECK(slurp(target / "f19.txt") == "one");
+    CHECK(slurp(target / "a" / "b" / "deep.txt") == "one!");
+    io::write_folder_atomically(target, fill("two"), {true, "", "test"});
+    CHECK(slurp(target / "f0.txt") == "two");
+    CHECK(slurp(target / "a" / "started.txt") == "two");
+    // Nothing is left beside the target: no staging folder, no old folder.
+    CHECK(entries(tmp.path()) == std::vector<std::string>{"nested"});
+    // A folder that cannot be listed or flushed is an error naming it.
+    CHECK_THROWS_AS(io::detail::sync_tree(tmp / "missing"), dtof::io_error);
+}
+
+TEST_CASE("atomic: concurrent work visits every index once") {
+    for (std::size_t n : {0u, 1u, 3u, 50u})
+        for (std::size_t threads : {1u, 2u, 8u}) {
+            std::vector<std::atomic<int>> seen(n);
+            io::detail::run_concurrently(n, threads, [&](std::size_t i) { ++seen[i]; });
+            for (std::size_t i = 0; i < n; ++i)
+                CHECK(seen[i] == 1);
+        }
 }
 
 TEST_CASE("atomic: what may be replaced") {

@@ -64,9 +64,8 @@ inline bool exchange_paths(const std::filesystem::path& a, const std::filesystem
 }
 
 /// Calls `work(i)` for every i in [0, n) on up to `threads` threads, the
-/// caller's among them; `work` must not throw. For system calls that wait on
-/// the device, not for computing: with fewer threads than asked for (one
-/// could not be started) the work is still all done.
+/// caller's among them; `work` must not throw. If a thread cannot be
+/// started, the threads that run share all the work.
 template <class Work>
 void run_concurrently(std::size_t n, std::size_t threads, const Work& work) {
     std::atomic<std::size_t> next{0};

@@ -196,7 +196,8 @@ inline capture load_capture(const fs::path& dir, problem_list& p, bool load_data
         c.raw = planes_of(*raw, read_npy<float>(raw_path).data);
     } else {
         auto dn = read_npy<std::uint16_t>(raw_path).data;
-        std::vector<float> e(dn.size());
+        // The conversion to electrons (in double, rounded once to float).
+        std::vector<float> e = detail::sized_vector<float>(dn.size());
         const double gain = *m.gain_e_per_dn, offset = *m.offset_dn;
         for (std::size_t i = 0; i < dn.size(); ++i)
             e[i] = static_cast<float>(gain * (static_cast<double>(dn[i]) - offset));

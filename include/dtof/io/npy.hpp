@@ -29,6 +29,10 @@
 #include "error.hpp"
 #include "file.hpp"
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace dtof::io {
 
 enum class npy_dtype { f4, f8, u2, u1 };
@@ -443,9 +447,31 @@ inline void check_shape(const npy_header& h, const std::vector<std::size_t>& exp
                            " was expected");
 }
 
+/// A vector of `n` value-initialised elements whose storage, where large,
+/// the system is asked to back with huge pages (Linux, MADV_HUGEPAGE, before
+/// the first touch): a capture's planes are megabytes, and on virtual
+/// machines faulting them in 4 KiB pages costs more than reading them (a
+/// 640 x 480 float32 capture read in a fresh process: some 110 ms with small
+/// pages, 70 ms with huge ones, on a loaded 2-core VM). Only advice: the
+/// vector is the same either way.
+template <class T>
+std::vector<T> sized_vector(std::size_t n) {
+    std::vector<T> v;
+    v.reserve(n);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    constexpr std::uintptr_t huge = std::uintptr_t(1) << 21;
+    const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+    const std::uintptr_t lo = (begin + huge - 1) & ~(huge - 1);
+    const std::uintptr_t hi = (begin + n * sizeof(T)) & ~(huge - 1);
+    if (hi > lo) (void)::madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+#endif
+    v.resize(n);
+    return v;
+}
+
 template <class T>
 std::vector<T> read_npy_data(const std::filesystem::path& path, const npy_header& h) {
-    std::vector<T> data(h.element_count());
+    std::vector<T> data = sized_vector<T>(h.element_count());
     std::ifstream in(path, std::ios::binary);
     if (!in) npy_fail(path.string(), "cannot open for reading");
     in.seekg(static_cast<std::streamoff>(h.data_offset));
@@ -458,7 +484,7 @@ std::vector<T> read_npy_data(const std::filesystem::path& path, const npy_header
 
 template <class Dst, class Src>
 std::vector<Dst> convert_all(const std::vector<Src>& src) {
-    std::vector<Dst> out(src.size());
+    std::vector<Dst> out = sized_vector<Dst>(src.size());
     for (std::size_t i = 0; i < src.size(); ++i)
         out[i] = static_cast<Dst>(src[i]);
     return out;

@@ -5,7 +5,7 @@
 // The PNG encoder is this header's own (detail::png_zlib): a map is written
 // at sensor rate, and a general-purpose compressor's search (stb_image_write
 // spends some 50 ms on a 640 x 480 map) costs far more than the bytes it
-// saves. The rows, unfiltered (see unfiltered_rows), are compressed by
+// saves. The rows, unfiltered (see deflate_rows), are compressed by
 // greedy LZ77 (one hash probe per position, matches of 4 to 258 bytes within
 // 32 KiB) into one deflate block with the fixed Huffman codes: a valid PNG
 // (8-bit RGB, one IDAT chunk) that any reader decodes, on result maps some
@@ -195,22 +195,32 @@ inline std::uint32_t crc32(const unsigned char* p, std::size_t n) {
 /// Adler-32 (RFC 1950): per block of at most 5552 bytes, s1 gains the sum of
 /// the bytes and s2 the sum weighted by how many bytes remain, so that
 /// neither needs the serial s2 += s1 chain (and neither overflows 32 bits).
-inline std::uint32_t adler32(const unsigned char* p, std::size_t n) {
-    constexpr std::uint32_t mod = 65521;
+struct adler32_state {
+    static constexpr std::uint32_t mod = 65521;
     std::uint64_t s1 = 1, s2 = 0;
-    while (n > 0) {
-        const std::size_t len = std::min<std::size_t>(n, 5552);
-        std::uint32_t sum = 0, weighted = 0;
-        for (std::size_t k = 0; k < len; ++k) {
-            sum += p[k];
-            weighted += static_cast<std::uint32_t>(len - k) * p[k];
+
+    void update(const unsigned char* p, std::size_t n) {
+        while (n > 0) {
+            const std::size_t len = std::min<std::size_t>(n, 5552);
+            std::uint32_t sum = 0, weighted = 0;
+            for (std::size_t k = 0; k < len; ++k) {
+                sum += p[k];
+                weighted += static_cast<std::uint32_t>(len - k) * p[k];
+            }
+            s2 = (s2 + len * s1 + weighted) % mod;
+            s1 = (s1 + sum) % mod;
+            p += len;
+            n -= len;
         }
-        s2 = (s2 + len * s1 + weighted) % mod;
-        s1 = (s1 + sum) % mod;
-        p += len;
-        n -= len;
     }
-    return static_cast<std::uint32_t>(s2 << 16 | s1);
+    void zero_byte() { s2 = (s2 + s1) % mod; }
+    std::uint32_t value() const { return static_cast<std::uint32_t>(s2 << 16 | s1); }
+};
+
+inline std::uint32_t adler32(const unsigned char* p, std::size_t n) {
+    adler32_state a;
+    a.update(p, n);
+    return a.value();
 }
 
 /// Deflate's fixed Huffman code (RFC 1951, 3.2.6) for a literal/length
@@ -323,69 +333,97 @@ inline std::uint64_t load64(const unsigned char* p) {
     return v;
 }
 
-/// The most bytes deflate_fixed writes for `n` input bytes: 9 bits a literal
+/// The most bytes deflate_rows writes for `n` stream bytes: 9 bits a literal
 /// at worst, the block header and end code, and a flush.
 inline std::size_t deflate_bound(std::size_t n) {
     return n + n / 8 + 16;
 }
 
-/// Compresses `n` bytes as one final fixed-Huffman deflate block into `out`
-/// (room for deflate_bound(n) bytes); returns the end of the output.
-inline unsigned char* deflate_fixed(const unsigned char* p, std::size_t n, unsigned char* out) {
+/// Compresses the scanlines of an image as PNG stores them, each of `rows`
+/// rows a filter byte 0 and then its `stride` bytes of `px` (rows adjacent),
+/// as one final fixed-Huffman deflate block into `out` (room for
+/// deflate_bound((stride + 1) * rows) bytes); returns the end of the output
+/// and adds the stream to `adler`.
+///
+/// The filter is None: a colour-mapped image repeats colours (along a row,
+/// from the row above, the background), which LZ77 finds as they are; Sub or
+/// Up residuals break those repeats up, and with the fixed Huffman codes a
+/// small residual costs as many bits as any byte. On result maps None gives
+/// files 40 % smaller than the per-row choice of the smallest residuals, and
+/// costs no filtering pass. Neither is the stream copied together: matches
+/// lie within one row, where they are and where they copy from (the filter
+/// bytes are not in `px`), and their distances count the filter bytes
+/// between the two.
+inline unsigned char* deflate_rows(const unsigned char* px, std::size_t stride, std::size_t rows,
+                                   unsigned char* out, adler32_state& adler) {
     constexpr int hash_bits = 15;
     constexpr std::size_t window = 32768, max_match = 258;
-    std::vector<std::uint32_t> head(std::size_t(1) << hash_bits, 0); // position + 1; 0: none
+    std::vector<std::uint32_t> head(std::size_t(1) << hash_bits, 0); // offset in px + 1; 0: none
+    auto hash = [](std::uint32_t v) { return (v * 2654435761u) >> (32 - hash_bits); };
     bit_writer w(out);
     w.put(1, 1); // BFINAL
     w.put(1, 2); // BTYPE 01: fixed Huffman codes
-    std::size_t i = 0;
-    const std::size_t last = n >= 4 ? n - 3 : 0; // positions with four bytes to hash
-    while (i < last) {
-        const std::uint32_t v = load32(p + i);
-        const std::uint32_t h = (v * 2654435761u) >> (32 - hash_bits);
-        const std::uint32_t cand = head[h];
-        head[h] = static_cast<std::uint32_t>(i + 1);
-        if (cand != 0 && i - (cand - 1) <= window && load32(p + cand - 1) == v) {
-            const unsigned char* a = p + cand - 1;
-            const unsigned char* b = p + i;
-            const std::size_t limit = std::min(max_match, n - i);
-            std::size_t len = 4;
-            while (len + 8 <= limit) {
-                const std::uint64_t x = load64(a + len) ^ load64(b + len);
-                if (x != 0) {
-                    len += static_cast<std::size_t>(std::endian::native == std::endian::little
-                                                        ? std::countr_zero(x)
-                                                        : std::countl_zero(x)) /
-                           8;
-                    goto found;
+    for (std::size_t r = 0; r < rows; ++r) {
+        const std::size_t row = r * stride, row_end = row + stride;
+        adler.zero_byte();
+        adler.update(px + row, stride);
+        w.put(codes.literal[0].bits, codes.literal[0].length); // filter None
+        std::size_t i = row;
+        while (i + 4 <= row_end) {
+            const std::uint32_t v = load32(px + i);
+            const std::uint32_t h = hash(v);
+            const std::uint32_t cand = head[h];
+            head[h] = static_cast<std::uint32_t>(i + 1);
+            std::size_t len = 0, d = 0;
+            if (cand != 0 && load32(px + cand - 1) == v) {
+                const std::size_t src = cand - 1, src_row = src / stride;
+                d = i - src + (r - src_row); // the filter bytes between count
+                const std::size_t limit =
+                    std::min({max_match, row_end - i, (src_row + 1) * stride - src});
+                if (d <= window && limit >= 4) {
+                    const unsigned char* a = px + src;
+                    const unsigned char* b = px + i;
+                    len = 4;
+                    while (len + 8 <= limit) {
+                        const std::uint64_t x = load64(a + len) ^ load64(b + len);
+                        if (x != 0) {
+                            len +=
+                                static_cast<std::size_t>(std::endian::native == std::endian::little
+                                                             ? std::countr_zero(x)
+                                                             : std::countl_zero(x)) /
+                                8;
+                            break;
+                        }
+                        len += 8;
+                    }
+                    if (len + 8 > limit)
+                        while (len < limit && a[len] == b[len])
+                            ++len;
+                    len = std::min(len, limit);
                 }
-                len += 8;
             }
-            while (len < limit && a[len] == b[len])
-                ++len;
-        found:
-            const std::size_t d = static_cast<std::size_t>(b - a);
-            const code lc = codes.length[len];
-            const code dc =
-                d <= 256 ? codes.distance_small[d - 1] : codes.distance_large[(d - 1) >> 7];
-            const std::uint64_t dist_bits = d <= 256 ? dc.bits : dc.bits + (((d - 1) & 127) << 5);
-            w.put(lc.bits | dist_bits << lc.length, lc.length + dc.length);
-            // The match's last position seeds the next search in it.
-            if (i + len < last) {
+            if (len >= 4) {
+                const code lc = codes.length[len];
+                const code dc =
+                    d <= 256 ? codes.distance_small[d - 1] : codes.distance_large[(d - 1) >> 7];
+                const std::uint64_t dist_bits =
+                    d <= 256 ? dc.bits : dc.bits + (((d - 1) & 127) << 5);
+                w.put(lc.bits | dist_bits << lc.length, lc.length + dc.length);
+                // The match's last position seeds the next search in it.
                 const std::size_t j = i + len - 1;
-                head[(load32(p + j) * 2654435761u) >> (32 - hash_bits)] =
-                    static_cast<std::uint32_t>(j + 1);
+                if (j + 4 <= row_end)
+                    head[hash(load32(px + j))] = static_cast<std::uint32_t>(j + 1);
+                i += len;
+            } else {
+                const code c = codes.literal[px[i]];
+                w.put(c.bits, c.length);
+                ++i;
             }
-            i += len;
-        } else {
-            const code c = codes.literal[p[i]];
-            w.put(c.bits, c.length);
-            ++i;
         }
-    }
-    for (; i < n; ++i) {
-        const code c = codes.literal[p[i]];
-        w.put(c.bits, c.length);
+        for (; i < row_end; ++i) {
+            const code c = codes.literal[px[i]];
+            w.put(c.bits, c.length);
+        }
     }
     w.put(0, 7); // end of block: symbol 256, seven zero bits
     return w.finish();
@@ -398,30 +436,11 @@ inline void put_be32(unsigned char* p, std::uint32_t v) {
     p[3] = static_cast<unsigned char>(v);
 }
 
-/// The scanlines of an 8-bit RGB image as PNG wants them, each after its
-/// filter byte. The filter is None: a colour-mapped image repeats colours
-/// (along a row, from the row above, the background), which LZ77 finds as
-/// they are; Sub or Up residuals break those repeats up, and with the fixed
-/// Huffman codes small residuals cost as many bits as any byte. On result
-/// maps None gives files 40 % smaller than the per-row choice of the
-/// smallest residuals, and costs no filtering pass.
-inline void unfiltered_rows(const unsigned char* px, int width, int height, unsigned char* out) {
-    const std::size_t stride = static_cast<std::size_t>(width) * 3;
-    for (int y = 0; y < height; ++y) {
-        *out++ = 0;
-        std::memcpy(out, px + static_cast<std::size_t>(y) * stride, stride);
-        out += stride;
-    }
-}
-
 /// The PNG file of an 8-bit RGB image.
 inline std::string encode_rgb8(const unsigned char* px, int width, int height) {
-    // Both buffers are written before they are read: left uninitialised (the
-    // output's bound is mostly never touched).
-    const std::size_t rows_size =
-        (static_cast<std::size_t>(width) * 3 + 1) * static_cast<std::size_t>(height);
-    const std::unique_ptr<unsigned char[]> rows(new unsigned char[rows_size]);
-    unfiltered_rows(px, width, height, rows.get());
+    const std::size_t stride = static_cast<std::size_t>(width) * 3;
+    const std::size_t rows_size = (stride + 1) * static_cast<std::size_t>(height);
+    // Left uninitialised: written before read, and the bound is mostly never touched.
     static constexpr unsigned char signature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
     // signature, IHDR (12 + 13), IDAT (12 + zlib), IEND (12)
     const std::size_t zlib_bound = 2 + deflate_bound(rows_size) + 4;
@@ -446,8 +465,9 @@ inline std::string encode_rgb8(const unsigned char* px, int width, int height) {
     unsigned char* z = idat + 8;
     z[0] = 0x78; // deflate, 32 KiB window
     z[1] = 0x01; // fastest compression; (0x78 << 8 | 0x01) % 31 == 0
-    unsigned char* zend = deflate_fixed(rows.get(), rows_size, z + 2);
-    put_be32(zend, adler32(rows.get(), rows_size));
+    adler32_state adler;
+    unsigned char* zend = deflate_rows(px, stride, static_cast<std::size_t>(height), z + 2, adler);
+    put_be32(zend, adler.value());
     zend += 4;
     const std::size_t zlen = static_cast<std::size_t>(zend - z);
     put_be32(idat, static_cast<std::uint32_t>(zlen));

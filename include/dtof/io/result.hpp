@@ -4,7 +4,9 @@
 // result.json (what was run and how well), and the colour-mapped PNGs
 // velocity.png, depth.png, amplitude.png. Written atomically; an existing
 // result folder is replaced only once the new one is complete.
+#include <exception>
 #include <filesystem>
+#include <iterator>
 #include <optional>
 #include <span>
 #include <string>
@@ -91,27 +93,38 @@ inline void write_result(const std::filesystem::path& dir, const result_maps& ma
         {"amplitude", &maps.amplitude, colormap::viridis, range_kind::from_zero,
          images.amplitude_range, "amplitude [" + images.amplitude_unit + "]"},
     };
-    // Render before touching the disk: a bad range fails with nothing written.
-    std::vector<rgb_image> rendered;
-    for (const auto& p : plots) {
-        const std::span<const float> data(p.data->pixels);
-        const display_range r = p.range ? *p.range : auto_range(data, p.kind, images.clip_percent);
+    // Render and encode before touching the disk: a bad range fails with
+    // nothing written. The three images are independent, so they are made
+    // concurrently (a third of the time with three cores free); a failure is
+    // reported for the first image in this order, as if made one by one.
+    std::string pngs[std::size(plots)];
+    std::exception_ptr failures[std::size(plots)];
+    detail::run_concurrently(std::size(plots), std::size(plots), [&](std::size_t i) {
+        const plot& p = plots[i];
         try {
-            rendered.push_back(
-                render_map(data, width, height, {p.map, r, p.label, images.scale}).image);
-        } catch (const io_error& e) {
-            throw io_error((dir / (std::string(p.name) + ".png")).string() + ": " + e.what());
+            const std::span<const float> data(p.data->pixels);
+            const display_range r =
+                p.range ? *p.range : auto_range(data, p.kind, images.clip_percent);
+            try {
+                pngs[i] = encode_png(
+                    render_map(data, width, height, {p.map, r, p.label, images.scale}).image);
+            } catch (const io_error& e) {
+                throw io_error((dir / (std::string(p.name) + ".png")).string() + ": " + e.what());
+            }
+        } catch (...) {
+            failures[i] = std::current_exception();
         }
-    }
+    });
+    for (const auto& f : failures)
+        if (f) std::rethrow_exception(f);
     const std::vector<std::size_t> hw{static_cast<std::size_t>(height),
                                       static_cast<std::size_t>(width)};
     write_folder_atomically(
         dir,
         [&](const std::filesystem::path& staging) {
-            // The maps first, each handed to the device as it is written
-            // (write_npy_file starts the flush), so that the device writes
-            // them while the PNGs are encoded; write_folder_atomically then
-            // waits for all of it.
+            // Each file is handed to the device as it is written
+            // (write_npy_file starts the flush); write_folder_atomically
+            // then waits for all of them.
             for (const auto& p : plots)
                 detail::write_npy_file(staging / (std::string(p.name) + ".npy"), hw,
                                        std::span<const float>(p.data->pixels));
@@ -124,16 +137,9 @@ inline void write_result(const std::filesystem::path& dir, const result_maps& ma
             if (!maps.reason.empty())
                 detail::write_npy_file(staging / "reason.npy", hw,
                                        std::span<const std::uint8_t>(maps.reason.pixels));
-            for (std::size_t i = 0; i < rendered.size(); ++i) {
-                const auto png = staging / (std::string(plots[i].name) + ".png");
-                std::string bytes;
-                try {
-                    bytes = encode_png(rendered[i]);
-                } catch (const io_error& e) {
-                    throw io_error((dir / png.filename()).string() + ": " + e.what());
-                }
-                detail::write_file_flushed(png, {bytes}, detail::flush::start);
-            }
+            for (std::size_t i = 0; i < std::size(plots); ++i)
+                detail::write_file_flushed(staging / (std::string(plots[i].name) + ".png"),
+                                           {pngs[i]}, detail::flush::start);
             write_file(staging / result_file, {info_text});
         },
         {overwrite, result_file, "result"});
