@@ -8,9 +8,10 @@
 // saves. The rows, unfiltered (see deflate_rows), are compressed by
 // greedy LZ77 (one hash probe per position, matches of 4 to 258 bytes within
 // 32 KiB) into one deflate block with the fixed Huffman codes: a valid PNG
-// (8-bit RGB, one IDAT chunk) that any reader decodes, on result maps some
-// 40 % smaller than stb_image_write's at its default level. Nothing here has external linkage
-// beyond inline functions, so a program may also use stb_image_write itself.
+// (8-bit RGB, one IDAT chunk) that any reader decodes, on result maps about
+// a third smaller than stb_image_write's at its default level. Nothing here
+// has external linkage beyond inline functions, so a program may also use
+// stb_image_write itself.
 // Text is drawn with stb_easy_font (static functions, its own include guard).
 #include <algorithm>
 #include <array>
