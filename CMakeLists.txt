@@ -4,7 +4,7 @@ project(dtof VERSION 0.1.0 DESCRIPTION "Doppler time-of-flight imaging" LANGUAGE
 # Top-level build or a subproject (add_subdirectory): tests and tools only by default at top level.
 string(COMPARE EQUAL "${CMAKE_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}" DTOF_IS_TOP)
 
-option(DTOF_BUILD_IO "Build dtof::io: npy, capture and result folders, PNG (nlohmann-json, stb)" ON)
+option(DTOF_BUILD_IO "Build dtof::io: npy, capture and result folders, PNG (nlohmann-json, stb, zlib)" ON)
 option(DTOF_BUILD_TESTS "Build the test suite" ${DTOF_IS_TOP})
 option(DTOF_BUILD_EXAMPLES "Build the examples" ${DTOF_IS_TOP})
 option(DTOF_BUILD_APPS "Build the dtof command-line tool (needs DTOF_BUILD_IO, CLI11)" ${DTOF_IS_TOP})
@@ -46,17 +46,19 @@ target_include_directories(dtof INTERFACE
 find_package(Threads REQUIRED)
 target_link_libraries(dtof INTERFACE Eigen3::Eigen xsimd Threads::Threads)
 
-# I/O (npy, capture folders, PNG): header-only, adds nlohmann-json and stb.
+# I/O (npy, capture folders, PNG): header-only, adds nlohmann-json, stb and zlib.
 set(DTOF_HAVE_IO OFF)
 if(DTOF_BUILD_IO)
   find_package(nlohmann_json 3.10 QUIET)
   dtof_require(nlohmann_json_FOUND "nlohmann-json 3.10 (nlohmann_jsonConfig.cmake)" nlohmann-json3-dev DTOF_BUILD_IO)
   find_path(DTOF_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb)
   dtof_require(DTOF_STB_INCLUDE_DIR "stb (stb_image_write.h)" libstb-dev DTOF_BUILD_IO)
+  find_package(ZLIB QUIET)
+  dtof_require(ZLIB_FOUND "zlib (the PNG files' deflate)" zlib1g-dev DTOF_BUILD_IO)
   add_library(dtof_io INTERFACE)
   add_library(dtof::io ALIAS dtof_io)
   set_target_properties(dtof_io PROPERTIES EXPORT_NAME io)
-  target_link_libraries(dtof_io INTERFACE dtof nlohmann_json::nlohmann_json)
+  target_link_libraries(dtof_io INTERFACE dtof nlohmann_json::nlohmann_json ZLIB::ZLIB)
   target_include_directories(dtof_io SYSTEM INTERFACE $<BUILD_INTERFACE:${DTOF_STB_INCLUDE_DIR}>)
   set(DTOF_HAVE_IO ON)
 endif()

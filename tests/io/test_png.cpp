@@ -202,25 +202,11 @@ TEST_CASE("colormap: colours are the rounded interpolation of the tables") {
     }
 }
 
-TEST_CASE("png: the encoder's checksums and files") {
-    namespace z = io::detail::png_zlib;
-    // The standard check values of CRC-32 and Adler-32.
+TEST_CASE("png: the encoder's files decode to their pixels") {
+    // The chunk checksum: the standard check value of CRC-32.
     const std::string digits = "123456789";
-    CHECK(z::crc32(reinterpret_cast<const unsigned char*>(digits.data()), digits.size()) ==
-          0xcbf43926u);
-    const std::string wiki = "Wikipedia";
-    CHECK(z::adler32(reinterpret_cast<const unsigned char*>(wiki.data()), wiki.size()) ==
-          0x11e60398u);
-    // Adler-32 over many blocks against the serial definition.
-    std::vector<unsigned char> bytes(20000);
-    for (std::size_t i = 0; i < bytes.size(); ++i)
-        bytes[i] = static_cast<unsigned char>(255 - (i * 37) % 7);
-    std::uint32_t s1 = 1, s2 = 0;
-    for (unsigned char b : bytes) {
-        s1 = (s1 + b) % 65521;
-        s2 = (s2 + s1) % 65521;
-    }
-    CHECK(z::adler32(bytes.data(), bytes.size()) == (s2 << 16 | s1));
+    CHECK(io::detail::png_zlib::chunk_crc(reinterpret_cast<const unsigned char*>(digits.data()),
+                                          digits.size()) == 0xcbf43926u);
 
     // Images decode to exactly their pixels: noise (literals), few values
     // (short matches), one colour (long matches), sparse dots, and rows wider

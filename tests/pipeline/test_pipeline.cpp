@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <vector>
@@ -235,10 +236,11 @@ TEST_CASE("noisy captures of every layout, with and without intensity planes, ag
         }
 }
 
-TEST_CASE("a camera's capture: uint16 digital numbers, no intensity, through the folder") {
-    // What a real camera writes: A - B as uint16 DN with gain and offset, its noise
-    // description, no A + B and no simulator keys; read back and reconstructed.
-    const auto s = bright_target("sequential");
+/// What a real camera writes: A - B as uint16 DN with gain and offset, its noise
+/// description, no A + B and no simulator keys; written to `dir` and read back.
+/// `clip` sets a 3 x 3 patch of the second plane to the ADC's top code.
+capture camera_capture(const setup& s, const std::filesystem::path& dir, bool clip,
+                       simulation* out = nullptr) {
     const any_layout lay = layout_of(s.meta);
     render_options noisy;
     noisy.supersampling = 1;
@@ -256,17 +258,25 @@ TEST_CASE("a camera's capture: uint16 digital numbers, no intensity, through the
         REQUIRE(code <= 65535.0);
         dn.push_back(static_cast<std::uint16_t>(code));
     }
-    // a clipped 3 x 3 patch in the second plane: the ADC's top code
     const std::size_t plane = std::size_t(W) * H;
-    for (int y = 30; y < 33; ++y)
-        for (int x = 40; x < 43; ++x)
-            dn[plane + std::size_t(y) * W + x] = 65535;
-    const auto dir = std::filesystem::temp_directory_path() / "dtof_test_pipeline_dn";
+    if (clip)
+        for (int y = 30; y < 33; ++y)
+            for (int x = 40; x < 43; ++x)
+                dn[plane + std::size_t(y) * W + x] = 65535;
     std::filesystem::remove_all(dir);
     io::write_capture_dn(dir, m, sim.cap.raw.planes, dn);
-    const capture cap = io::read_capture(dir);
+    capture cap = io::read_capture(dir);
     CHECK(cap.intensity.pixels.empty());
     CHECK(cap.raw_dn == dn);
+    if (out) *out = sim;
+    return cap;
+}
+
+TEST_CASE("a camera's capture: uint16 digital numbers, no intensity, through the folder") {
+    const auto s = bright_target("sequential");
+    const auto dir = std::filesystem::temp_directory_path() / "dtof_test_pipeline_dn";
+    simulation sim;
+    const capture cap = camera_capture(s, dir, true, &sim);
     reconstruct_options o;
     o.threads = 2;
     const auto rec = dtof::reconstruct(cap, o);
@@ -280,6 +290,48 @@ TEST_CASE("a camera's capture: uint16 digital numbers, no intensity, through the
     CHECK(c.velocity.z_std <= 1.1);
     CHECK(rec.counts[std::size_t(pixel_reason::saturated)] == 9);
     CHECK(rec.reason[std::size_t(31) * W + 41] == pixel_reason::saturated);
+    std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("the model fit on a camera's capture: its tables give the reference's result") {
+    // The paper's 3-subframe plan one after another (about half the pixels are
+    // ambiguous), uint16 without A + B: every pixel's reason the same, the
+    // values and sigmas to the tables' accuracy; and the same on 1 and 2 threads.
+    const auto s = bright_target("sequential", false, plan_kind::three);
+    const auto dir = std::filesystem::temp_directory_path() / "dtof_test_pipeline_fit";
+    const capture cap = camera_capture(s, dir, false);
+    reconstruct_options o;
+    o.threads = 1;
+    const auto fast = dtof::reconstruct(cap, o);
+    o.threads = 2;
+    const auto fast2 = dtof::reconstruct(cap, o);
+    o.reference_fit = true;
+    const auto ref = dtof::reconstruct(cap, o);
+    REQUIRE(fast.used == estimator_kind::fit);
+    CHECK(fast.reason.pixels == ref.reason.pixels);
+    CHECK(fast.reason.pixels == fast2.reason.pixels);
+    // bit for bit (NaN where invalid)
+    CHECK(std::memcmp(fast.velocity_mps.pixels.data(), fast2.velocity_mps.pixels.data(),
+                      fast.velocity_mps.pixels.size() * sizeof(float)) == 0);
+    double dv = 0, dd = 0, ds = 0;
+    for (std::size_t i = 0; i < fast.reason.pixels.size(); ++i) {
+        if (fast.reason.pixels[i] != pixel_reason::ok || ref.reason.pixels[i] != pixel_reason::ok)
+            continue;
+        dv = std::max(dv,
+                      double(std::fabs(fast.velocity_mps.pixels[i] - ref.velocity_mps.pixels[i])));
+        double e = std::fabs(fast.depth_m.pixels[i] - ref.depth_m.pixels[i]);
+        dd = std::max(dd, std::min(e, 5.0 - e));
+        ds = std::max(
+            ds, double(std::fabs(
+                    fast.velocity_sigma_mps.pixels[i] / ref.velocity_sigma_mps.pixels[i] - 1.0f)));
+    }
+    MESSAGE("tables against the reference: "
+            << fast.counts[0] << " ok, " << fast.counts[std::size_t(pixel_reason::ambiguous)]
+            << " ambiguous; worst " << dv << " m/s, " << dd << " m, sigma " << ds << " relative");
+    CHECK(fast.counts[std::size_t(pixel_reason::ambiguous)] > 0);
+    CHECK(dv < 1e-3);
+    CHECK(dd < 1e-5);
+    CHECK(ds < 1e-5);
     std::filesystem::remove_all(dir);
 }
 

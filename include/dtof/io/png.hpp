@@ -2,20 +2,15 @@
 // Colour-mapped PNG images with a colour bar, tick labels and the quantity's
 // unit, for velocity, depth and amplitude maps.
 //
-// The PNG encoder is this header's own (detail::png_zlib): a map is written
-// at sensor rate, and a general-purpose compressor's search (stb_image_write
-// spends some 50 ms on a 640 x 480 map) costs far more than the bytes it
-// saves. The rows, unfiltered (see deflate_rows), are compressed by
-// greedy LZ77 (one hash probe per position, matches of 4 to 258 bytes within
-// 32 KiB) into one deflate block with the fixed Huffman codes: a valid PNG
-// (8-bit RGB, one IDAT chunk) that any reader decodes, on result maps about
-// a third smaller than stb_image_write's at its default level. Nothing here
-// has external linkage beyond inline functions, so a program may also use
+// The PNG files are framed here around zlib's deflate at its fastest level
+// (detail::png_zlib): a map is written at sensor rate, and stb_image_write's
+// encoder (a compressor search and a per-row filter choice, some 35-45 ms on a
+// 640 x 480 map) costs far more than the bytes it saves. Nothing here has
+// external linkage beyond inline functions, so a program may also use
 // stb_image_write itself.
 // Text is drawn with stb_easy_font (static functions, its own include guard).
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -26,6 +21,8 @@
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include <zlib.h>
 
 #include "colormap.hpp"
 #include "error.hpp"
@@ -155,280 +152,8 @@ inline std::vector<tick> nice_ticks(double lo, double hi, int target = 5) {
     return out;
 }
 
-/// The PNG encoder: filtering, a fast deflate (greedy LZ77, fixed Huffman
-/// codes), the zlib and PNG framing with their checksums.
+/// The PNG framing around zlib's deflate.
 namespace png_zlib {
-
-/// CRC-32 (ISO 3309, as PNG chunks use), eight bytes a step.
-struct crc_tables {
-    std::uint32_t t[8][256];
-};
-
-constexpr crc_tables make_crc_tables() {
-    crc_tables c{};
-    for (std::uint32_t n = 0; n < 256; ++n) {
-        std::uint32_t v = n;
-        for (int k = 0; k < 8; ++k)
-            v = (v & 1) ? 0xedb88320u ^ (v >> 1) : v >> 1;
-        c.t[0][n] = v;
-    }
-    for (std::uint32_t n = 0; n < 256; ++n)
-        for (int k = 1; k < 8; ++k)
-            c.t[k][n] = (c.t[k - 1][n] >> 8) ^ c.t[0][c.t[k - 1][n] & 0xff];
-    return c;
-}
-
-inline constexpr crc_tables crc = make_crc_tables();
-
-inline std::uint32_t crc32(const unsigned char* p, std::size_t n) {
-    std::uint32_t c = 0xffffffffu;
-    for (; n >= 8; n -= 8, p += 8) {
-        const std::uint32_t a = c ^ (std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 |
-                                     std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24);
-        c = crc.t[7][a & 0xff] ^ crc.t[6][(a >> 8) & 0xff] ^ crc.t[5][(a >> 16) & 0xff] ^
-            crc.t[4][a >> 24] ^ crc.t[3][p[4]] ^ crc.t[2][p[5]] ^ crc.t[1][p[6]] ^ crc.t[0][p[7]];
-    }
-    for (; n > 0; --n, ++p)
-        c = crc.t[0][(c ^ *p) & 0xff] ^ (c >> 8);
-    return c ^ 0xffffffffu;
-}
-
-/// Adler-32 (RFC 1950): per block of at most 5552 bytes, s1 gains the sum of
-/// the bytes and s2 the sum weighted by how many bytes remain, so that
-/// neither needs the serial s2 += s1 chain (and neither overflows 32 bits).
-struct adler32_state {
-    static constexpr std::uint32_t mod = 65521;
-    std::uint64_t s1 = 1, s2 = 0;
-
-    void update(const unsigned char* p, std::size_t n) {
-        while (n > 0) {
-            const std::size_t len = std::min<std::size_t>(n, 5552);
-            std::uint32_t sum = 0, weighted = 0;
-            for (std::size_t k = 0; k < len; ++k) {
-                sum += p[k];
-                weighted += static_cast<std::uint32_t>(len - k) * p[k];
-            }
-            s2 = (s2 + len * s1 + weighted) % mod;
-            s1 = (s1 + sum) % mod;
-            p += len;
-            n -= len;
-        }
-    }
-    void zero_byte() { s2 = (s2 + s1) % mod; }
-    std::uint32_t value() const { return static_cast<std::uint32_t>(s2 << 16 | s1); }
-};
-
-inline std::uint32_t adler32(const unsigned char* p, std::size_t n) {
-    adler32_state a;
-    a.update(p, n);
-    return a.value();
-}
-
-/// Deflate's fixed Huffman code (RFC 1951, 3.2.6) for a literal/length
-/// symbol, bit-reversed as the stream wants it, and its length.
-struct code {
-    std::uint32_t bits = 0;
-    std::uint32_t length = 0;
-};
-
-constexpr std::uint32_t reverse_bits(std::uint32_t v, std::uint32_t n) {
-    std::uint32_t r = 0;
-    for (std::uint32_t i = 0; i < n; ++i)
-        r |= ((v >> i) & 1u) << (n - 1 - i);
-    return r;
-}
-
-constexpr code fixed_code(std::uint32_t sym) {
-    if (sym < 144) return {reverse_bits(0x30 + sym, 8), 8};
-    if (sym < 256) return {reverse_bits(0x190 + sym - 144, 9), 9};
-    if (sym < 280) return {reverse_bits(sym - 256, 7), 7};
-    return {reverse_bits(0xc0 + sym - 280, 8), 8};
-}
-
-/// Every literal (0..255) and match length (3..258) and distance (1..32768)
-/// as the bits to write: the code, then its extra bits.
-struct code_tables {
-    code literal[256];
-    code length[259];
-    code distance_small[256]; ///< distances 1..256, by d - 1
-    code distance_large[256]; ///< distances 257..32768, by (d - 1) >> 7
-};
-
-constexpr code_tables make_code_tables() {
-    constexpr std::uint32_t len_base[29] = {3,  4,  5,  6,   7,   8,   9,   10,  11, 13,
-                                            15, 17, 19, 23,  27,  31,  35,  43,  51, 59,
-                                            67, 83, 99, 115, 131, 163, 195, 227, 258};
-    constexpr std::uint32_t len_extra[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2,
-                                             2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
-    constexpr std::uint32_t dist_base[30] = {
-        1,   2,   3,   4,   5,   7,    9,    13,   17,   25,   33,   49,   65,    97,    129,
-        193, 257, 385, 513, 769, 1025, 1537, 2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577};
-    constexpr std::uint32_t dist_extra[30] = {0, 0, 0, 0, 1, 1, 2, 2,  3,  3,  4,  4,  5,  5,  6,
-                                              6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13, 13};
-    code_tables t{};
-    for (std::uint32_t v = 0; v < 256; ++v)
-        t.literal[v] = fixed_code(v);
-    for (std::uint32_t len = 3; len <= 258; ++len) {
-        std::uint32_t i = 28;
-        while (len_base[i] > len)
-            --i;
-        const code c = fixed_code(257 + i);
-        t.length[len] = {c.bits | (len - len_base[i]) << c.length, c.length + len_extra[i]};
-    }
-    auto distance = [&](std::uint32_t d) {
-        std::uint32_t i = 29;
-        while (dist_base[i] > d)
-            --i;
-        return code{reverse_bits(i, 5) | (d - dist_base[i]) << 5, 5 + dist_extra[i]};
-    };
-    for (std::uint32_t d = 1; d <= 256; ++d)
-        t.distance_small[d - 1] = distance(d);
-    // Above 256 every code spans a multiple of 128 distances, so the code is
-    // that of the first distance in the 128-block; the extra bits are added on.
-    for (std::uint32_t k = 2; k < 256; ++k)
-        t.distance_large[k] = distance(k * 128 + 1);
-    return t;
-}
-
-inline constexpr code_tables codes = make_code_tables();
-
-/// Appends bits least significant first, as deflate packs them.
-class bit_writer {
-  public:
-    explicit bit_writer(unsigned char* out) : out_(out) {}
-    void put(std::uint64_t bits, std::uint32_t n) { // n <= 32
-        buf_ |= bits << count_;
-        count_ += n;
-        if (count_ >= 32) {
-            for (int k = 0; k < 4; ++k)
-                *out_++ = static_cast<unsigned char>(buf_ >> (8 * k));
-            buf_ >>= 32;
-            count_ -= 32;
-        }
-    }
-    /// Flushes the last partial byte; returns the end of the output.
-    unsigned char* finish() {
-        while (count_ > 0) {
-            *out_++ = static_cast<unsigned char>(buf_);
-            buf_ >>= 8;
-            count_ = count_ > 8 ? count_ - 8 : 0;
-        }
-        return out_;
-    }
-
-  private:
-    unsigned char* out_;
-    std::uint64_t buf_ = 0;
-    std::uint32_t count_ = 0;
-};
-
-inline std::uint32_t load32(const unsigned char* p) {
-    std::uint32_t v;
-    std::memcpy(&v, p, 4);
-    return v;
-}
-
-inline std::uint64_t load64(const unsigned char* p) {
-    std::uint64_t v;
-    std::memcpy(&v, p, 8);
-    return v;
-}
-
-/// The most bytes deflate_rows writes for `n` stream bytes: 9 bits a literal
-/// at worst, the block header and end code, and a flush.
-inline std::size_t deflate_bound(std::size_t n) {
-    return n + n / 8 + 16;
-}
-
-/// Compresses the scanlines of an image as PNG stores them, each of `rows`
-/// rows a filter byte 0 and then its `stride` bytes of `px` (rows adjacent),
-/// as one final fixed-Huffman deflate block into `out` (room for
-/// deflate_bound((stride + 1) * rows) bytes); returns the end of the output
-/// and adds the stream to `adler`.
-///
-/// The filter is None: a colour-mapped image repeats colours (along a row,
-/// from the row above, the background), which LZ77 finds as they are; Sub or
-/// Up residuals break those repeats up, and with the fixed Huffman codes a
-/// small residual costs as many bits as any byte. On result maps None gives
-/// files 40 % smaller than the per-row choice of the smallest residuals, and
-/// costs no filtering pass. Neither is the stream copied together: matches
-/// lie within one row, where they are and where they copy from (the filter
-/// bytes are not in `px`), and their distances count the filter bytes
-/// between the two.
-inline unsigned char* deflate_rows(const unsigned char* px, std::size_t stride, std::size_t rows,
-                                   unsigned char* out, adler32_state& adler) {
-    constexpr int hash_bits = 15;
-    constexpr std::size_t window = 32768, max_match = 258;
-    std::vector<std::uint32_t> head(std::size_t(1) << hash_bits, 0); // offset in px + 1; 0: none
-    auto hash = [](std::uint32_t v) { return (v * 2654435761u) >> (32 - hash_bits); };
-    bit_writer w(out);
-    w.put(1, 1); // BFINAL
-    w.put(1, 2); // BTYPE 01: fixed Huffman codes
-    for (std::size_t r = 0; r < rows; ++r) {
-        const std::size_t row = r * stride, row_end = row + stride;
-        adler.zero_byte();
-        adler.update(px + row, stride);
-        w.put(codes.literal[0].bits, codes.literal[0].length); // filter None
-        std::size_t i = row;
-        while (i + 4 <= row_end) {
-            const std::uint32_t v = load32(px + i);
-            const std::uint32_t h = hash(v);
-            const std::uint32_t cand = head[h];
-            head[h] = static_cast<std::uint32_t>(i + 1);
-            std::size_t len = 0, d = 0;
-            if (cand != 0 && load32(px + cand - 1) == v) {
-                const std::size_t src = cand - 1, src_row = src / stride;
-                d = i - src + (r - src_row); // the filter bytes between count
-                const std::size_t limit =
-                    std::min({max_match, row_end - i, (src_row + 1) * stride - src});
-                if (d <= window && limit >= 4) {
-                    const unsigned char* a = px + src;
-                    const unsigned char* b = px + i;
-                    len = 4;
-                    while (len + 8 <= limit) {
-                        const std::uint64_t x = load64(a + len) ^ load64(b + len);
-                        if (x != 0) {
-                            len +=
-                                static_cast<std::size_t>(std::endian::native == std::endian::little
-                                                             ? std::countr_zero(x)
-                                                             : std::countl_zero(x)) /
-                                8;
-                            break;
-                        }
-                        len += 8;
-                    }
-                    if (len + 8 > limit)
-                        while (len < limit && a[len] == b[len])
-                            ++len;
-                    len = std::min(len, limit);
-                }
-            }
-            if (len >= 4) {
-                const code lc = codes.length[len];
-                const code dc =
-                    d <= 256 ? codes.distance_small[d - 1] : codes.distance_large[(d - 1) >> 7];
-                const std::uint64_t dist_bits =
-                    d <= 256 ? dc.bits : dc.bits + (((d - 1) & 127) << 5);
-                w.put(lc.bits | dist_bits << lc.length, lc.length + dc.length);
-                // The match's last position seeds the next search in it.
-                const std::size_t j = i + len - 1;
-                if (j + 4 <= row_end)
-                    head[hash(load32(px + j))] = static_cast<std::uint32_t>(j + 1);
-                i += len;
-            } else {
-                const code c = codes.literal[px[i]];
-                w.put(c.bits, c.length);
-                ++i;
-            }
-        }
-        for (; i < row_end; ++i) {
-            const code c = codes.literal[px[i]];
-            w.put(c.bits, c.length);
-        }
-    }
-    w.put(0, 7); // end of block: symbol 256, seven zero bits
-    return w.finish();
-}
 
 inline void put_be32(unsigned char* p, std::uint32_t v) {
     p[0] = static_cast<unsigned char>(v >> 24);
@@ -437,16 +162,31 @@ inline void put_be32(unsigned char* p, std::uint32_t v) {
     p[3] = static_cast<unsigned char>(v);
 }
 
-/// The PNG file of an 8-bit RGB image.
+/// The CRC-32 of a chunk's type and data, as PNG stores it (zlib's crc32).
+inline std::uint32_t chunk_crc(const unsigned char* p, std::size_t n) {
+    return static_cast<std::uint32_t>(::crc32(0L, p, static_cast<uInt>(n)));
+}
+
+/// The PNG file of an 8-bit RGB image: one IDAT chunk, zlib at its fastest
+/// level, every row with filter None. A colour-mapped image repeats colours
+/// (along a row, from the row above, the background), which LZ77 finds as
+/// they are; Sub or Up residuals break those repeats up.
 inline std::string encode_rgb8(const unsigned char* px, int width, int height) {
     const std::size_t stride = static_cast<std::size_t>(width) * 3;
-    const std::size_t rows_size = (stride + 1) * static_cast<std::size_t>(height);
-    // Left uninitialised: written before read, and the bound is mostly never touched.
+    const std::size_t rows = static_cast<std::size_t>(height);
+    std::vector<unsigned char> scanlines((stride + 1) * rows);
+    for (std::size_t r = 0; r < rows; ++r) {
+        scanlines[r * (stride + 1)] = 0; // filter None
+        std::memcpy(&scanlines[r * (stride + 1) + 1], px + r * stride, stride);
+    }
+    z_stream z{};
+    if (deflateInit2(&z, Z_BEST_SPEED, Z_DEFLATED, 15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+        throw io_error("png: zlib could not start a deflate stream");
+    const std::size_t bound = deflateBound(&z, static_cast<uLong>(scanlines.size()));
     static constexpr unsigned char signature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
-    // signature, IHDR (12 + 13), IDAT (12 + zlib), IEND (12)
-    const std::size_t zlib_bound = 2 + deflate_bound(rows_size) + 4;
-    const std::unique_ptr<unsigned char[]> file(new unsigned char[8 + 25 + 12 + zlib_bound + 12]);
-    unsigned char* const base = file.get();
+    // signature, IHDR (12 + 13), IDAT (12 + zlib stream), IEND (12)
+    std::string file(8 + 25 + 12 + bound + 12, '\0');
+    unsigned char* const base = reinterpret_cast<unsigned char*>(file.data());
     unsigned char* o = base;
     std::memcpy(o, signature, 8);
     o += 8;
@@ -459,26 +199,27 @@ inline std::string encode_rgb8(const unsigned char* px, int width, int height) {
     o[18] = 0; // deflate
     o[19] = 0; // adaptive filtering
     o[20] = 0; // no interlace
-    put_be32(o + 21, crc32(o + 4, 17));
+    put_be32(o + 21, chunk_crc(o + 4, 17));
     o += 25;
     unsigned char* const idat = o;
     std::memcpy(idat + 4, "IDAT", 4);
-    unsigned char* z = idat + 8;
-    z[0] = 0x78; // deflate, 32 KiB window
-    z[1] = 0x01; // fastest compression; (0x78 << 8 | 0x01) % 31 == 0
-    adler32_state adler;
-    unsigned char* zend = deflate_rows(px, stride, static_cast<std::size_t>(height), z + 2, adler);
-    put_be32(zend, adler.value());
-    zend += 4;
-    const std::size_t zlen = static_cast<std::size_t>(zend - z);
+    z.next_in = scanlines.data();
+    z.avail_in = static_cast<uInt>(scanlines.size());
+    z.next_out = idat + 8;
+    z.avail_out = static_cast<uInt>(bound);
+    const int done = deflate(&z, Z_FINISH);
+    const std::size_t zlen = z.total_out;
+    deflateEnd(&z);
+    if (done != Z_STREAM_END) throw io_error("png: zlib could not compress the image");
     put_be32(idat, static_cast<std::uint32_t>(zlen));
-    put_be32(zend, crc32(idat + 4, zlen + 4));
-    o = zend + 4;
+    put_be32(idat + 8 + zlen, chunk_crc(idat + 4, zlen + 4));
+    o = idat + 12 + zlen;
     put_be32(o, 0);
     std::memcpy(o + 4, "IEND", 4);
-    put_be32(o + 8, crc32(o + 4, 4));
+    put_be32(o + 8, chunk_crc(o + 4, 4));
     o += 12;
-    return std::string(reinterpret_cast<const char*>(base), static_cast<std::size_t>(o - base));
+    file.resize(static_cast<std::size_t>(o - base));
+    return file;
 }
 
 } // namespace png_zlib
