@@ -87,9 +87,9 @@ struct reconstruct_args {
     int threads = 0;
     bool quiet = false;
     bool reference_fit = false; ///< the model fit through pixel_fitter, not its tables
-    bool align = false;      ///< warp the subframes onto the reference subframe first
-    bool denoise = false;    ///< denoise the velocity map afterwards
-    std::string calibration; ///< a calibration folder to apply; empty: none
+    bool align = false;         ///< warp the subframes onto the reference subframe first
+    bool denoise = false;       ///< denoise the velocity map afterwards
+    std::string calibration;    ///< a calibration folder to apply; empty: none
 };
 int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& err);
 

@@ -8,6 +8,17 @@
 
 namespace dtof {
 
+namespace detail {
+/// The Catmull-Rom (a = -1/2) weights of the four samples around fraction t.
+inline void catmull_rom_weights(double t, double* w) {
+    const double t2 = t * t, t3 = t2 * t;
+    w[0] = -0.5 * t3 + t2 - 0.5 * t;
+    w[1] = 1.5 * t3 - 2.5 * t2 + 1.0;
+    w[2] = -1.5 * t3 + 2.0 * t2 + 0.5 * t;
+    w[3] = 0.5 * t3 - 0.5 * t2;
+}
+} // namespace detail
+
 /// Catmull-Rom (Keys, a = -1/2) bicubic interpolation where the 4 x 4
 /// neighbourhood is inside the frame and finite, bilinear otherwise (same
 /// no-data rule). Used inside the flow: bilinear interpolation shifts the
@@ -19,16 +30,9 @@ inline float sample_cubic(image_view<const float> image, double x, double y) {
     if (!(fx0 >= 1.0) || !(fy0 >= 1.0) || fx0 + 2 > image.width - 1 || fy0 + 2 > image.height - 1)
         return sample_bilinear(image, x, y);
     const int x0 = static_cast<int>(fx0), y0 = static_cast<int>(fy0);
-    auto weights = [](double t, double* w) {
-        const double t2 = t * t, t3 = t2 * t;
-        w[0] = -0.5 * t3 + t2 - 0.5 * t;
-        w[1] = 1.5 * t3 - 2.5 * t2 + 1.0;
-        w[2] = -1.5 * t3 + 2.0 * t2 + 0.5 * t;
-        w[3] = 0.5 * t3 - 0.5 * t2;
-    };
     double wx[4], wy[4];
-    weights(x - fx0, wx);
-    weights(y - fy0, wy);
+    detail::catmull_rom_weights(x - fx0, wx);
+    detail::catmull_rom_weights(y - fy0, wy);
     double v = 0.0;
     for (int j = 0; j < 4; ++j) {
         double row = 0.0;
@@ -51,16 +55,9 @@ namespace detail {
         return sample_cubic(image, x, y);
     const int x0 = static_cast<int>(x), y0 = static_cast<int>(y); // floor: x, y >= 1
     if (x0 + 2 > image.width - 1 || y0 + 2 > image.height - 1) return sample_cubic(image, x, y);
-    auto weights = [](double t, double* w) {
-        const double t2 = t * t, t3 = t2 * t;
-        w[0] = -0.5 * t3 + t2 - 0.5 * t;
-        w[1] = 1.5 * t3 - 2.5 * t2 + 1.0;
-        w[2] = -1.5 * t3 + 2.0 * t2 + 0.5 * t;
-        w[3] = 0.5 * t3 - 0.5 * t2;
-    };
     double wx[4], wy[4];
-    weights(x - x0, wx);
-    weights(y - y0, wy);
+    catmull_rom_weights(x - x0, wx);
+    catmull_rom_weights(y - y0, wy);
     double v = 0.0;
     for (int j = 0; j < 4; ++j) {
         const float* row = image.row(y0 - 1 + j) + (x0 - 1);
