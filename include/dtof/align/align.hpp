@@ -10,6 +10,7 @@
 #include "intensity.hpp"
 #include "median.hpp"
 #include "pyramid.hpp"
+#include "row_loop.hpp"
 #include "sample.hpp"
 #include "subframe.hpp"
 #include "warp.hpp"
