@@ -32,7 +32,8 @@ struct agreement {
 /// limit), fitted by both; ambient light 0.5 of the amplitude, as a camera sees.
 template <class Model>
 agreement compare(const Model& model, const std::vector<exposure_window>& subs, double t_ref,
-                  double max_speed, double noise, int pixels, unsigned seed) {
+                  double max_speed, double noise, int pixels, unsigned seed,
+                  double speed_span = 0.95) {
     const fit_options o{.max_speed_mps = max_speed, .noise_sigma = noise};
     const pixel_fitter reference(model, subs, t_ref, o);
     const tabulated_fitter fast(model, subs, t_ref, o);
@@ -42,7 +43,7 @@ agreement compare(const Model& model, const std::vector<exposure_window>& subs, 
     std::normal_distribution<double> z(0.0, 1.0);
     agreement a;
     for (int i = 0; i < pixels; ++i) {
-        const double d = range * u(rng), v = (2.0 * u(rng) - 1.0) * 0.95 * max_speed;
+        const double d = range * u(rng), v = (2.0 * u(rng) - 1.0) * speed_span * max_speed;
         const auto light = received_light::colocated(1.0, 0.5, d, v, t_ref);
         std::vector<double> y;
         for (const auto& w : subs)
@@ -146,6 +147,51 @@ TEST_CASE("tabulated fit: the reference's decisions on random pixels, ambiguous 
         CHECK(a.same_status == a.pixels);
         CHECK(a.worst_velocity < 1e-5);
     }
+}
+
+TEST_CASE("speeds up to and beyond the admissible range: the minima at the grid's ends") {
+    // Pixels faster than max_speed put profile minima at the ends of the grid,
+    // whose profile falls outwards: the reference's refinement leaves the range.
+    const auto model = sinusoidal_model(plan, electrons);
+    for (double noise : {0.0, 300.0}) {
+        CAPTURE(noise);
+        const auto a = compare(model, quadrature_sequential, 0.0, 60.0, noise, 600, 9, 1.3);
+        CHECK(a.same_status == a.pixels);
+        CHECK(a.ok > a.pixels / 2);
+        CHECK(a.ok < a.pixels * 9 / 10); // some pixels are out of range, so not ok
+        const auto b = compare(model, paper_sequential, 0.0, 60.0, noise, 600, 10, 1.3);
+        CHECK(b.same_status == b.pixels);
+    }
+}
+
+TEST_CASE("a sinusoidal model is refined in dw alone: Newton's steps on the profile") {
+    // The tables of a sinusoid hold the fundamental alone (the DFT's rounding in
+    // the DC order is not a harmonic), so the profile refinement applies, and
+    // converges quadratically where Levenberg-Marquardt needs about seven steps.
+    const auto model = sinusoidal_model(plan, electrons);
+    const fit_options o{.max_speed_mps = 120.0};
+    const pixel_fitter reference(model, quadrature_sequential, 0.0, o);
+    const tabulated_fitter fast(model, quadrature_sequential, 0.0, o);
+    REQUIRE(fast.model().orders() == std::vector<std::size_t>{1});
+    int fast_steps = 0, reference_steps = 0, ok = 0;
+    for (double d : {0.4, 1.7, 3.3, 4.6})
+        for (double v : {-80.0, -3.0, 0.0, 20.0, 95.0}) {
+            const auto light = received_light::colocated(1.0, 0.5, d, v, 0.0);
+            std::vector<double> y;
+            for (const auto& w : quadrature_sequential)
+                y.push_back(model.difference(w, light));
+            const fit_result r = reference.fit(y), f = fast.fit(y);
+            REQUIRE(r.status == fit_status::ok);
+            REQUIRE(f.status == fit_status::ok);
+            CHECK(f.velocity_mps == doctest::Approx(v).epsilon(1e-8).scale(1.0));
+            fast_steps += f.iterations;
+            reference_steps += r.iterations;
+            ++ok;
+        }
+    MESSAGE("iterations per pixel: Newton on the profile "
+            << double(fast_steps) / ok << ", reference " << double(reference_steps) / ok);
+    CHECK(fast_steps <= 4 * ok);
+    CHECK(reference_steps >= 6 * ok);
 }
 
 TEST_CASE("tabulated fit with known harmonics: the reference's decisions and values") {

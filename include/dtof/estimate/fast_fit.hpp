@@ -15,7 +15,10 @@
 //    orthonormalised basis a grid point costs two dot products;
 //  - a candidate that cannot explain the data is not refined: its profile
 //    minimum, less a bound of what the grid and the harmonics can hide, is
-//    already above the accepted cost. The best candidate is always refined.
+//    already above the accepted cost. The best candidate is always refined;
+//  - for a sinusoidal model a candidate is refined by Newton's method on the
+//    profile in dw alone (refine_profile), Levenberg-Marquardt on the tables
+//    where that does not apply or does not settle.
 // Where the tables cannot represent the model (tabulated_pixel_model::exact()
 // is false) or a plan has more subframes than the fixed scratch holds, every
 // pixel goes to the reference fit.
@@ -53,6 +56,7 @@ class tabulated_fitter {
                      : table(reference_.model())) {
         const std::size_t n = subframes.size();
         fast_ = options.tabulated && table_.exact() && n <= table::max_subframes;
+        profile_refinable_ = fast_ && table_.fundamental_only();
         double lo = subframes.front().midpoint_s(), hi = lo;
         for (const auto& w : subframes) {
             lo = std::min(lo, w.midpoint_s());
@@ -266,9 +270,15 @@ class tabulated_fitter {
             }
             const double zs = beta * seed_[3 * g + 2];
             const double zc = (alpha - seed_[3 * g + 1] * zs) * seed_[3 * g];
-            pixel_parameters p{std::hypot(zc, zs), std::atan2(zs, zc), dw};
-            if (!(p.amplitude > 0)) continue;
-            found[found_count] = refine(y, p);
+            if (!(std::fabs(zc) + std::fabs(zs) > 0)) continue; // no amplitude to start from
+            const int edge = g == 0 ? -1 : g + 1 == G ? 1 : 0;
+            const profile_outcome by_profile =
+                profile_refinable_
+                    ? refine_profile(y, dw, grid(edge < 0 ? 0 : g - 1),
+                                     grid(edge > 0 ? G - 1 : g + 1), edge, found[found_count])
+                    : profile_outcome::failed;
+            if (by_profile == profile_outcome::failed)
+                found[found_count] = refine(y, {std::hypot(zc, zs), std::atan2(zs, zc), dw});
             if (std::fabs(found[found_count].p.doppler_shift) <= dw_limit) have_best = true;
             ++found_count;
         }
@@ -300,6 +310,102 @@ class tabulated_fitter {
             JtJ.noalias() += row * row.transpose();
         }
         return detail::nearly_singular(JtJ);
+    }
+
+    /// For a sinusoidal model the amplitude and phase that fit best at a given
+    /// dw are a linear least-squares problem, so the fit is a search in dw
+    /// alone: Newton's method on the profile R(dw) = |y|^2 - b^T G^-1 b (with
+    /// B = [C_1 S_1] of the tables, b = B^T y, G = B^T B), with its first and
+    /// second derivatives from the tables. The minimum of R in the grid's basin
+    /// [lo, hi] is the minimum Levenberg-Marquardt reaches in (a, phi, dw), in
+    /// three to four evaluations instead of about seven, none with sin or cos.
+    /// `failed` where Newton does not settle inside the basin (R not convex
+    /// there): then Levenberg-Marquardt refines. A minimum at an end of the grid
+    /// (`edge` -1 or 1) whose profile still falls outwards has its minimum
+    /// outside the admissible range, where Levenberg-Marquardt goes too: it is
+    /// returned as such (`outside`, dw beyond the range, never a solution).
+    enum class profile_outcome { settled, outside, failed };
+    profile_outcome refine_profile(std::span<const double> y, double dw, double lo, double hi,
+                                   int edge, detail::fit_candidate& out) const {
+        const std::size_t n = table_.size();
+        std::array<double, table::max_subframes> c, s, dc, ds, d2c, d2s;
+        double z0 = 0, z1 = 0;
+        // R' and R'' at w, and z = G^-1 b there
+        auto profile = [&](double w, double& d1, double& d2) {
+            table_.fundamental(w, c.data(), s.data(), dc.data(), ds.data(), d2c.data(), d2s.data());
+            double b0 = 0, b1 = 0, p0 = 0, p1 = 0, q0 = 0, q1 = 0; // b, b', b''
+            double gcc = 0, gcs = 0, gss = 0;                      // G
+            double hcc = 0, hcs = 0, hss = 0;                      // G'
+            double kcc = 0, kcs = 0, kss = 0;                      // G''
+            for (std::size_t j = 0; j < n; ++j) {
+                const double yj = y[j];
+                b0 += c[j] * yj;
+                b1 += s[j] * yj;
+                p0 += dc[j] * yj;
+                p1 += ds[j] * yj;
+                q0 += d2c[j] * yj;
+                q1 += d2s[j] * yj;
+                gcc += c[j] * c[j];
+                gcs += c[j] * s[j];
+                gss += s[j] * s[j];
+                hcc += 2 * c[j] * dc[j];
+                hcs += dc[j] * s[j] + c[j] * ds[j];
+                hss += 2 * s[j] * ds[j];
+                kcc += 2 * (d2c[j] * c[j] + dc[j] * dc[j]);
+                kcs += d2c[j] * s[j] + 2 * dc[j] * ds[j] + c[j] * d2s[j];
+                kss += 2 * (d2s[j] * s[j] + ds[j] * ds[j]);
+            }
+            const double det = gcc * gss - gcs * gcs;
+            if (!(det > 1e-24 * gcc * gss)) return false;
+            const double r = 1.0 / det;
+            z0 = (gss * b0 - gcs * b1) * r;
+            z1 = (gcc * b1 - gcs * b0) * r;
+            // z' = G^-1 (b' - G' z)
+            const double u0 = p0 - (hcc * z0 + hcs * z1), u1 = p1 - (hcs * z0 + hss * z1);
+            const double y0 = (gss * u0 - gcs * u1) * r, y1 = (gcc * u1 - gcs * u0) * r;
+            // R' = -(2 b'.z - z G' z); R'' its derivative
+            const double zGz = hcc * z0 * z0 + 2 * hcs * z0 * z1 + hss * z1 * z1;
+            const double zGy = hcc * z0 * y0 + hcs * (z0 * y1 + z1 * y0) + hss * z1 * y1;
+            const double zKz = kcc * z0 * z0 + 2 * kcs * z0 * z1 + kss * z1 * z1;
+            d1 = -(2 * (p0 * z0 + p1 * z1) - zGz);
+            d2 = -(2 * (q0 * z0 + q1 * z1) + 2 * (p0 * y0 + p1 * y1) - 2 * zGy - zKz);
+            return std::isfinite(d1) && std::isfinite(d2);
+        };
+        double w = dw, previous = 0.0;
+        for (int it = 1; it <= 8; ++it) {
+            double d1 = 0, d2 = 0;
+            if (!profile(w, d1, d2)) return profile_outcome::failed;
+            if (it == 1 && edge != 0 && d1 * edge < 0) {
+                out = {{std::hypot(z0, z1), std::atan2(z1, z0), 2.0 * edge * std::fabs(w)},
+                       std::numeric_limits<double>::infinity(),
+                       0,
+                       false};
+                return profile_outcome::outside;
+            }
+            if (!(d2 > 0)) return profile_outcome::failed;
+            const double step = -d1 / d2;
+            const double scale = 1.0 + std::fabs(w);
+            // Newton converges quadratically at a simple minimum. Steps that
+            // shrink slowly mean a flat minimum (two solutions about to merge),
+            // where a small derivative is no sign of being there: Levenberg-
+            // Marquardt decides those, as in the reference.
+            if (it > 1 && std::fabs(step) > 0.5 * std::fabs(previous))
+                return profile_outcome::failed;
+            if (std::fabs(step) <= 1e-11 * scale) {
+                if (it > 1 && std::fabs(previous) > 1e-4 * scale) return profile_outcome::failed;
+                double cost = 0;
+                for (std::size_t j = 0; j < n; ++j) {
+                    const double e = y[j] - (c[j] * z0 + s[j] * z1);
+                    cost += e * e;
+                }
+                out = {{std::hypot(z0, z1), std::atan2(z1, z0), w}, cost, it, true};
+                return out.p.amplitude > 0 ? profile_outcome::settled : profile_outcome::failed;
+            }
+            w += step;
+            previous = step;
+            if (!(w >= lo && w <= hi)) return profile_outcome::failed;
+        }
+        return profile_outcome::failed;
     }
 
     /// Solves (A + lambda diag(A)) d = b for a symmetric 3 x 3 A by Cholesky;
@@ -411,6 +517,7 @@ class tabulated_fitter {
     fit_options options_;
     table table_;
     bool fast_ = false;
+    bool profile_refinable_ = false; ///< refine_profile() applies: a sinusoidal model
     double drift_scale_ = 1.0;
     std::size_t count_ = 0, stride_ = 1, coarse_count_ = 0, padded_ = 0;
     double step_ = 0.0, lo_ = 0.0;

@@ -57,7 +57,8 @@ struct fit_result {
     double depth_m = std::numeric_limits<double>::quiet_NaN(); ///< at t_ref, co-located source
     fit_status status = fit_status::no_signal;
     int solutions = 0;  ///< distinct solutions that explain the data
-    int iterations = 0; ///< of the returned solution
+    int iterations = 0; ///< of the returned solution's refinement (Levenberg-Marquardt, or
+                        ///< Newton on the profile in tabulated_fitter)
     double residual_rms = std::numeric_limits<double>::quiet_NaN(); ///< [electrons]
     /// Another solution that explains the data as well (status == ambiguous).
     double alternative_velocity_mps = std::numeric_limits<double>::quiet_NaN();

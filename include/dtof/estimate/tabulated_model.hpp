@@ -113,13 +113,20 @@ class tabulated_pixel_model {
                         (12.0 * step_);
                 slopes_[g * stride_ + e] = d;
             }
-        // the orders that carry anything (a pure sinusoid: n = 1 only)
+        // the orders that carry anything (a pure sinusoid: n = 1 only). The DFT
+        // leaves rounding (~1e-16 of the largest coefficient) in orders the model
+        // does not have; those are dropped (check() below still holds the tables
+        // to the forward model).
+        double largest = 0.0;
+        for (double v : values_)
+            largest = std::max(largest, std::fabs(v));
+        const double rounding = 1e-12 * largest;
         for (std::size_t k = 0; k < orders_; ++k) {
             bool any = false;
             for (std::size_t g = 0; g < nodes_ && !any; ++g)
                 for (std::size_t j = 0; j < n && !any; ++j)
-                    any = values_[g * stride_ + j * orders_ * 2 + 2 * k] != 0.0 ||
-                          values_[g * stride_ + j * orders_ * 2 + 2 * k + 1] != 0.0;
+                    any = std::fabs(values_[g * stride_ + j * orders_ * 2 + 2 * k]) > rounding ||
+                          std::fabs(values_[g * stride_ + j * orders_ * 2 + 2 * k + 1]) > rounding;
             if (any) active_.push_back(k);
         }
         check();
@@ -150,12 +157,38 @@ class tabulated_pixel_model {
         return out;
     }
 
+    /// The fundamental's C_j1, S_j1 (`c`, `s`) of every subframe at dw with
+    /// their first and second dw derivatives, for the fit's profile in dw alone.
+    /// Only for a model whose tables hold the fundamental alone (fundamental_only()).
+    void fundamental(double dw, double* c, double* s, double* dc, double* ds, double* d2c,
+                     double* d2s) const {
+        const locator l = locate(dw);
+        const double u = (dw - lo_) / step_ - static_cast<double>(l.g);
+        // the Hermite basis's second derivative (per unit dw squared)
+        const double e00 = (12 * u - 6) / (step_ * step_), e10 = (6 * u - 4) / step_, e01 = -e00,
+                     e11 = (6 * u - 2) / step_;
+        const std::size_t n = exact_.size();
+        for (std::size_t j = 0; j < n; ++j) {
+            const std::size_t e = j * orders_ * 2 + 2;
+            interpolate(l, e, c[j], dc[j]);
+            interpolate(l, e + 1, s[j], ds[j]);
+            const double* v0 = &values_[l.g * stride_ + e];
+            const double* v1 = &values_[(l.g + 1) * stride_ + e];
+            const double* s0 = &slopes_[l.g * stride_ + e];
+            const double* s1 = &slopes_[(l.g + 1) * stride_ + e];
+            d2c[j] = e00 * v0[0] + e10 * s0[0] + e01 * v1[0] + e11 * s1[0];
+            d2s[j] = e00 * v0[1] + e10 * s0[1] + e01 * v1[1] + e11 * s1[1];
+        }
+    }
+    /// The model is a sinusoid in phi: the tables hold the fundamental alone.
+    bool fundamental_only() const { return active_.size() == 1 && active_[0] == 1; }
+
     /// Expected A - B of every subframe (`value`, size()) and, if `jacobian`
     /// is not null, its rows d/d(a, phi, dw) (3 per subframe). dw must be covered.
     void evaluate(const pixel_parameters& p, double* value, double* jacobian) const {
         const locator l = locate(p.doppler_shift);
         const std::size_t n = exact_.size();
-        if (active_.size() == 1 && active_[0] == 1) { // the fundamental alone: a sinusoid
+        if (fundamental_only()) {
             const double c1 = std::cos(p.phase_ref_rad), s1 = std::sin(p.phase_ref_rad);
             for (std::size_t j = 0; j < n; ++j) {
                 const std::size_t e = j * orders_ * 2 + 2;
