@@ -26,6 +26,8 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
 #include <vector>
@@ -208,10 +210,24 @@ class tabulated_fitter {
             }
             return energy - (a * a + b * b);
         };
+        // the coarse minima as flags, in a loop without branches (a branch per
+        // point mispredicts at every minimum), then visited eight flags at a time
+        thread_local std::vector<unsigned char> is_min;
+        is_min.assign(padded_ + 8, 0);
+        is_min[0] = C == 1 || Rc[0] <= Rc[1];
+        for (std::size_t c = 1; c + 1 < C; ++c)
+            is_min[c] = static_cast<unsigned char>((Rc[c] < Rc[c - 1]) & (Rc[c] <= Rc[c + 1]));
+        if (C > 1) is_min[C - 1] = Rc[C - 1] < Rc[C - 2];
         for (std::size_t c = 0; c < C && keep > 0; ++c) {
-            const bool left = c == 0 || Rc[c] < Rc[c - 1];
-            const bool right = c + 1 == C || Rc[c] <= Rc[c + 1];
-            if (!(left && right)) continue;
+            if (c % 8 == 0) {
+                std::uint64_t word;
+                std::memcpy(&word, &is_min[c], 8);
+                if (word == 0) {
+                    c += 7;
+                    continue;
+                }
+            }
+            if (!is_min[c]) continue;
             std::size_t first = fine_index(c >= 2 ? c - 2 : 0);
             const std::size_t last = fine_index(std::min(c + 2, C - 1));
             first = std::max(first, scanned_to);
