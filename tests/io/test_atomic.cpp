@@ -112,6 +112,23 @@ TEST_CASE("atomic: nested files written without flushing arrive whole, the old f
     CHECK_THROWS_AS(io::detail::sync_tree(tmp / "missing"), dtof::io_error);
 }
 
+TEST_CASE("atomic: a fill that flushed its own files replaces the old folder") {
+    temp_dir tmp;
+    const auto dir = tmp / "out";
+    for (const char* text : {"first", "second"}) {
+        io::write_folder_atomically(
+            dir,
+            [&](const fs::path& staging) {
+                io::write_file(staging / "a.txt", {text, "!"}, true);
+                io::write_file(staging / "b.txt", {"", text, "", "?"}, true);
+            },
+            {true, "a.txt", "output"}, io::staged_files::flushed);
+        CHECK(io::read_file(dir / "a.txt") == std::string(text) + "!");
+        CHECK(io::read_file(dir / "b.txt") == std::string(text) + "?");
+        CHECK(entries(tmp.path()) == std::vector<std::string>{"out"});
+    }
+}
+
 TEST_CASE("atomic: concurrent work visits every index once") {
     for (std::size_t n : {0u, 1u, 3u, 50u})
         for (std::size_t threads : {1u, 2u, 8u}) {

@@ -165,6 +165,51 @@ TEST_CASE("colormap: automatic limits are nearest-rank percentiles of a full sor
     }
 }
 
+TEST_CASE("colormap: automatic limits of large maps match a full sort") {
+    // Enough values to spread over many histogram buckets of the rank search
+    // or to crowd into one: a wide spread of magnitudes and signs, a narrow
+    // band (one bucket), signed zeros and ties, with NaN and infinities.
+    unsigned state = 99;
+    auto next = [&] { return state = state * 1664525u + 1013904223u; };
+    const float inf = std::numeric_limits<float>::infinity();
+    for (int kind = 0; kind < 3; ++kind) {
+        std::vector<float> v;
+        for (int i = 0; i < 200000; ++i) {
+            const double u = static_cast<double>(next() >> 8) / 16777216.0;
+            const float x = kind == 0
+                                ? static_cast<float>((u - 0.3) * std::pow(10.0, 8.0 * u - 4.0))
+                            : kind == 1 ? static_cast<float>(1.5 + 1e-3 * u)
+                                        : (i % 3 == 0 ? -0.0f : static_cast<float>(i % 7) - 3.0f);
+            v.push_back(i % 1000 == 0 ? std::nanf("") : i % 1001 == 0 ? -inf : x);
+        }
+        std::vector<double> sorted, sorted_abs;
+        for (float x : v)
+            if (std::isfinite(x)) {
+                sorted.push_back(x);
+                sorted_abs.push_back(std::fabs(x));
+            }
+        std::sort(sorted.begin(), sorted.end());
+        std::sort(sorted_abs.begin(), sorted_abs.end());
+        auto rank = [&](const std::vector<double>& s, double q) {
+            return s[static_cast<std::size_t>(std::lround(q * static_cast<double>(s.size() - 1)))];
+        };
+        for (double clip : {0.0, 1.0, 10.0}) {
+            CAPTURE(kind);
+            CAPTURE(clip);
+            const double p = clip / 100.0;
+            const auto r = io::auto_range(v, io::range_kind::percentile, clip);
+            if (r.hi > r.lo && rank(sorted, 1.0 - p) > rank(sorted, p)) {
+                CHECK(r.lo == rank(sorted, p));
+                CHECK(r.hi == rank(sorted, 1.0 - p));
+            }
+            const auto z = io::auto_range(v, io::range_kind::from_zero, clip);
+            if (rank(sorted, 1.0 - p) > 0) CHECK(z.hi == rank(sorted, 1.0 - p));
+            const auto sym = io::auto_range(v, io::range_kind::symmetric, clip);
+            if (rank(sorted_abs, 1.0 - p) > 0) CHECK(sym.hi == rank(sorted_abs, 1.0 - p));
+        }
+    }
+}
+
 TEST_CASE("colormap: colours are the rounded interpolation of the tables") {
     // The reference: std::lround of the linear interpolation between entries.
     auto reference = [](io::colormap map, double t) {

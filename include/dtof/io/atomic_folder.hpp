@@ -185,6 +185,20 @@ inline bool replaceable(const std::filesystem::path& t, const replace_policy& po
 
 } // namespace detail
 
+/// What the staging folder's files hold once `fill` returns, and so what
+/// write_folder_atomically must still flush before the rename.
+enum class staged_files {
+    /// Written without waiting for the device: the data of every file and
+    /// then every folder's entries are flushed (sync_tree).
+    unflushed,
+    /// Every file was flushed to the device (fsync) before `fill` returned,
+    /// and `fill` created no folders: only the staging folder's entries (the
+    /// files' names) are flushed. A writer that syncs each file as soon as it
+    /// is written, in parallel with making the next, saves the pass over
+    /// the whole folder at the end.
+    flushed
+};
+
 /// Throws io_error, as write_folder_atomically would, when `target` exists
 /// and `policy` does not allow replacing it: lets a caller refuse an output
 /// before the work that produces it.
@@ -195,13 +209,16 @@ inline void check_writable_folder(const std::filesystem::path& target,
 
 /// Calls `fill(staging)` to write the folder's files into an empty staging
 /// folder, flushes them all to the device (sync_tree: `fill` need not write
-/// durably, and is faster if it does not), then moves it to `target` as
-/// described above. Throws io_error, and leaves `target` as it
+/// durably, and is faster if it does not; with staged_files::flushed, `fill`
+/// has flushed every file itself and only the staging folder is flushed),
+/// then moves it to `target` as described above and flushes the parent
+/// folder (the rename). Throws io_error, and leaves `target` as it
 /// was, when the target exists and `policy` does not allow replacing it, or
 /// when anything fails.
 inline void write_folder_atomically(const std::filesystem::path& target,
                                     const std::function<void(const std::filesystem::path&)>& fill,
-                                    const replace_policy& policy = {}) {
+                                    const replace_policy& policy = {},
+                                    staged_files staged = staged_files::unflushed) {
     namespace fs = std::filesystem;
     const fs::path t = detail::normalised_target(target);
     fs::path parent = t.parent_path();
@@ -223,7 +240,10 @@ inline void write_folder_atomically(const std::filesystem::path& target,
     }
     try {
         fill(staging);
-        detail::sync_tree(staging);
+        if (staged == staged_files::flushed)
+            sync_folder(staging);
+        else
+            detail::sync_tree(staging);
         if (check_replaceable()) {
             if (detail::exchange_paths(staging, t)) {
                 sync_folder(parent);

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <iterator>
 #include <random>
 #include <string>
 #include <string_view>
@@ -21,6 +22,7 @@
 
 #if defined(__unix__) || defined(__APPLE__)
 #include <fcntl.h>
+#include <sys/uio.h>
 #include <unistd.h>
 #define DTOF_IO_POSIX 1
 #else
@@ -75,6 +77,31 @@ inline void write_file(const std::filesystem::path& path,
 
 namespace detail {
 
+#if DTOF_IO_POSIX
+/// Writes `count` buffers in order with writev, retrying after short writes
+/// and interruptions; `fail(what)` throws.
+template <class Fail>
+void write_all(int fd, ::iovec* parts, std::size_t count, const Fail& fail) {
+    while (count > 0) {
+        const ::ssize_t n = ::writev(fd, parts, static_cast<int>(count));
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            fail("write failed");
+        }
+        auto done = static_cast<std::size_t>(n);
+        while (count > 0 && done >= parts->iov_len) {
+            done -= parts->iov_len;
+            ++parts;
+            --count;
+        }
+        if (count > 0) {
+            parts->iov_base = static_cast<char*>(parts->iov_base) + done;
+            parts->iov_len -= done;
+        }
+    }
+}
+#endif
+
 /// write_file with a choice of flush: `start` asks the system to begin
 /// writing the data to the device without waiting for it (sync_file_range on
 /// Linux; elsewhere nothing), for a file of a folder that is flushed whole
@@ -91,19 +118,19 @@ inline void write_file_flushed(const std::filesystem::path& path,
         ::close(fd);
         throw io_error(path.string() + ": " + what + ": " + errno_text(e));
     };
+    // One system call for all the chunks (a header and its data) where the
+    // system takes them at once; a short write continues where it stopped.
+    ::iovec parts[8];
+    std::size_t count = 0;
     for (std::string_view chunk : chunks) {
-        const char* p = chunk.data();
-        std::size_t left = chunk.size();
-        while (left > 0) {
-            const ::ssize_t n = ::write(fd, p, left);
-            if (n < 0) {
-                if (errno == EINTR) continue;
-                fail("write failed");
-            }
-            p += n;
-            left -= static_cast<std::size_t>(n);
+        if (chunk.empty()) continue;
+        if (count == std::size(parts)) {
+            write_all(fd, parts, count, fail);
+            count = 0;
         }
+        parts[count++] = {const_cast<char*>(chunk.data()), chunk.size()};
     }
+    write_all(fd, parts, count, fail);
     if (durable && ::fsync(fd) != 0) fail("fsync failed");
 #if defined(__linux__)
     if (mode == flush::start) (void)::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE); // a hint

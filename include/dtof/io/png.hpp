@@ -170,24 +170,29 @@ inline std::uint32_t chunk_crc(const unsigned char* p, std::size_t n) {
 /// The PNG file of an 8-bit RGB image: one IDAT chunk, zlib at its fastest
 /// level, every row with filter None. A colour-mapped image repeats colours
 /// (along a row, from the row above, the background), which LZ77 finds as
-/// they are; Sub or Up residuals break those repeats up.
+/// they are; Sub or Up residuals break those repeats up (on the result maps
+/// they make the files 10-60 % larger and deflate no faster).
+/// The rows reach deflate through a small buffer that adds their filter
+/// bytes, not a copy of the whole image, and the file grows as deflate
+/// writes it: freshly touched memory costs page faults as well as the copy,
+/// and a buffer of the worst case would be some three times the file.
 inline std::string encode_rgb8(const unsigned char* px, int width, int height) {
     const std::size_t stride = static_cast<std::size_t>(width) * 3;
     const std::size_t rows = static_cast<std::size_t>(height);
-    std::vector<unsigned char> scanlines((stride + 1) * rows);
-    for (std::size_t r = 0; r < rows; ++r) {
-        scanlines[r * (stride + 1)] = 0; // filter None
-        std::memcpy(&scanlines[r * (stride + 1) + 1], px + r * stride, stride);
-    }
     z_stream z{};
     if (deflateInit2(&z, Z_BEST_SPEED, Z_DEFLATED, 15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
         throw io_error("png: zlib could not start a deflate stream");
-    const std::size_t bound = deflateBound(&z, static_cast<uLong>(scanlines.size()));
+    struct ender {
+        z_stream* z;
+        ~ender() { deflateEnd(z); }
+    } end_stream{&z};
+    const std::size_t scanline_bytes = (stride + 1) * rows;
     static constexpr unsigned char signature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
     // signature, IHDR (12 + 13), IDAT (12 + zlib stream), IEND (12)
-    std::string file(8 + 25 + 12 + bound + 12, '\0');
-    unsigned char* const base = reinterpret_cast<unsigned char*>(file.data());
-    unsigned char* o = base;
+    std::string file;
+    file.reserve(8 + 25 + 12 + scanline_bytes / 3 + 12); // grows if need be
+    unsigned char head[8 + 25 + 8];
+    unsigned char* o = head;
     std::memcpy(o, signature, 8);
     o += 8;
     put_be32(o, 13);
@@ -201,24 +206,42 @@ inline std::string encode_rgb8(const unsigned char* px, int width, int height) {
     o[20] = 0; // no interlace
     put_be32(o + 21, chunk_crc(o + 4, 17));
     o += 25;
-    unsigned char* const idat = o;
-    std::memcpy(idat + 4, "IDAT", 4);
-    z.next_in = scanlines.data();
-    z.avail_in = static_cast<uInt>(scanlines.size());
-    z.next_out = idat + 8;
-    z.avail_out = static_cast<uInt>(bound);
-    const int done = deflate(&z, Z_FINISH);
+    std::memcpy(o + 4, "IDAT", 4); // the length once known
+    file.append(reinterpret_cast<const char*>(head), sizeof head);
+    // Whole rows, some 64 KiB at a time (at least one row), in and out.
+    const std::size_t per_block = std::max<std::size_t>(1, (std::size_t{64} << 10) / (stride + 1));
+    std::vector<unsigned char> block(std::min(per_block, rows) * (stride + 1));
+    unsigned char out[std::size_t{64} << 10];
+    for (std::size_t r = 0; r < rows; r += per_block) {
+        const std::size_t n = std::min(per_block, rows - r);
+        for (std::size_t k = 0; k < n; ++k) {
+            block[k * (stride + 1)] = 0; // filter None
+            std::memcpy(&block[k * (stride + 1) + 1], px + (r + k) * stride, stride);
+        }
+        z.next_in = block.data();
+        z.avail_in = static_cast<uInt>(n * (stride + 1));
+        const bool last = r + n == rows;
+        for (;;) {
+            z.next_out = out;
+            z.avail_out = sizeof out;
+            const int rc = deflate(&z, last ? Z_FINISH : Z_NO_FLUSH);
+            if (rc != Z_OK && rc != Z_STREAM_END && rc != Z_BUF_ERROR)
+                throw io_error("png: zlib could not compress the image");
+            file.append(reinterpret_cast<const char*>(out), sizeof out - z.avail_out);
+            if (rc == Z_STREAM_END) break;
+            if (!last && z.avail_in == 0 && z.avail_out != 0) break;
+        }
+    }
     const std::size_t zlen = z.total_out;
-    deflateEnd(&z);
-    if (done != Z_STREAM_END) throw io_error("png: zlib could not compress the image");
+    unsigned char* const idat = reinterpret_cast<unsigned char*>(file.data()) + 8 + 25;
     put_be32(idat, static_cast<std::uint32_t>(zlen));
-    put_be32(idat + 8 + zlen, chunk_crc(idat + 4, zlen + 4));
-    o = idat + 12 + zlen;
-    put_be32(o, 0);
-    std::memcpy(o + 4, "IEND", 4);
-    put_be32(o + 8, chunk_crc(o + 4, 4));
-    o += 12;
-    file.resize(static_cast<std::size_t>(o - base));
+    unsigned char tail[4 + 12];
+    put_be32(tail, static_cast<std::uint32_t>(
+                       crc32(crc32(0L, idat + 4, 4), idat + 8, static_cast<uInt>(zlen))));
+    put_be32(tail + 4, 0);
+    std::memcpy(tail + 8, "IEND", 4);
+    put_be32(tail + 12, chunk_crc(tail + 8, 4));
+    file.append(reinterpret_cast<const char*>(tail), sizeof tail);
     return file;
 }
 

@@ -5,7 +5,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
@@ -185,7 +187,14 @@ inline void write_reconstruction(const std::filesystem::path& dir, const reconst
                                  const nlohmann::json& info, bool overwrite = true) {
     result_images images;
     images.amplitude_unit = "e-/s";
-    write_result(dir, maps_of(r), info, images, overwrite);
+    // The maps as they stand (maps_of would copy them); the reason codes are
+    // the enum's bytes, its underlying type being the npy file's uint8.
+    static_assert(std::is_same_v<std::underlying_type_t<pixel_reason>, std::uint8_t>);
+    const std::span<const std::uint8_t> reason(
+        reinterpret_cast<const std::uint8_t*>(r.reason.pixels.data()), r.reason.pixels.size());
+    detail::write_result_parts(
+        dir, {r, r.velocity_sigma_mps, r.depth_sigma_m, reason, r.reason.width, r.reason.height},
+        info, images, overwrite);
 }
 
 } // namespace dtof::io

@@ -48,34 +48,41 @@ struct result_images {
     std::string amplitude_unit = "e-";
 };
 
-/// Writes a result folder atomically. `info` (an object: plan, estimator,
-/// options, version, timings, errors against the truth; null for none) becomes result.json;
-/// non-finite numbers in it are written as null, as strict JSON requires.
-/// An existing folder is replaced only with `overwrite`, and only if it is a
-/// result folder (has result.json) or empty.
-inline void write_result(const std::filesystem::path& dir, const result_maps& maps,
-                         const nlohmann::json& info, const result_images& images = {},
-                         bool overwrite = true) {
+namespace detail {
+
+/// The maps of a result folder as write_result takes them, without copies:
+/// views of maps held elsewhere (a reconstruction's, or result_maps).
+struct result_parts {
+    const velocity_depth_maps& maps;
+    const image_buffer<float>& velocity_sigma_mps;
+    const image_buffer<float>& depth_sigma_m;
+    std::span<const std::uint8_t> reason; ///< the codes; empty for none
+    int reason_width = 0, reason_height = 0;
+};
+
+inline void write_result_parts(const std::filesystem::path& dir, const result_parts& parts,
+                               const nlohmann::json& info, const result_images& images,
+                               bool overwrite) {
     const std::string where = dir.string();
+    const velocity_depth_maps& maps = parts.maps;
     const int width = maps.width(), height = maps.height();
     if (width <= 0 || height <= 0)
         throw io_error(where + ": result size " + std::to_string(width) + " x " +
                        std::to_string(height) + " must be positive");
-    detail::check_map(where, "velocity", maps.velocity_mps, width, height, true);
-    detail::check_map(where, "depth", maps.depth_m, width, height, true);
-    detail::check_map(where, "amplitude", maps.amplitude, width, height, true);
-    detail::check_map(where, "velocity_sigma", maps.velocity_sigma_mps, width, height, false);
-    detail::check_map(where, "depth_sigma", maps.depth_sigma_m, width, height, false);
+    check_map(where, "velocity", maps.velocity_mps, width, height, true);
+    check_map(where, "depth", maps.depth_m, width, height, true);
+    check_map(where, "amplitude", maps.amplitude, width, height, true);
+    check_map(where, "velocity_sigma", parts.velocity_sigma_mps, width, height, false);
+    check_map(where, "depth_sigma", parts.depth_sigma_m, width, height, false);
     const std::size_t pixels = static_cast<std::size_t>(width) * height;
-    if (!maps.reason.pixels.empty() &&
-        (maps.reason.pixels.size() != pixels || !maps.reason.same_size(width, height)))
-        throw io_error(where + ": the reason map has " + std::to_string(maps.reason.pixels.size()) +
+    if (!parts.reason.empty() && (parts.reason.size() != pixels || parts.reason_width != width ||
+                                  parts.reason_height != height))
+        throw io_error(where + ": the reason map has " + std::to_string(parts.reason.size()) +
                        " values for " + std::to_string(pixels) + " pixels");
     if (!info.is_object() && !info.is_null())
-        throw io_error(where + ": result.json must be a JSON object, got " +
-                       detail::json_kind(info));
-    const std::string info_text = detail::dump_json(
-        info.is_null() ? nlohmann::json::object() : info, (dir / result_file).string());
+        throw io_error(where + ": result.json must be a JSON object, got " + json_kind(info));
+    const std::string info_text =
+        dump_json(info.is_null() ? nlohmann::json::object() : info, (dir / result_file).string());
 
     struct plot {
         const char* name;
@@ -93,56 +100,94 @@ inline void write_result(const std::filesystem::path& dir, const result_maps& ma
         {"amplitude", &maps.amplitude, colormap::viridis, range_kind::from_zero,
          images.amplitude_range, "amplitude [" + images.amplitude_unit + "]"},
     };
-    // Render and encode before touching the disk: a bad range fails with
-    // nothing written. The three images are independent, so they are made
-    // concurrently (a third of the time with three cores free); a failure is
-    // reported for the first image in this order, as if made one by one.
-    std::string pngs[std::size(plots)];
-    std::exception_ptr failures[std::size(plots)];
-    detail::run_concurrently(std::size(plots), std::size(plots), [&](std::size_t i) {
-        const plot& p = plots[i];
-        try {
-            const std::span<const float> data(p.data->pixels);
-            const display_range r =
-                p.range ? *p.range : auto_range(data, p.kind, images.clip_percent);
-            try {
-                pngs[i] = encode_png(
-                    render_map(data, width, height, {p.map, r, p.label, images.scale}).image);
-            } catch (const io_error& e) {
-                throw io_error((dir / (std::string(p.name) + ".png")).string() + ": " + e.what());
-            }
-        } catch (...) {
-            failures[i] = std::current_exception();
-        }
-    });
-    for (const auto& f : failures)
-        if (f) std::rethrow_exception(f);
+    struct npy_map {
+        const char* name;
+        std::span<const float> values;
+    };
+    std::vector<npy_map> npys;
+    for (const auto& p : plots)
+        npys.push_back({p.name, p.data->pixels});
+    if (!parts.velocity_sigma_mps.empty())
+        npys.push_back({"velocity_sigma", parts.velocity_sigma_mps.pixels});
+    if (!parts.depth_sigma_m.empty()) npys.push_back({"depth_sigma", parts.depth_sigma_m.pixels});
     const std::vector<std::size_t> hw{static_cast<std::size_t>(height),
                                       static_cast<std::size_t>(width)};
+    const std::size_t n_plots = std::size(plots);
+    const bool has_reason = !parts.reason.empty();
+    // The tasks: the images first (range, colours, deflate: the CPU's work),
+    // then the maps, the reasons and result.json (a copy to the page cache and
+    // a wait on the device each). Every file is flushed (fsync) by its own
+    // task as soon as it is written, so the device's work and the waits on it
+    // overlap the images' encoding and one another (concurrent fsyncs share
+    // the journal commits and cache flushes); the staging folder's names are
+    // flushed last, by write_folder_atomically (staged_files::flushed).
+    const std::size_t tasks = n_plots + npys.size() + (has_reason ? 1 : 0) + 1;
     write_folder_atomically(
         dir,
         [&](const std::filesystem::path& staging) {
-            // Each file is handed to the device as it is written
-            // (write_npy_file starts the flush); write_folder_atomically
-            // then waits for all of them.
-            for (const auto& p : plots)
-                detail::write_npy_file(staging / (std::string(p.name) + ".npy"), hw,
-                                       std::span<const float>(p.data->pixels));
-            const std::pair<const char*, const image_buffer<float>*> sigmas[] = {
-                {"velocity_sigma", &maps.velocity_sigma_mps}, {"depth_sigma", &maps.depth_sigma_m}};
-            for (const auto& [name, data] : sigmas)
-                if (!data->empty())
-                    detail::write_npy_file(staging / (std::string(name) + ".npy"), hw,
-                                           std::span<const float>(data->pixels));
-            if (!maps.reason.empty())
-                detail::write_npy_file(staging / "reason.npy", hw,
-                                       std::span<const std::uint8_t>(maps.reason.pixels));
-            for (std::size_t i = 0; i < std::size(plots); ++i)
-                detail::write_file_flushed(staging / (std::string(plots[i].name) + ".png"),
-                                           {pngs[i]}, detail::flush::start);
-            write_file(staging / result_file, {info_text});
+            std::vector<std::exception_ptr> failures(tasks);
+            run_concurrently(tasks, tasks, [&](const std::size_t task) {
+                std::size_t i = task;
+                try {
+                    if (i < n_plots) {
+                        const plot& p = plots[i];
+                        const auto png = staging / (std::string(p.name) + ".png");
+                        const std::span<const float> data(p.data->pixels);
+                        std::string bytes;
+                        try {
+                            const display_range r =
+                                p.range ? *p.range : auto_range(data, p.kind, images.clip_percent);
+                            bytes = encode_png(
+                                render_map(data, width, height, {p.map, r, p.label, images.scale})
+                                    .image);
+                        } catch (const io_error& e) {
+                            throw io_error((dir / (std::string(p.name) + ".png")).string() + ": " +
+                                           e.what());
+                        }
+                        write_file(png, {bytes}, true);
+                        return;
+                    }
+                    i -= n_plots;
+                    if (i < npys.size()) {
+                        write_npy_file(staging / (std::string(npys[i].name) + ".npy"), hw,
+                                       npys[i].values, true);
+                        return;
+                    }
+                    i -= npys.size();
+                    if (has_reason && i == 0) {
+                        write_npy_file(staging / "reason.npy", hw, parts.reason, true);
+                        return;
+                    }
+                    write_file(staging / result_file, {info_text}, true);
+                } catch (...) {
+                    failures[task] = std::current_exception();
+                }
+            });
+            // The first failure in the order above: an image's before a map's,
+            // as if the files were made one by one.
+            for (const auto& f : failures)
+                if (f) std::rethrow_exception(f);
         },
-        {overwrite, result_file, "result"});
+        {overwrite, result_file, "result"}, staged_files::flushed);
+}
+
+} // namespace detail
+
+/// Writes a result folder atomically. `info` (an object: plan, estimator,
+/// options, version, timings, errors against the truth; null for none) becomes result.json;
+/// non-finite numbers in it are written as null, as strict JSON requires.
+/// An existing folder is replaced only with `overwrite`, and only if it is a
+/// result folder (has result.json) or empty. Every file is flushed to the
+/// device, then the folder's names, before the folder replaces the old one,
+/// and the parent folder after: after a power cut the target is the old
+/// folder or the complete new one.
+inline void write_result(const std::filesystem::path& dir, const result_maps& maps,
+                         const nlohmann::json& info, const result_images& images = {},
+                         bool overwrite = true) {
+    detail::write_result_parts(dir,
+                               {maps, maps.velocity_sigma_mps, maps.depth_sigma_m,
+                                maps.reason.pixels, maps.reason.width, maps.reason.height},
+                               info, images, overwrite);
 }
 
 /// A result folder read back.
