@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <utility>
@@ -276,6 +277,37 @@ TEST_CASE("occlusion: a square moving over a still background") {
     CHECK(dropped_covered >= covered * 3 / 5);
     CHECK(inner_good >= inner * 9 / 10);
     CHECK(a.dropped < static_cast<std::size_t>(W * H / 20));
+}
+
+TEST_CASE("alignment gives the same bits for 1, 2 and 5 threads") {
+    // a smooth field with a hole without data: every path of the flow
+    const field u = [](double x, double y) {
+        return std::array<double, 2>{1.5 + 0.02 * (y - 60), -0.8 + 0.015 * (x - 80)};
+    };
+    auto p = make_pair(texture(31), u, 0.5, 5);
+    for (int y = 70; y < 80; ++y)
+        for (int x = 20; x < 35; ++x)
+            p.moving(x, y) = std::numeric_limits<float>::quiet_NaN();
+    for (auto* img : {&p.reference, &p.moving})
+        for (auto& v : img->pixels)
+            v = v * v; // align_subframe takes A + B
+    auto same = [](const image_buffer<float>& a, const image_buffer<float>& b) {
+        return std::equal(a.pixels.begin(), a.pixels.end(), b.pixels.begin(), b.pixels.end(),
+                          [](float x, float y) { return std::memcmp(&x, &y, sizeof x) == 0; });
+    };
+    const auto one = align_subframe(p.reference.view(), p.moving.view(), {}, 1);
+    for (int threads : {2, 5, 0}) {
+        CAPTURE(threads);
+        const auto many = align_subframe(p.reference.view(), p.moving.view(), {}, threads);
+        CHECK(same(one.flow.dx, many.flow.dx));
+        CHECK(same(one.flow.dy, many.flow.dy));
+        CHECK(one.keep.pixels == many.keep.pixels);
+        CHECK(one.dropped == many.dropped);
+    }
+    // and the flow is right (noise 0.5 and a hole: 0.06 px measured)
+    const epe e = end_point_error(one.flow, u, 6);
+    std::printf("flow smooth field, noise 0.5, a hole, any threads EPE mean %.4f\n", e.mean);
+    CHECK(e.mean < 0.09);
 }
 
 TEST_CASE("pyramid: a fully valid image stays valid at every level, corners included") {

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include "dtof/align/align.hpp"
@@ -237,4 +238,36 @@ TEST_CASE("alignment needs the intensity planes, and leaves simultaneous subfram
         if (plain.reason[i] == pixel_reason::ok)
             same = same && plain.velocity_mps[i] == aligned.velocity_mps[i];
     CHECK(same);
+}
+
+TEST_CASE("the aligned reconstruction is the same for 1, 2 and 5 threads") {
+    const setup s = make_setup(plan_kind::three);
+    render_options ro;
+    ro.noise = true;
+    ro.seed = 9;
+    const simulation sim = render(s.sc, s.dev, s.meta, dtof::sequential{}, ro);
+    reconstruct_options o;
+    o.estimator = estimator_kind::ratio;
+    o.align = true;
+    o.denoise = true;
+    o.threads = 1;
+    const auto one = dtof::reconstruct(sim.cap, o);
+    for (int threads : {2, 5}) {
+        CAPTURE(threads);
+        o.threads = threads;
+        const auto many = dtof::reconstruct(sim.cap, o);
+        CHECK(many.counts == one.counts);
+        CHECK(many.reason.pixels == one.reason.pixels);
+        bool same = true;
+        for (std::size_t i = 0; i < one.velocity_mps.size(); ++i)
+            if (one.reason[i] == pixel_reason::ok)
+                same =
+                    same &&
+                    std::memcmp(&one.velocity_mps[i], &many.velocity_mps[i], sizeof(float)) == 0 &&
+                    std::memcmp(&one.raw_velocity_mps[i], &many.raw_velocity_mps[i],
+                                sizeof(float)) == 0;
+        CHECK(same);
+        for (std::size_t j = 0; j < one.alignment.subframes.size(); ++j)
+            CHECK(many.alignment.subframes[j].dropped == one.alignment.subframes[j].dropped);
+    }
 }

@@ -17,7 +17,8 @@
 // at rest where the flow found an alias of a periodic texture. Every step is
 // a closed-form 2 x 2 solve per pixel: deterministic, no convergence test.
 //
-// Per level (coarsest first), `iterations` times: warp the moving image by
+// Per level (coarsest first), `iterations` times (fewer at the finest
+// levels, `finest_iterations`): warp the moving image by
 // the current field u (bicubic, sample.hpp), form the mean gradient g of the reference
 // and the warped image and the difference e = warped - reference, and solve
 //     (<g g^T> + lambda I) du = -(<g e> + lambda u)
@@ -50,7 +51,12 @@ struct flow_options {
     int min_level_px = 12;
     /// Gaussian window of the local fit, the same at every level [pixels of that level].
     double window_sigma_px = 2.0;
-    int iterations = 5; ///< warps per level
+    int iterations = 5; ///< warps per level at the coarse levels
+    /// Warps at the finest level; each level above takes one more, up to
+    /// `iterations`. The field arrives at a fine level from the coarser one
+    /// within a fraction of a pixel, so the fine levels (three quarters of the
+    /// pixels at level 0 alone) need fewer warps than the coarse ones.
+    int finest_iterations = 5;
     /// lambda [(image units / pixel)^2], the weight of the zero-motion prior
     /// against the window's mean squared gradient. Small against any real
     /// structure: for sqrt(A + B) images (flow_image_of_intensity) the shot
@@ -80,6 +86,8 @@ inline void check_flow_options(const flow_options& o) {
             "; expected 0.5 to 16 pixels");
     if (o.iterations < 1 || o.iterations > 100)
         bad("iterations = " + std::to_string(o.iterations) + "; expected 1 to 100");
+    if (o.finest_iterations < 1 || o.finest_iterations > 100)
+        bad("finest_iterations = " + std::to_string(o.finest_iterations) + "; expected 1 to 100");
     if (!(o.regularization > 0) || !std::isfinite(o.regularization))
         bad("regularization = " + std::to_string(o.regularization) + "; expected > 0");
     if (!std::isfinite(o.rest_margin))
@@ -96,6 +104,8 @@ class gaussian_window {
         const int r = static_cast<int>(std::ceil(3.0 * sigma));
         for (int t = -r; t <= r; ++t)
             taps_.push_back(static_cast<float>(std::exp(-0.5 * t * t / (sigma * sigma))));
+        for (float t : taps_)
+            splats_.push_back(splat4(t));
     }
     /// Smooths the w x h plane `v` (dense rows) in place; `scratch` is reused storage.
     void apply(std::vector<float>& v, int w, int h, std::vector<float>& scratch) const {
@@ -117,10 +127,9 @@ class gaussian_window {
             // the taps are symmetric: pairs of terms share one product
             for (std::size_t x = 0; x < W4; x += 4) {
                 const float* c = padded + x + static_cast<std::size_t>(r);
-                f32x4 s = splat4(taps_[static_cast<std::size_t>(r)]) * load4(c);
+                f32x4 s = splats_[static_cast<std::size_t>(r)] * load4(c);
                 for (int t = 1; t <= r; ++t)
-                    s += splat4(taps_[static_cast<std::size_t>(r + t)]) *
-                         (load4(c - t) + load4(c + t));
+                    s += splats_[static_cast<std::size_t>(r + t)] * (load4(c - t) + load4(c + t));
                 store4(rowbuf + x, s);
             }
             std::copy(rowbuf, rowbuf + w, scratch.data() + static_cast<std::size_t>(y) * W);
@@ -135,9 +144,9 @@ class gaussian_window {
             if (t0 == -r && t1 == r) {
                 for (std::size_t x = 0; x < x4; x += 4) {
                     const float* c = centre + x;
-                    f32x4 s = splat4(taps_[static_cast<std::size_t>(r)]) * load4(c);
+                    f32x4 s = splats_[static_cast<std::size_t>(r)] * load4(c);
                     for (int t = 1; t <= r; ++t)
-                        s += splat4(taps_[static_cast<std::size_t>(r + t)]) *
+                        s += splats_[static_cast<std::size_t>(r + t)] *
                              (load4(c - t * S) + load4(c + t * S));
                     store4(out + x, s);
                 }
@@ -145,7 +154,7 @@ class gaussian_window {
                 for (std::size_t x = 0; x < x4; x += 4) {
                     f32x4 s = splat4(0.0f);
                     for (int t = t0; t <= t1; ++t)
-                        s += splat4(taps_[static_cast<std::size_t>(t + r)]) *
+                        s += splats_[static_cast<std::size_t>(t + r)] *
                              load4(centre + t * S + static_cast<std::ptrdiff_t>(x));
                     store4(out + x, s);
                 }
@@ -162,6 +171,7 @@ class gaussian_window {
 
   private:
     std::vector<float> taps_;
+    std::vector<f32x4> splats_; ///< each tap in four lanes, for the row loops
     mutable std::vector<float> line_;
 };
 
@@ -209,7 +219,7 @@ struct flow_workspace {
     }
 };
 
-/// `image` warped by u with sample_cubic into `out` (w x h, dense).
+/// `image` warped by u with sample_cubic (in floats) into `out` (w x h, dense).
 inline void warp_cubic(const image_buffer<float>& image, const flow_field& u, float* out) {
     const int w = image.width, h = image.height;
     for (int y = 0; y < h; ++y) {
@@ -217,14 +227,20 @@ inline void warp_cubic(const image_buffer<float>& image, const flow_field& u, fl
         const float* dy = u.dy.row(y);
         float* o = out + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
         for (int x = 0; x < w; ++x)
-            o[x] = sample_cubic_inside(image.view(), x + dx[x], y + dy[x]);
+            o[x] = sample_cubic_float(image.view(), static_cast<float>(x) + dx[x],
+                                      static_cast<float>(y) + dy[x]);
     }
 }
 
-/// The iterated Lucas-Kanade refinement of `u` at one level.
+/// Warps at pyramid level `level` (0: the finest).
+inline int iterations_at(const flow_options& o, int level) {
+    return std::min(o.iterations, o.finest_iterations + level);
+}
+
+/// The iterated Lucas-Kanade refinement of `u` at one level (`iterations` warps).
 inline void refine_level(const image_buffer<float>& ref, const image_buffer<float>& moving,
-                         flow_field& u, const flow_options& o, const gaussian_window& window,
-                         flow_workspace& ws) {
+                         flow_field& u, const flow_options& o, int iterations,
+                         const gaussian_window& window, flow_workspace& ws) {
     const int w = ref.width, h = ref.height;
     const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
     ws.size_for(n);
@@ -235,7 +251,7 @@ inline void refine_level(const image_buffer<float>& ref, const image_buffer<floa
             ws.ref_gy[i] = central_difference(ref, x, y, false);
         }
     constexpr float nan = std::numeric_limits<float>::quiet_NaN();
-    for (int it = 0; it < o.iterations; ++it) {
+    for (int it = 0; it < iterations; ++it) {
         warp_cubic(moving, u, ws.warped.data());
         // every pixel off the border has data: the count's sums are frame_count[0]
         bool complete = true;
@@ -275,14 +291,16 @@ inline void refine_level(const image_buffer<float>& ref, const image_buffer<floa
                 const std::size_t i = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
                 // a window with (almost) no data keeps the current estimate
                 if (!(count[i] > 0.05f)) continue;
-                const double c = count[i];
-                const double a = ws.gxx[i] / c + o.regularization, b = ws.gxy[i] / c,
-                             d = ws.gyy[i] / c + o.regularization;
+                // two divisions instead of seven: reciprocals in double, whose
+                // rounding is far below the float of the result
+                const double ic = 1.0 / count[i];
+                const double a = ws.gxx[i] * ic + o.regularization, b = ws.gxy[i] * ic,
+                             d = ws.gyy[i] * ic + o.regularization;
                 // the prior pulls the total displacement, not the step, to zero
-                const double bx = ws.gxe[i] / c + o.regularization * u.dx(x, y),
-                             by = ws.gye[i] / c + o.regularization * u.dy(x, y);
-                const double det = a * d - b * b;
-                double ux = -(d * bx - b * by) / det, uy = -(a * by - b * bx) / det;
+                const double bx = ws.gxe[i] * ic + o.regularization * u.dx(x, y),
+                             by = ws.gye[i] * ic + o.regularization * u.dy(x, y);
+                const double id = 1.0 / (a * d - b * b);
+                double ux = -(d * bx - b * by) * id, uy = -(a * by - b * bx) * id;
                 ux = std::clamp(ux, -1.0, 1.0);
                 uy = std::clamp(uy, -1.0, 1.0);
                 u.dx(x, y) += static_cast<float>(ux);
@@ -354,7 +372,8 @@ inline flow_field estimate_flow_on_pyramids(const std::vector<image_buffer<float
             finer.dy = upsample_double(u.dy.view(), r.width, r.height, 2.0f);
             u = std::move(finer);
         }
-        refine_level(r, mov[static_cast<std::size_t>(l)], u, options, window, ws);
+        refine_level(r, mov[static_cast<std::size_t>(l)], u, options,
+                     detail::iterations_at(options, l), window, ws);
         if (options.rest_margin >= 0)
             prefer_rest(r, mov[static_cast<std::size_t>(l)], u, options, window, ws);
         if (options.median_radius > 0) {

@@ -15,7 +15,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "../core/view.hpp"
@@ -55,6 +57,18 @@ inline constexpr std::uint8_t median25_network[][2] = {
     {8, 11},  {17, 21}, {20, 25}, {4, 7},   {8, 9},   {11, 12}, {16, 17}, {20, 21}, {25, 26},
     {3, 15},  {4, 16},  {7, 17},  {8, 20},  {9, 21},  {11, 25}, {12, 26}, {9, 15},  {11, 16},
     {12, 17}, {8, 11},  {12, 15}, {11, 12}};
+
+/// The network with its slots known at compile time, so that the compiler
+/// keeps the vectors in registers instead of indexing an array in memory.
+template <std::size_t... K>
+[[gnu::always_inline]] inline void apply_median25_network(f32x4* v, std::index_sequence<K...>) {
+    auto exchange = [v](std::size_t lo, std::size_t hi) {
+        const f32x4 a = v[lo], b = v[hi];
+        v[lo] = min4(a, b);
+        v[hi] = max4(a, b);
+    };
+    (exchange(median25_network[K][0], median25_network[K][1]), ...);
+}
 
 /// Sorts five vectors lane by lane (a 9-comparator network).
 inline void sort5(f32x4* v) {
@@ -104,11 +118,7 @@ inline int median5x5_interior(image_view<const float> field, image_buffer<float>
                     v[5 * i + j] = load4(sorted.data() + static_cast<std::size_t>(i) * W +
                                          static_cast<std::size_t>(x0 - 2 + j));
             v[25] = v[26] = v[27] = splat4(std::numeric_limits<float>::infinity());
-            for (const auto& c : median25_network) {
-                const f32x4 a = v[c[0]], b = v[c[1]];
-                v[c[0]] = min4(a, b);
-                v[c[1]] = max4(a, b);
-            }
+            apply_median25_network(v, std::make_index_sequence<std::size(median25_network)>{});
             store4(out.row(y) + x0, v[12]);
         }
     }

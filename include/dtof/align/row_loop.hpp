@@ -38,11 +38,22 @@ inline f32x4 select4(i32x4 m, f32x4 a, f32x4 b) {
     return reinterpret_cast<f32x4>((m & reinterpret_cast<i32x4>(a)) |
                                    (~m & reinterpret_cast<i32x4>(b)));
 }
+/// b < a ? b : a and a < b ? b : a lane by lane (one instruction each with SSE:
+/// minps and maxps return their second operand unless the first is less, or
+/// greater, which is the same rule for NaN too).
 inline f32x4 min4(f32x4 a, f32x4 b) {
+#if defined(__SSE__)
+    return _mm_min_ps(b, a);
+#else
     return select4(b < a, b, a);
+#endif
 }
 inline f32x4 max4(f32x4 a, f32x4 b) {
+#if defined(__SSE__)
+    return _mm_max_ps(b, a);
+#else
     return select4(a < b, b, a);
+#endif
 }
 
 /// exp(-x) for 0 <= x <= 100 (0 beyond x = 87), relative error about 2e-7:

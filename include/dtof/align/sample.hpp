@@ -2,6 +2,7 @@
 // Interpolation for the alignment stage: bicubic inside the flow, bilinear
 // (core/sample.hpp) for warps, and a clamped variant for smooth fields.
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "../core/sample.hpp"
@@ -46,28 +47,34 @@ inline float sample_cubic(image_view<const float> image, double x, double y) {
 
 namespace detail {
 
-/// sample_cubic(image, x, y), the same value, with the common case (the 4 x 4
-/// neighbourhood inside the frame) found without a call to floor; inlined
-/// into the flow's warp loop.
-[[gnu::always_inline]] inline float sample_cubic_inside(image_view<const float> image, double x,
-                                                        double y) {
-    if (!(x >= 1.0) || !(y >= 1.0) || !(x < image.width) || !(y < image.height))
+/// sample_cubic(image, x, y) in single precision, four taps at a time: the
+/// value of the flow's warps, to within the rounding of floats (a few 1e-7
+/// of the image's range); the cases near the border or next to no data are
+/// sample_cubic's.
+[[gnu::always_inline]] inline float sample_cubic_float(image_view<const float> image, float x,
+                                                       float y) {
+    if (!(x >= 1.0f) || !(y >= 1.0f) || !(x < static_cast<float>(image.width)) ||
+        !(y < static_cast<float>(image.height)))
         return sample_cubic(image, x, y);
     const int x0 = static_cast<int>(x), y0 = static_cast<int>(y); // floor: x, y >= 1
     if (x0 + 2 > image.width - 1 || y0 + 2 > image.height - 1) return sample_cubic(image, x, y);
-    double wx[4], wy[4];
-    catmull_rom_weights(x - x0, wx);
-    catmull_rom_weights(y - y0, wy);
-    double v = 0.0;
-    for (int j = 0; j < 4; ++j) {
-        const float* row = image.row(y0 - 1 + j) + (x0 - 1);
-        double r = 0.0;
-        for (int i = 0; i < 4; ++i)
-            r += wx[i] * row[i];
-        v += wy[j] * r;
-    }
+    using v4 = float __attribute__((vector_size(16)));
+    auto weights = [](float t) {
+        const float t2 = t * t, t3 = t2 * t;
+        return v4{-0.5f * t3 + t2 - 0.5f * t, 1.5f * t3 - 2.5f * t2 + 1.0f,
+                  -1.5f * t3 + 2.0f * t2 + 0.5f * t, 0.5f * t3 - 0.5f * t2};
+    };
+    const v4 wx = weights(x - static_cast<float>(x0)), wy = weights(y - static_cast<float>(y0));
+    auto row = [&](int j) {
+        v4 r;
+        std::memcpy(&r, image.row(y0 - 1 + j) + (x0 - 1), sizeof r);
+        return r;
+    };
+    const v4 c = wy[0] * row(0) + wy[1] * row(1) + wy[2] * row(2) + wy[3] * row(3);
+    const v4 p = c * wx;
+    const float v = (p[0] + p[1]) + (p[2] + p[3]);
     if (!std::isfinite(v)) return sample_bilinear(image, x, y);
-    return static_cast<float>(v);
+    return v;
 }
 
 /// sample_bilinear(image, x, y) (footprint border), the same value, with the

@@ -15,10 +15,13 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <string>
+#include <thread>
 
 #include "../core/capture.hpp"
 #include "../core/error.hpp"
+#include "../core/parallel.hpp"
 #include "../core/view.hpp"
 #include "consistency.hpp"
 #include "flow.hpp"
@@ -62,9 +65,13 @@ inline subframe_alignment identity_alignment(int w, int h) {
 /// Aligns a subframe to the reference from the two subframes' intensity
 /// planes A + B [electrons] (NaN where not measured). Throws
 /// dtof::domain_error for images of different sizes or bad options.
+///
+/// `threads` (0: one per core): with two or more and the occlusion check,
+/// the forward and the backward flow are computed at once, each by one
+/// thread; every result is the same for any thread count.
 inline subframe_alignment align_subframe(image_view<const float> reference_intensity,
                                          image_view<const float> moving_intensity,
-                                         const alignment_options& options = {}) {
+                                         const alignment_options& options = {}, int threads = 1) {
     require_same_size(reference_intensity, "align_subframe: reference intensity", moving_intensity,
                       "moving intensity");
     if (options.occlusion_check && !(options.consistency_tolerance_px > 0))
@@ -81,11 +88,32 @@ inline subframe_alignment align_subframe(image_view<const float> reference_inten
     const auto mov_pyramid = build_pyramid(mov.view(), levels);
     detail::flow_workspace workspace;
     subframe_alignment a;
-    a.flow = detail::estimate_flow_on_pyramids(ref_pyramid, mov_pyramid, options.flow, &workspace);
+    flow_field back;
+    if (options.occlusion_check && detail::thread_count(threads) > 1) {
+        // the two flows are independent: one on a second thread, each with its own storage
+        std::exception_ptr failure;
+        {
+            std::jthread backward([&] {
+                try {
+                    back =
+                        detail::estimate_flow_on_pyramids(mov_pyramid, ref_pyramid, options.flow);
+                } catch (...) {
+                    failure = std::current_exception();
+                }
+            });
+            a.flow = detail::estimate_flow_on_pyramids(ref_pyramid, mov_pyramid, options.flow,
+                                                       &workspace);
+        }
+        if (failure) std::rethrow_exception(failure);
+    } else {
+        a.flow =
+            detail::estimate_flow_on_pyramids(ref_pyramid, mov_pyramid, options.flow, &workspace);
+        if (options.occlusion_check)
+            back = detail::estimate_flow_on_pyramids(mov_pyramid, ref_pyramid, options.flow,
+                                                     &workspace);
+    }
     const int w = a.flow.width(), h = a.flow.height();
     if (options.occlusion_check) {
-        const flow_field back =
-            detail::estimate_flow_on_pyramids(mov_pyramid, ref_pyramid, options.flow, &workspace);
         a.keep = consistent_flow_mask(a.flow, back, options.consistency_tolerance_px);
     } else {
         a.keep = image_buffer<std::uint8_t>(w, h, 1);

@@ -7,6 +7,7 @@
 #include "error.hpp"
 #include "maps.hpp"
 #include "orthogonality.hpp"
+#include "parallel.hpp"
 #include "plan.hpp"
 #include "quantity.hpp"
 #include "reason.hpp"

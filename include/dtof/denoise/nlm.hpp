@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "../align/row_loop.hpp"
+#include "../core/parallel.hpp"
 #include "../core/view.hpp"
 
 namespace dtof::detail {
@@ -66,8 +67,9 @@ struct nlm_pass_settings {
 ///
 /// s(p, q) = s(q, p): the patch pairs of D(q, p) are those of D(p, q), so each
 /// offset o and its opposite are handled together, half the search window.
+/// `threads` share out bands of rows; the result is the same for any count.
 inline void nlm_pass(const nlm_plane& data, const nlm_plane& guide, const nlm_plane* depth,
-                     const nlm_pass_settings& s, nlm_plane& out) {
+                     const nlm_pass_settings& s, nlm_plane& out, int threads = 1) {
     const int w = data.width(), h = data.height();
     // A squared difference this far beyond its variance already makes s = 0; the
     // clamp keeps the sums finite.
@@ -113,101 +115,145 @@ inline void nlm_pass(const nlm_plane& data, const nlm_plane& guide, const nlm_pl
                 zmask[at(x, y)] = 1.0f;
             }
     }
-    // accumulators; the pixel itself has similarity 1 (and adds nothing to num)
-    std::vector<float> num(total, 0.0f), den(weight), sq(weight);
-
-    // per pair row: the terms (P columns either side), their horizontal box
-    // sums (a ring of 2 P + 1 rows), and the patch sums of one output row
-    std::vector<float> term(T4 + 4 * static_cast<std::size_t>(P)), count(term.size()),
-        ring_term(static_cast<std::size_t>(rows) * W4), ring_count(ring_term.size());
-    // Strips of output rows, every offset for one strip before the next: the
-    // strip's rows of every map stay in the cache across the offsets.
-    constexpr int strip = 8;
-    for (int y0 = 0; y0 < h; y0 += strip)
-        for (int oy = 0; oy <= R; ++oy)
-            for (int ox = -R; ox <= R; ++ox) {
-                if (oy == 0 && ox <= 0) continue; // the other half is the opposite offsets
-                const std::ptrdiff_t shift =
-                    static_cast<std::ptrdiff_t>(oy) * static_cast<std::ptrdiff_t>(stride) + ox;
-                const int pair_rows = h - oy; // rows a with a + o inside the map
-                const int y_end = std::min(y0 + strip, pair_rows);
-                if (y0 >= y_end) continue;
-                // the horizontal box sums of pair row r into its ring slot
-                auto horizontal = [&](int r) {
-                    const std::size_t a0 =
-                        static_cast<std::size_t>(r) * stride + pad - static_cast<std::size_t>(P);
-                    const std::size_t b0 =
-                        static_cast<std::size_t>(static_cast<std::ptrdiff_t>(a0) + shift);
-                    for (std::size_t k = 0; k < T4; k += 4) {
-                        const f32x4 d = load4(&g[a0 + k]) - load4(&g[b0 + k]);
-                        const f32x4 m = load4(&mask[a0 + k]) * load4(&mask[b0 + k]);
-                        const f32x4 t = d * d / (load4(&gv[a0 + k]) + load4(&gv[b0 + k]));
-                        store4(&term[k], m * min4(t, splat4(term_limit)));
-                        store4(&count[k], m);
-                    }
-                    float* rt = ring_term.data() + static_cast<std::size_t>(r % rows) * W4;
-                    float* rc = ring_count.data() + static_cast<std::size_t>(r % rows) * W4;
-                    for (std::size_t x = 0; x < W4; x += 4) {
-                        f32x4 st = load4(&term[x]), sc = load4(&count[x]);
-                        for (int j = 1; j < rows; ++j) {
-                            st += load4(&term[x + static_cast<std::size_t>(j)]);
-                            sc += load4(&count[x + static_cast<std::size_t>(j)]);
+    // Bands of output rows, fixed whatever the thread count, each band done by
+    // one thread into accumulators of its own: its rows (the pixel itself has
+    // similarity 1 and adds nothing to num) and the R rows below, where its
+    // pairs' q pixels may lie. The bands' sums are added in band order at the
+    // end, so the result does not depend on the threads.
+    constexpr int strip = 8, band_rows = 4 * strip;
+    const int bands = (h + band_rows - 1) / band_rows;
+    struct band_sums {
+        std::vector<float> num, den, sq;
+    };
+    std::vector<band_sums> sums(static_cast<std::size_t>(bands));
+    parallel_rows(bands, threads, {}, [&](int band) {
+        const int b0 = band * band_rows, b1 = std::min(h, b0 + band_rows);
+        const std::size_t base = static_cast<std::size_t>(b0) * stride;
+        const std::size_t own = static_cast<std::size_t>(b1 - b0) * stride;
+        const std::size_t size = static_cast<std::size_t>(std::min(h, b1 + R) - b0) * stride;
+        band_sums& acc = sums[static_cast<std::size_t>(band)];
+        acc.num.assign(size, 0.0f);
+        acc.den.assign(size, 0.0f);
+        std::copy(weight.begin() + static_cast<std::ptrdiff_t>(base),
+                  weight.begin() + static_cast<std::ptrdiff_t>(base + own), acc.den.begin());
+        acc.sq = acc.den;
+        float* const num = acc.num.data();
+        float* const den = acc.den.data();
+        float* const sq = acc.sq.data();
+        // per pair row: the terms (P columns either side), their horizontal box
+        // sums (a ring of 2 P + 1 rows), and the patch sums of one output row
+        std::vector<float> term(T4 + 4 * static_cast<std::size_t>(P)), count(term.size()),
+            ring_term(static_cast<std::size_t>(rows) * W4), ring_count(ring_term.size());
+        std::vector<const float*> slots_term(static_cast<std::size_t>(rows)),
+            slots_count(slots_term.size());
+        // Strips of output rows, every offset for one strip before the next: the
+        // strip's rows of every map stay in the cache across the offsets.
+        for (int y0 = b0; y0 < b1; y0 += strip)
+            for (int oy = 0; oy <= R; ++oy)
+                for (int ox = -R; ox <= R; ++ox) {
+                    if (oy == 0 && ox <= 0) continue; // the other half is the opposite offsets
+                    const std::ptrdiff_t shift =
+                        static_cast<std::ptrdiff_t>(oy) * static_cast<std::ptrdiff_t>(stride) + ox;
+                    const int pair_rows = h - oy; // rows a with a + o inside the map
+                    const int y_end = std::min(std::min(y0 + strip, b1), pair_rows);
+                    if (y0 >= y_end) continue;
+                    // the horizontal box sums of pair row r into its ring slot
+                    auto horizontal = [&](int r) {
+                        const std::size_t a0 = static_cast<std::size_t>(r) * stride + pad -
+                                               static_cast<std::size_t>(P);
+                        const std::size_t c0 =
+                            static_cast<std::size_t>(static_cast<std::ptrdiff_t>(a0) + shift);
+                        for (std::size_t k = 0; k < T4; k += 4) {
+                            const f32x4 d = load4(&g[a0 + k]) - load4(&g[c0 + k]);
+                            const f32x4 m = load4(&mask[a0 + k]) * load4(&mask[c0 + k]);
+                            const f32x4 t = d * d / (load4(&gv[a0 + k]) + load4(&gv[c0 + k]));
+                            store4(&term[k], m * min4(t, splat4(term_limit)));
+                            store4(&count[k], m);
                         }
-                        store4(rt + x, st);
-                        store4(rc + x, sc);
-                    }
-                };
-                for (int r = std::max(0, y0 - P); r < std::min(y0 + P, pair_rows); ++r)
-                    horizontal(r);
-                for (int y = y0; y < y_end; ++y) {
-                    if (y + P < pair_rows) horizontal(y + P);
-                    // patch sums: rows y - P .. y + P of the pair rows (zero beyond)
-                    const int r0 = std::max(0, y - P), r1 = std::min(pair_rows - 1, y + P);
-                    const std::size_t p0 = at(0, y);
-                    const std::size_t q0 =
-                        static_cast<std::size_t>(static_cast<std::ptrdiff_t>(p0) + shift);
-                    for (std::size_t k = 0; k < W4; k += 4) {
-                        f32x4 st = splat4(0.0f), sc = splat4(0.0f);
+                        float* rt = ring_term.data() + static_cast<std::size_t>(r % rows) * W4;
+                        float* rc = ring_count.data() + static_cast<std::size_t>(r % rows) * W4;
+                        for (std::size_t x = 0; x < W4; x += 4) {
+                            f32x4 st = load4(&term[x]), sc = load4(&count[x]);
+                            for (int j = 1; j < rows; ++j) {
+                                st += load4(&term[x + static_cast<std::size_t>(j)]);
+                                sc += load4(&count[x + static_cast<std::size_t>(j)]);
+                            }
+                            store4(rt + x, st);
+                            store4(rc + x, sc);
+                        }
+                    };
+                    for (int r = std::max(0, y0 - P); r < std::min(y0 + P, pair_rows); ++r)
+                        horizontal(r);
+                    for (int y = y0; y < y_end; ++y) {
+                        if (y + P < pair_rows) horizontal(y + P);
+                        // patch sums: rows y - P .. y + P of the pair rows (zero beyond)
+                        const int r0 = std::max(0, y - P), r1 = std::min(pair_rows - 1, y + P);
+                        const int n_slots = r1 - r0 + 1;
                         for (int r = r0; r <= r1; ++r) {
-                            const std::size_t slot = static_cast<std::size_t>(r % rows) * W4 + k;
-                            st += load4(&ring_term[slot]);
-                            sc += load4(&ring_count[slot]);
+                            const std::size_t slot = static_cast<std::size_t>(r % rows) * W4;
+                            slots_term[static_cast<std::size_t>(r - r0)] = ring_term.data() + slot;
+                            slots_count[static_cast<std::size_t>(r - r0)] =
+                                ring_count.data() + slot;
                         }
-                        // the count is >= 1 (the centre pair) wherever the pair is usable
-                        f32x4 e = splat4(scale) *
-                                  max4(st / max4(sc, splat4(1.0f)) - splat4(1.0f), splat4(0.0f));
-                        if (depth) {
-                            const f32x4 dz = load4(&z[p0 + k]) - load4(&z[q0 + k]);
-                            e += load4(&zmask[p0 + k]) * load4(&zmask[q0 + k]) * dz * dz *
-                                 splat4(depth_norm);
+                        const std::size_t p0 = at(0, y);
+                        const std::size_t q0 =
+                            static_cast<std::size_t>(static_cast<std::ptrdiff_t>(p0) + shift);
+                        const std::size_t pl = p0 - base, ql = q0 - base; // in the band's sums
+                        for (std::size_t k = 0; k < W4; k += 4) {
+                            f32x4 st = splat4(0.0f), sc = splat4(0.0f);
+                            for (int j = 0; j < n_slots; ++j) {
+                                st += load4(slots_term[static_cast<std::size_t>(j)] + k);
+                                sc += load4(slots_count[static_cast<std::size_t>(j)] + k);
+                            }
+                            // the count is >= 1 (the centre pair) wherever the pair is usable
+                            f32x4 e =
+                                splat4(scale) *
+                                max4(st / max4(sc, splat4(1.0f)) - splat4(1.0f), splat4(0.0f));
+                            if (depth) {
+                                const f32x4 dz = load4(&z[p0 + k]) - load4(&z[q0 + k]);
+                                e += load4(&zmask[p0 + k]) * load4(&zmask[q0 + k]) * dz * dz *
+                                     splat4(depth_norm);
+                            }
+                            const f32x4 sim = load4(&mask[p0 + k]) * load4(&mask[q0 + k]) *
+                                              exp_negative4(min4(e, splat4(100.0f)));
+                            // p's sums, then q's (stored before q's are loaded: with oy = 0
+                            // the two may be the same pixels)
+                            const f32x4 dv = load4(&value[q0 + k]) - load4(&value[p0 + k]);
+                            const f32x4 sw = sim * load4(&weight[q0 + k]);
+                            store4(num + pl + k, load4(num + pl + k) + sw * dv);
+                            store4(den + pl + k, load4(den + pl + k) + sw);
+                            store4(sq + pl + k, load4(sq + pl + k) + sim * sw);
+                            const f32x4 sp = sim * load4(&weight[p0 + k]);
+                            store4(num + ql + k, load4(num + ql + k) - sp * dv);
+                            store4(den + ql + k, load4(den + ql + k) + sp);
+                            store4(sq + ql + k, load4(sq + ql + k) + sim * sp);
                         }
-                        const f32x4 sim = load4(&mask[p0 + k]) * load4(&mask[q0 + k]) *
-                                          exp_negative4(min4(e, splat4(100.0f)));
-                        // p's sums, then q's (stored before q's are loaded: with oy = 0
-                        // the two may be the same pixels)
-                        const f32x4 dv = load4(&value[q0 + k]) - load4(&value[p0 + k]);
-                        const f32x4 sw = sim * load4(&weight[q0 + k]);
-                        store4(&num[p0 + k], load4(&num[p0 + k]) + sw * dv);
-                        store4(&den[p0 + k], load4(&den[p0 + k]) + sw);
-                        store4(&sq[p0 + k], load4(&sq[p0 + k]) + sim * sw);
-                        const f32x4 sp = sim * load4(&weight[p0 + k]);
-                        store4(&num[q0 + k], load4(&num[q0 + k]) - sp * dv);
-                        store4(&den[q0 + k], load4(&den[q0 + k]) + sp);
-                        store4(&sq[q0 + k], load4(&sq[q0 + k]) + sim * sp);
                     }
                 }
-            }
+    });
     out.value = image_buffer<float>(w, h, std::numeric_limits<float>::quiet_NaN());
     out.variance = image_buffer<float>(w, h, std::numeric_limits<float>::quiet_NaN());
     out.weight = data.weight;
     const float sigma2 = static_cast<float>(s.sigma2);
-    for (int y = 0; y < h; ++y)
+    parallel_rows(h, threads, {}, [&](int y) {
+        // the bands holding sums of row y, in band order
+        const int first = y >= R ? (y - R) / band_rows : 0, last = y / band_rows;
         for (int x = 0; x < w; ++x) {
             const std::size_t k = at(x, y);
-            if (!(den[k] > 0) || !(mask[k] > 0)) continue;
-            out.value(x, y) = value[k] + num[k] / den[k];
-            out.variance(x, y) = sigma2 * sq[k] / (den[k] * den[k]);
+            if (!(mask[k] > 0)) continue;
+            float n = 0.0f, d = 0.0f, q = 0.0f;
+            for (int b = first; b <= last; ++b) {
+                const band_sums& acc = sums[static_cast<std::size_t>(b)];
+                const std::size_t i = k - static_cast<std::size_t>(b * band_rows) * stride;
+                n += acc.num[i];
+                d += acc.den[i];
+                q += acc.sq[i];
+            }
+            if (!(d > 0)) continue;
+            out.value(x, y) = value[k] + n / d;
+            out.variance(x, y) = sigma2 * q / (d * d);
         }
+    });
 }
 
 } // namespace dtof::detail

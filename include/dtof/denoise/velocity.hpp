@@ -133,10 +133,12 @@ inline nlm_plane bin_guide(const nlm_plane& full, int b) {
 
 } // namespace detail
 
-/// Denoises a velocity map [m/s] (see the file comment for the method).
+/// Denoises a velocity map [m/s] (see the file comment for the method) with
+/// `threads` threads (0: one per core); the result is the same for any count.
 inline denoised_velocity denoise_velocity(image_view<const float> velocity,
                                           const velocity_guides& guides = {},
-                                          const velocity_denoise_options& options = {}) {
+                                          const velocity_denoise_options& options = {},
+                                          int threads = 1) {
     require_valid(velocity, "denoise_velocity: velocity");
     if (!guides.amplitude.empty() || guides.amplitude.data != nullptr)
         require_same_size(velocity, "denoise_velocity: velocity", guides.amplitude,
@@ -144,6 +146,7 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
     if (!guides.depth.empty() || guides.depth.data != nullptr)
         require_same_size(velocity, "denoise_velocity: velocity", guides.depth, "depth guide");
     detail::check_velocity_options(options);
+    threads = detail::thread_count(threads);
 
     const int w = velocity.width, h = velocity.height;
     denoised_velocity result;
@@ -213,14 +216,14 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
                                              (options.search_radius + b - 1) / b, options.strength,
                                              sigma2, options.depth_scale_m};
     if (b == 1) {
-        detail::nlm_pass(raw, raw, use_depth ? &depth : nullptr, pilot_settings, pilot);
+        detail::nlm_pass(raw, raw, use_depth ? &depth : nullptr, pilot_settings, pilot, threads);
     } else {
         const auto binned = detail::bin_plane(raw, b, sigma2);
         detail::nlm_plane binned_depth;
         if (use_depth) binned_depth = detail::bin_guide(depth, b);
         detail::nlm_plane small;
-        detail::nlm_pass(binned, binned, use_depth ? &binned_depth : nullptr, pilot_settings,
-                         small);
+        detail::nlm_pass(binned, binned, use_depth ? &binned_depth : nullptr, pilot_settings, small,
+                         threads);
         pilot.value = image_buffer<float>(w, h);
         pilot.variance = image_buffer<float>(w, h);
         pilot.weight = raw.weight;
@@ -236,7 +239,7 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
     if (options.guided_pass) {
         detail::nlm_pass_settings guided{options.patch_radius, options.search_radius,
                                          options.guided_strength, sigma2, options.depth_scale_m};
-        detail::nlm_pass(raw, pilot, use_depth ? &depth : nullptr, guided, final_plane);
+        detail::nlm_pass(raw, pilot, use_depth ? &depth : nullptr, guided, final_plane, threads);
     }
     const detail::nlm_plane& out = options.guided_pass ? final_plane : pilot;
     for (int y = 0; y < h; ++y)

@@ -40,6 +40,7 @@
 #include "../calibrate/rig_model.hpp"
 #include "../core/capture.hpp"
 #include "../core/error.hpp"
+#include "../core/parallel.hpp"
 #include "../denoise/velocity.hpp"
 #include "../estimate/fast_fit.hpp"
 #include "../estimate/phase.hpp"
@@ -178,12 +179,13 @@ inline image_buffer<float> with_nan_holes(const subframe_image& img, int w, int 
 
 /// Warps the used subframes (A - B, A + B, saturation flags, noise scale)
 /// onto the reference subframe; a pixel without a source becomes invalid.
+/// `threads` as reconstruct_options::threads.
 inline void align_used_subframes(const any_layout& layout, const capture& cap,
                                  const std::vector<int>& used, const alignment_options& options,
                                  std::vector<subframe_image>& values,
                                  std::vector<subframe_image>& sums,
-                                 std::vector<subframe_image>& saturation,
-                                 alignment_report& report) {
+                                 std::vector<subframe_image>& saturation, alignment_report& report,
+                                 int threads) {
     const capture_meta& meta = cap.meta;
     if (cap.intensity.pixels.empty())
         throw align_error(
@@ -213,8 +215,8 @@ inline void align_used_subframes(const any_layout& layout, const capture& cap,
             if (t == start) a = &found;
         if (!a) {
             const image_buffer<float> moving = with_nan_holes(sums[u], w, h);
-            by_start.emplace_back(start,
-                                  align_subframe(ref_intensity.view(), moving.view(), options));
+            by_start.emplace_back(
+                start, align_subframe(ref_intensity.view(), moving.view(), options, threads));
             a = &by_start.back().second;
         }
         auto& entry = report.subframes[u];
@@ -237,37 +239,6 @@ inline void align_used_subframes(const any_layout& layout, const capture& cap,
         warp_in_place(sums[u]);
         warp_in_place(saturation[u]);
     }
-}
-
-/// Calls body(y) for every row, rows handed out one at a time to `threads`
-/// threads (the caller's included); `progress` (may be empty) is called on
-/// the calling thread. The first exception thrown by a body is rethrown.
-template <class Body>
-void parallel_rows(int rows, int threads, const std::function<void(double)>& progress,
-                   Body&& body) {
-    std::atomic<int> next{0}, done{0};
-    std::exception_ptr failure;
-    std::mutex failure_mutex;
-    auto work = [&](bool caller) {
-        try {
-            for (int y = next++; y < rows; y = next++) {
-                body(y);
-                const int d = ++done;
-                if (caller && progress) progress(static_cast<double>(d) / rows);
-            }
-        } catch (...) {
-            std::lock_guard lock(failure_mutex);
-            if (!failure) failure = std::current_exception();
-            next = rows;
-        }
-    };
-    {
-        std::vector<std::jthread> pool;
-        for (int t = 1; t < std::min(threads, rows); ++t)
-            pool.emplace_back([&] { work(false); });
-        work(true);
-    }
-    if (failure) std::rethrow_exception(failure);
 }
 
 /// The rig model's static offset (calibration.hpp, rig_model_parameters::
@@ -974,7 +945,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     if (options.align) {
         stage = clock::now();
         detail::align_used_subframes(layout, cap, used, options.alignment, values, sums, saturation,
-                                     out.alignment);
+                                     out.alignment, options.threads);
         out.seconds.align = detail::seconds_since(stage);
     }
 
@@ -1151,7 +1122,8 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     if (options.denoise) {
         stage = clock::now();
         const velocity_guides guides{out.amplitude.view(), out.depth_m.view()};
-        denoised_velocity d = denoise_velocity(out.velocity_mps.view(), guides, options.denoising);
+        denoised_velocity d =
+            denoise_velocity(out.velocity_mps.view(), guides, options.denoising, threads);
         out.raw_velocity_mps = std::move(out.velocity_mps);
         out.velocity_mps = std::move(d.velocity);
         out.denoising.applied = true;
