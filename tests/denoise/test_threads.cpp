@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <utility>
 #include <vector>
 
 #include <dtof/denoise/denoise.hpp>
@@ -44,14 +45,16 @@ detail::nlm_plane make_depth(int w, int h) {
     return d;
 }
 
-/// out_p = sum_q s w_q x_q / sum_q s w_q over the search window, s as in nlm.hpp.
-double reference_value(const detail::nlm_plane& data, const detail::nlm_plane* depth,
-                       const detail::nlm_pass_settings& s, int px, int py) {
+/// out_p = sum_q s w_q x_q / sum_q s w_q over the search window, s as in nlm.hpp,
+/// and its variance sigma^2 sum_q s^2 w_q / (sum_q s w_q)^2.
+std::pair<double, double> reference_value(const detail::nlm_plane& data,
+                                          const detail::nlm_plane* depth,
+                                          const detail::nlm_pass_settings& s, int px, int py) {
     const int w = data.width(), h = data.height(), R = s.search_radius, P = s.patch_radius;
     auto usable = [&](int x, int y) {
         return x >= 0 && y >= 0 && x < w && y < h && data.weight(x, y) > 0;
     };
-    double num = 0, den = 0;
+    double num = 0, den = 0, sq = 0;
     for (int qy = py - R; qy <= py + R; ++qy)
         for (int qx = px - R; qx <= px + R; ++qx) {
             if (!usable(qx, qy)) continue;
@@ -73,8 +76,9 @@ double reference_value(const detail::nlm_plane& data, const detail::nlm_plane* d
             const double sim = std::exp(-e);
             num += sim * data.weight(qx, qy) * data.value(qx, qy);
             den += sim * data.weight(qx, qy);
+            sq += sim * sim * data.weight(qx, qy);
         }
-    return num / den;
+    return {num / den, s.sigma2 * sq / (den * den)};
 }
 
 bool same_bits(const image_buffer<float>& a, const image_buffer<float>& b) {
@@ -95,16 +99,20 @@ TEST_CASE("a non-local means pass is its formula, whatever the bands and threads
     // search radius 35 > 32, the band height: a pixel's sums come from three bands
     for (const setting c : {setting{1, 4, false}, setting{1, 7, true}, setting{2, 35, true}}) {
         CAPTURE(c.search);
-        const detail::nlm_pass_settings s{c.patch, c.search, 1.4, 4.0, 0.1};
+        detail::nlm_pass_settings s{c.patch, c.search, 1.4, 4.0, 0.1, true};
         const detail::nlm_plane* z = c.with_depth ? &depth : nullptr;
-        detail::nlm_plane one, two, five;
+        detail::nlm_plane one, two, five, no_variance;
         detail::nlm_pass(data, data, z, s, one, 1);
         detail::nlm_pass(data, data, z, s, two, 2);
         detail::nlm_pass(data, data, z, s, five, 5);
+        s.variance = false;
+        detail::nlm_pass(data, data, z, s, no_variance, 2);
+        s.variance = true;
         CHECK(same_bits(one.value, two.value));
         CHECK(same_bits(one.value, five.value));
         CHECK(same_bits(one.variance, five.variance));
-        double worst = 0;
+        CHECK(same_bits(one.value, no_variance.value));
+        double worst = 0, worst_variance = 0;
         int checked = 0, nan_ok = 0;
         for (int y = 0; y < h; y += (c.search > 10 ? 3 : 1))
             for (int x = 0; x < w; ++x) {
@@ -112,16 +120,20 @@ TEST_CASE("a non-local means pass is its formula, whatever the bands and threads
                     nan_ok += std::isnan(one.value(x, y));
                     continue;
                 }
-                const double ref = reference_value(data, z, s, x, y);
+                const auto [ref, ref_variance] = reference_value(data, z, s, x, y);
                 worst = std::fmax(worst, std::fabs(one.value(x, y) - ref));
+                worst_variance =
+                    std::fmax(worst_variance, std::fabs(one.variance(x, y) / ref_variance - 1.0));
+                CHECK(std::isnan(no_variance.variance(x, y)));
                 ++checked;
             }
         MESSAGE("patch radius " << c.patch << ", search radius " << c.search << ": " << checked
                                 << " pixels, largest difference from the formula " << worst
-                                << " m/s");
+                                << " m/s; of the variance, relative " << worst_variance);
         CHECK(checked > 2000);
         CHECK(nan_ok > 0);
         CHECK(worst < 2e-4); // float sums of values of a few m/s
+        CHECK(worst_variance < 1e-4);
     }
 }
 

@@ -261,7 +261,7 @@ inline void refine_level(const image_buffer<float>& ref, const image_buffer<floa
             const float* up = y > 0 ? wp - w : nullptr;
             const float* down = y + 1 < h ? wp + w : nullptr;
             const float* rp = ref.row(y);
-            for (int x = 0; x < w; ++x) {
+            auto one = [&](int x) {
                 const std::size_t i = row + static_cast<std::size_t>(x);
                 // central differences of the warped image, NaN at the border
                 const float wgx = x > 0 && x + 1 < w ? 0.5f * (wp[x + 1] - wp[x - 1]) : nan;
@@ -272,7 +272,7 @@ inline void refine_level(const image_buffer<float>& ref, const image_buffer<floa
                 if (!std::isfinite(gx) || !std::isfinite(gy) || !std::isfinite(e)) {
                     ws.gxx[i] = ws.gxy[i] = ws.gyy[i] = ws.gxe[i] = ws.gye[i] = ws.count[i] = 0.0f;
                     if (x > 0 && y > 0 && x + 1 < w && y + 1 < h) complete = false;
-                    continue;
+                    return;
                 }
                 ws.gxx[i] = gx * gx;
                 ws.gxy[i] = gx * gy;
@@ -280,7 +280,32 @@ inline void refine_level(const image_buffer<float>& ref, const image_buffer<floa
                 ws.gxe[i] = gx * e;
                 ws.gye[i] = gy * e;
                 ws.count[i] = 1.0f;
+            };
+            int x = 0;
+            if (up && down) {
+                one(0);
+                // four interior pixels at a time, the same operations as one()
+                const f32x4 half = splat4(0.5f), zero = splat4(0.0f);
+                for (x = 1; x + 4 < w; x += 4) {
+                    const std::size_t i = row + static_cast<std::size_t>(x);
+                    const f32x4 wgx = half * (load4(wp + x + 1) - load4(wp + x - 1));
+                    const f32x4 wgy = half * (load4(down + x) - load4(up + x));
+                    const f32x4 gx = half * (load4(&ws.ref_gx[i]) + wgx);
+                    const f32x4 gy = half * (load4(&ws.ref_gy[i]) + wgy);
+                    const f32x4 e = load4(wp + x) - load4(rp + x);
+                    // finite: v - v is 0 (NaN for NaN and the infinities)
+                    const i32x4 ok = ((gx - gx) == zero) & ((gy - gy) == zero) & ((e - e) == zero);
+                    if (!(ok[0] & ok[1] & ok[2] & ok[3])) complete = false;
+                    store4(&ws.gxx[i], select4(ok, gx * gx, zero));
+                    store4(&ws.gxy[i], select4(ok, gx * gy, zero));
+                    store4(&ws.gyy[i], select4(ok, gy * gy, zero));
+                    store4(&ws.gxe[i], select4(ok, gx * e, zero));
+                    store4(&ws.gye[i], select4(ok, gy * e, zero));
+                    store4(&ws.count[i], select4(ok, splat4(1.0f), zero));
+                }
             }
+            for (; x < w; ++x)
+                one(x);
         }
         for (auto* v : {&ws.gxx, &ws.gxy, &ws.gyy, &ws.gxe, &ws.gye})
             window.apply(*v, w, h, ws.scratch);

@@ -58,6 +58,9 @@ struct nlm_pass_settings {
     double strength = 1.0;
     double sigma2 = 1.0;      ///< variance of data at unit weight
     double depth_scale = 0.1; ///< h_z [m] of the depth guide
+    /// false: out.variance is left NaN (a last pass, whose variance no pass uses),
+    /// which saves a sum per pair.
+    bool variance = true;
 };
 
 /// One pass: averages `data` with similarities computed on `guide` (and the
@@ -136,7 +139,7 @@ inline void nlm_pass(const nlm_plane& data, const nlm_plane& guide, const nlm_pl
         acc.den.assign(size, 0.0f);
         std::copy(weight.begin() + static_cast<std::ptrdiff_t>(base),
                   weight.begin() + static_cast<std::ptrdiff_t>(base + own), acc.den.begin());
-        acc.sq = acc.den;
+        if (s.variance) acc.sq = acc.den;
         float* const num = acc.num.data();
         float* const den = acc.den.data();
         float* const sq = acc.sq.data();
@@ -222,11 +225,11 @@ inline void nlm_pass(const nlm_plane& data, const nlm_plane& guide, const nlm_pl
                             const f32x4 sw = sim * load4(&weight[q0 + k]);
                             store4(num + pl + k, load4(num + pl + k) + sw * dv);
                             store4(den + pl + k, load4(den + pl + k) + sw);
-                            store4(sq + pl + k, load4(sq + pl + k) + sim * sw);
+                            if (s.variance) store4(sq + pl + k, load4(sq + pl + k) + sim * sw);
                             const f32x4 sp = sim * load4(&weight[p0 + k]);
                             store4(num + ql + k, load4(num + ql + k) - sp * dv);
                             store4(den + ql + k, load4(den + ql + k) + sp);
-                            store4(sq + ql + k, load4(sq + ql + k) + sim * sp);
+                            if (s.variance) store4(sq + ql + k, load4(sq + ql + k) + sim * sp);
                         }
                     }
                 }
@@ -247,11 +250,11 @@ inline void nlm_pass(const nlm_plane& data, const nlm_plane& guide, const nlm_pl
                 const std::size_t i = k - static_cast<std::size_t>(b * band_rows) * stride;
                 n += acc.num[i];
                 d += acc.den[i];
-                q += acc.sq[i];
+                if (s.variance) q += acc.sq[i];
             }
             if (!(d > 0)) continue;
             out.value(x, y) = value[k] + n / d;
-            out.variance(x, y) = sigma2 * q / (d * d);
+            if (s.variance) out.variance(x, y) = sigma2 * q / (d * d);
         }
     });
 }

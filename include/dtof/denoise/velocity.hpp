@@ -212,9 +212,10 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
     // 2-3. binning and pilot
     const int b = options.bin;
     detail::nlm_plane pilot;
-    detail::nlm_pass_settings pilot_settings{options.patch_radius,
-                                             (options.search_radius + b - 1) / b, options.strength,
-                                             sigma2, options.depth_scale_m};
+    detail::nlm_pass_settings pilot_settings{
+        options.patch_radius,  (options.search_radius + b - 1) / b,
+        options.strength,      sigma2,
+        options.depth_scale_m, true};
     if (b == 1) {
         detail::nlm_pass(raw, raw, use_depth ? &depth : nullptr, pilot_settings, pilot, threads);
     } else {
@@ -237,8 +238,10 @@ inline denoised_velocity denoise_velocity(image_view<const float> velocity,
     // 4. guided pass at full resolution
     detail::nlm_plane final_plane;
     if (options.guided_pass) {
-        detail::nlm_pass_settings guided{options.patch_radius, options.search_radius,
-                                         options.guided_strength, sigma2, options.depth_scale_m};
+        detail::nlm_pass_settings guided{
+            options.patch_radius,    options.search_radius,
+            options.guided_strength, sigma2,
+            options.depth_scale_m,   false}; // the last pass: its variance is not used
         detail::nlm_pass(raw, pilot, use_depth ? &depth : nullptr, guided, final_plane, threads);
     }
     const detail::nlm_plane& out = options.guided_pass ? final_plane : pilot;
