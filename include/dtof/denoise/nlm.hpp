@@ -94,30 +94,30 @@ inline void nlm_pass(const nlm_plane& data, const nlm_plane& guide, const nlm_pl
     auto at = [&](int x, int y) {
         return static_cast<std::size_t>(y) * stride + pad + static_cast<std::size_t>(x);
     };
-    for (int y = 0; y < h; ++y)
+    if (depth) {
+        z.assign(total, 0.0f);
+        zmask.assign(total, 0.0f);
+    }
+    // the padded maps, row by row (each row written by one thread)
+    parallel_rows(h, threads, {}, [&](int y) {
         for (int x = 0; x < w; ++x) {
             const std::size_t i = static_cast<std::size_t>(y) * W + static_cast<std::size_t>(x);
-            if (!(data.weight.pixels[i] > 0)) continue;
             const std::size_t k = at(x, y);
+            if (depth) {
+                const float zi = depth->value.pixels[i];
+                if (std::isfinite(zi)) {
+                    z[k] = zi;
+                    zmask[k] = 1.0f;
+                }
+            }
+            if (!(data.weight.pixels[i] > 0)) continue;
             mask[k] = 1.0f;
             value[k] = data.value.pixels[i];
             weight[k] = data.weight.pixels[i];
             g[k] = guide.value.pixels[i];
             gv[k] = guide.variance.pixels[i];
         }
-    if (depth) {
-        z.assign(total, 0.0f);
-        zmask.assign(total, 0.0f);
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x) {
-                const float zi =
-                    depth->value
-                        .pixels[static_cast<std::size_t>(y) * W + static_cast<std::size_t>(x)];
-                if (!std::isfinite(zi)) continue;
-                z[at(x, y)] = zi;
-                zmask[at(x, y)] = 1.0f;
-            }
-    }
+    });
     // Bands of output rows, fixed whatever the thread count, each band done by
     // one thread into accumulators of its own: its rows (the pixel itself has
     // similarity 1 and adds nothing to num) and the R rows below, where its
