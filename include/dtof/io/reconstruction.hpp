@@ -131,6 +131,7 @@ inline nlohmann::json describe(const reconstruction& r, const reconstruct_option
                            {{"levels", a.flow.levels},
                             {"window_sigma_px", a.flow.window_sigma_px},
                             {"iterations", a.flow.iterations},
+                            {"finest_iterations", a.flow.finest_iterations},
                             {"regularization", a.flow.regularization},
                             {"median_radius", a.flow.median_radius},
                             {"rest_margin", a.flow.rest_margin}}},
