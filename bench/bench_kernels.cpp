@@ -6,6 +6,9 @@
 //   dispatched/<isa>  the run-time-plan kernels of dtof::kernels_dispatch
 //   folded/<isa>      the same kernels with the plan a template argument
 //   roof/<isa>        the same loads and stores with no arithmetic
+//   dispatched/<isa>/threads:2, roof/<isa>/threads:2
+//                     the same on two threads (a kernels::row_pool: one band of
+//                     rows each), 1024x1024 and the widest instruction set only
 //
 // Names are <kernel>/<f32|u16>/<w>x<h>/<variant>[/<isa>], e.g.
 // corrected4/f32/640x480/dispatched/avx512bw; --benchmark_filter='^corrected'
@@ -17,10 +20,12 @@
 
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <dtof/kernels/dispatch.hpp>
 #include <dtof/kernels/reference.hpp>
+#include <dtof/kernels/row_pool.hpp>
 #include <dtof/kernels/synthetic.hpp>
 
 #include "bench_isa.hpp"
@@ -103,6 +108,52 @@ void bench_roof(benchmark::State& state, int w, int h, isa which, dtof_bench::ro
     set_counters<K, S>(state, w, h, std::string(isa_name(which)));
 }
 
+/// Rows [y0, y1) of a job.
+template <class S>
+row_job band_of(const row_job& job, int y0, int y1) {
+    row_job b = job;
+    b.height = y1 - y0;
+    for (int i = 0; i < dtof::kernels::detail::max_planes; ++i) {
+        if (b.in[i]) b.in[i] = static_cast<const S*>(job.in[i]) + y0 * job.in_stride[i];
+        if (b.out[i]) b.out[i] = job.out[i] + y0 * job.out_stride[i];
+    }
+    if (b.reason) b.reason = job.reason + y0 * job.reason_stride;
+    if (b.mask) b.mask = job.mask + y0 * job.mask_stride;
+    return b;
+}
+
+/// The dispatched kernel on a pool of `threads` (the calling thread included).
+template <class K, class S>
+void bench_dispatched_pool(benchmark::State& state, int w, int h, isa which, unsigned threads) {
+    synthetic_frame<S> f(w, h, bench_plan);
+    const auto in = f.template planes<K>();
+    const auto out = f.template maps<K>();
+    const auto pc = plan_constants::of(bench_plan);
+    row_pool pool(threads);
+    pixel_options o = f.options;
+    o.pool = &pool;
+    for (auto _ : state) {
+        dispatched::run<K>(pc, in, out, o, which, arguments<K>());
+        benchmark::ClobberMemory();
+    }
+    set_counters<K, S>(state, w, h, std::string(isa_name(which)));
+}
+
+/// The memory roof on a pool of `threads`, one band of rows each.
+template <class K, class S>
+void bench_roof_pool(benchmark::State& state, int w, int h, isa which, dtof_bench::roof_fn roof,
+                     unsigned threads) {
+    synthetic_frame<S> f(w, h, bench_plan);
+    const auto job = make_row_job<K>(f.template planes<K>(), f.template maps<K>(), f.options, 64,
+                                     arguments<K>());
+    row_pool pool(threads);
+    for (auto _ : state) {
+        pool.run(job.height, [&](int y0, int y1) { roof(band_of<S>(job, y0, y1)); });
+        benchmark::ClobberMemory();
+    }
+    set_counters<K, S>(state, w, h, std::string(isa_name(which)));
+}
+
 struct isa_parts {
     isa set;
     const kernel_table<library_kernels>* folded;
@@ -143,6 +194,17 @@ void register_kernel(const char* sample, int w, int h) {
         benchmark::RegisterBenchmark((base + "roof/" + std::string(isa_name(p.set))).c_str(),
                                      bench_roof<K, S>, w, h, p.set, roof)
             ->Unit(benchmark::kMicrosecond);
+        if (w == 1024) {
+            const std::string n(isa_name(p.set));
+            benchmark::RegisterBenchmark((base + "dispatched/" + n + "/threads:2").c_str(),
+                                         bench_dispatched_pool<K, S>, w, h, p.set, 2u)
+                ->Unit(benchmark::kMicrosecond)
+                ->UseRealTime();
+            benchmark::RegisterBenchmark((base + "roof/" + n + "/threads:2").c_str(),
+                                         bench_roof_pool<K, S>, w, h, p.set, roof, 2u)
+                ->Unit(benchmark::kMicrosecond)
+                ->UseRealTime();
+        }
     }
 }
 

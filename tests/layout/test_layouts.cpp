@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -206,6 +207,117 @@ TEST_CASE("checkerboard: the guide keeps a step edge sharp") {
     }
 }
 
+namespace {
+/// The guided interpolation of checkerboard.hpp pixel by pixel, every neighbour tested for
+/// being inside the frame and finite: what every pixel got before rows of finite samples
+/// took a path without the tests. Returns the value, valid and noise scale at (x, y).
+struct interpolated {
+    float value;
+    bool valid;
+    float scale;
+};
+interpolated guided_at(image_view<const float> in, int parity, int x, int y, double threshold) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const int w = in.width, h = in.height;
+    auto finite_at = [&](int qx, int qy) {
+        return qx >= 0 && qy >= 0 && qx < w && qy < h && std::isfinite(in(qx, qy));
+    };
+    if ((x + y) % 2 == parity) {
+        const bool ok = std::isfinite(in(x, y));
+        return {ok ? in(x, y) : nan, ok, ok ? 1.0f : nan};
+    }
+    static constexpr int dx[4] = {-1, 1, 0, 0};
+    static constexpr int dy[4] = {0, 0, -1, 1};
+    const bool guided = std::isfinite(in(x, y));
+    const double g = guided ? in(x, y) : 0.0;
+    double value[4] = {}, diff[4] = {}, mag = std::fabs(g);
+    bool use[4] = {};
+    int n = 0, n_guide = guided ? 1 : 0;
+    for (int k = 0; k < 4; ++k) {
+        const int qx = x + dx[k], qy = y + dy[k];
+        use[k] = finite_at(qx, qy);
+        if (!use[k]) continue;
+        ++n;
+        value[k] = in(qx, qy);
+        double pair_sum = 0.0, any_sum = 0.0;
+        int pairs = 0, count = 0;
+        for (int i = 0; i < 4; i += 2) {
+            const bool a = finite_at(qx + dx[i], qy + dy[i]);
+            const bool b = finite_at(qx + dx[i + 1], qy + dy[i + 1]);
+            const double va = a ? in(qx + dx[i], qy + dy[i]) : 0.0;
+            const double vb = b ? in(qx + dx[i + 1], qy + dy[i + 1]) : 0.0;
+            if (a && b) {
+                pair_sum += 0.5 * (va + vb);
+                ++pairs;
+            }
+            any_sum += va + vb;
+            count += int(a) + int(b);
+        }
+        const double g_q = pairs > 0 ? pair_sum / pairs : (count > 0 ? any_sum / count : g);
+        diff[k] = guided ? g - g_q : 0.0;
+        if (count > 0) {
+            mag += std::fabs(g_q);
+            ++n_guide;
+        }
+    }
+    if (n == 0) return {nan, false, nan};
+    const double scale = threshold * (n_guide > 0 ? mag / n_guide : 0.0) + 1e-30;
+    double wsum = 0, vsum = 0, plain = 0, w2sum = 0;
+    for (int k = 0; k < 4; ++k) {
+        if (!use[k]) continue;
+        const double t = diff[k] / scale;
+        const double wk = 1.0 / (1.0 + t * t);
+        wsum += wk;
+        w2sum += wk * wk;
+        vsum += wk * value[k];
+        plain += value[k];
+    }
+    return {static_cast<float>(wsum > 0.0 ? vsum / wsum : plain / n), true,
+            static_cast<float>(wsum > 0.0 ? w2sum / (wsum * wsum) : 1.0 / n)};
+}
+} // namespace
+
+TEST_CASE("checkerboard: every pixel as the per-pixel algorithm with all its tests gives it") {
+    // a textured field with steps, noise and a few non-finite samples (a NaN, an inf and a
+    // border NaN), so that rows with and without them, borders and interiors all occur
+    const int w = 37, h = 23;
+    const auto m = checker_meta(w, h);
+    std::uint32_t state = 12345;
+    auto noise = [&] {
+        state = state * 1664525u + 1013904223u;
+        return static_cast<double>(state >> 8) / double(1 << 24) - 0.5;
+    };
+    auto raw = raw_of(1, w, h, [&](int, int x, int y) {
+        const double base = (x / 7 + y / 5) % 2 ? 1500.0 : 300.0;
+        return static_cast<float>(base + 40.0 * std::sin(0.7 * x) + 25.0 * noise());
+    });
+    raw.plane(0)[5 * w + 11] = std::numeric_limits<float>::quiet_NaN();
+    raw.plane(0)[14 * w + 20] = std::numeric_limits<float>::infinity();
+    raw.plane(0)[0 * w + 30] = std::numeric_limits<float>::quiet_NaN();
+    const image_view<const float> plane = static_cast<const raw_planes&>(raw).view(0);
+    for (double threshold : {0.05, 0.3}) {
+        const checkerboard L{.edge_threshold = threshold};
+        for (int j = 0; j < 2; ++j) {
+            CAPTURE(threshold);
+            CAPTURE(j);
+            image_buffer<float> value(w, h, -1.0f), scale(w, h, -1.0f);
+            image_buffer<std::uint8_t> valid(w, h, 7);
+            L.demultiplex(m, raw, j, value.view(), valid.view(), scale.view());
+            std::size_t differ = 0;
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x) {
+                    const auto e = guided_at(plane, j, x, y, threshold);
+                    const bool same =
+                        valid(x, y) == (e.valid ? 1 : 0) &&
+                        (e.valid ? value(x, y) == e.value && scale(x, y) == e.scale
+                                 : std::isnan(value(x, y)) && std::isnan(scale(x, y)));
+                    if (!same) ++differ;
+                }
+            CHECK(differ == 0);
+        }
+    }
+}
+
 TEST_CASE("checkerboard: half resolution copies raw samples within 2-pixel cells") {
     const int w = 5, h = 2;
     const auto m = checker_meta(w, h);
@@ -344,6 +456,45 @@ TEST_CASE("dual_sensor: a rotated, scaled registration inverts correctly") {
             }
         }
     CHECK(checked > 250);
+}
+
+TEST_CASE("dual_sensor: every pixel is sample_bilinear at the inverse registration") {
+    // rotated and scaled onto a noisy field with non-finite samples; the noise scale is the
+    // bilinear weights' sum of squares
+    const int w = 41, h = 29;
+    const double c = std::cos(0.2) * 0.97, s = std::sin(0.2) * 0.97;
+    const affine2 reg{{c, -s, 2.25, s, c, -1.5}};
+    const auto m = dual_meta(w, h, reg);
+    std::uint32_t state = 99;
+    auto raw = raw_of(2, w, h, [&](int, int x, int y) {
+        state = state * 1664525u + 1013904223u;
+        return static_cast<float>(500.0 + 30.0 * x - 7.0 * y + double(state >> 20));
+    });
+    raw.plane(1)[7 * w + 13] = std::numeric_limits<float>::quiet_NaN();
+    raw.plane(1)[20 * w + 30] = -std::numeric_limits<float>::infinity();
+    image_buffer<float> value(w, h, -1.0f), scale(w, h, -1.0f);
+    image_buffer<std::uint8_t> valid(w, h, 7);
+    dual_sensor{}.demultiplex(m, raw, 1, value.view(), valid.view(), scale.view());
+    const affine2 inv = inverse(reg);
+    const image_view<const float> plane = static_cast<const raw_planes&>(raw).view(1);
+    std::size_t differ = 0, inside = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const auto [u, v] = inv.apply(x, y);
+            const float e = sample_bilinear(plane, u, v, sample_border::centres);
+            const bool ok = std::isfinite(e);
+            inside += ok ? 1 : 0;
+            const double fx = u - std::floor(u), fy = v - std::floor(v);
+            const auto e_scale = static_cast<float>(((1 - fx) * (1 - fx) + fx * fx) *
+                                                    ((1 - fy) * (1 - fy) + fy * fy));
+            const bool same = valid(x, y) == (ok ? 1 : 0) &&
+                              (ok ? value(x, y) == e && scale(x, y) == e_scale
+                                  : std::isnan(value(x, y)) && std::isnan(scale(x, y)));
+            if (!same) ++differ;
+        }
+    CHECK(inside > std::size_t(w) * h / 2);
+    CHECK(inside < std::size_t(w) * h);
+    CHECK(differ == 0);
 }
 
 TEST_CASE("dual_sensor: validate rejects captures that do not fit") {

@@ -10,3 +10,7 @@ dtof_add_test(dtof_test_toy_layout SOURCES test_toy_layout.cpp LIBS dtof::dtof L
 
 # Calibration: a sweep of a static target fitted, then moving targets reconstructed.
 dtof_add_test(dtof_test_calibration SOURCES test_calibration.cpp LIBS dtof::dtof LABELS pipeline)
+
+# The closed forms: the same bits on any thread count, the sigma maps against the delta method.
+dtof_add_test(dtof_test_closed_form SOURCES test_closed_form.cpp LIBS dtof::dtof dtof::kernels_dispatch
+              LABELS pipeline)

@@ -26,6 +26,7 @@
 #include <limits>
 #include <string_view>
 #include <unordered_map>
+#include <vector>
 
 #include "arrangement.hpp"
 #include "checks.hpp"
@@ -173,8 +174,45 @@ struct checkerboard {
         static constexpr int dy[4] = {0, 0, -1, 1};
         auto inside = [&](int x, int y) { return x >= 0 && y >= 0 && x < w && y < h; };
         auto finite_at = [&](int x, int y) { return inside(x, y) && std::isfinite(in(x, y)); };
-        for (int y = 0; y < h; ++y)
+        // rows whose samples are all finite: a pixel two or more away from the border with
+        // such rows around it takes the same arithmetic without the tests (interior())
+        std::vector<std::uint8_t> finite_row(static_cast<std::size_t>(h));
+        for (int y = 0; y < h; ++y) {
+            const float* r = in.row(y);
+            bool all = true;
+            for (int x = 0; x < w; ++x)
+                all &= std::isfinite(r[x]);
+            finite_row[static_cast<std::size_t>(y)] = all ? 1 : 0;
+        }
+        for (int y = 0; y < h; ++y) {
+            bool rows_finite = y >= 2 && y + 2 < h;
+            for (int k = -2; rows_finite && k <= 2; ++k)
+                rows_finite = finite_row[static_cast<std::size_t>(y + k)] != 0;
+            if (rows_finite) {
+                const float* rows[5] = {in.row(y - 2), in.row(y - 1), in.row(y), in.row(y + 1),
+                                        in.row(y + 2)};
+                float* o = out.row(y);
+                std::uint8_t* ok = valid.row(y);
+                float* sc = scale_wanted ? noise_scale.row(y) : nullptr;
+                // the measured pixels of the row, then the interpolated ones inside
+                for (int x = (parity - y % 2 + 2) % 2; x < w; x += 2) {
+                    o[x] = rows[2][x];
+                    ok[x] = 1;
+                    if (sc) sc[x] = 1.0f;
+                }
+                for (int x = (parity - y % 2 + 3) % 2; x < w; x += 2) {
+                    if (x < 2 || x + 2 >= w) continue;
+                    const auto [value, scale] = interior(rows, x);
+                    o[x] = value;
+                    ok[x] = 1;
+                    if (sc) sc[x] = scale;
+                }
+            }
             for (int x = 0; x < w; ++x) {
+                if (rows_finite && x >= 2 && x + 2 < w) {
+                    x = w - 3; // the interior is done
+                    continue;
+                }
                 if ((x + y) % 2 == parity) {
                     const bool ok = std::isfinite(in(x, y));
                     out(x, y) = ok ? in(x, y) : nan;
@@ -245,6 +283,44 @@ struct checkerboard {
                     noise_scale(x, y) =
                         static_cast<float>(wsum > 0.0 ? w2sum / (wsum * wsum) : 1.0 / n);
             }
+        }
+    }
+
+    /// interpolate() at a pixel two or more away from the border, rows[0..4] the rows
+    /// y - 2 .. y + 2 with every sample finite: the same operations in the same order,
+    /// without the tests. Returns the value and its noise scale.
+    std::array<float, 2> interior(const float* const* rows, int x) const {
+        const float* r0 = rows[0];
+        const float* r1 = rows[1];
+        const float* r2 = rows[2];
+        const float* r3 = rows[3];
+        const float* r4 = rows[4];
+        const double g = r2[x];
+        // the four neighbours (left, right, up, down) and the guide at each: the mean of
+        // its left/right and up/down pairs
+        const double value[4] = {r2[x - 1], r2[x + 1], r1[x], r3[x]};
+        auto guide_at = [](double a, double b, double c, double d) {
+            return (0.0 + 0.5 * (a + b) + 0.5 * (c + d)) / 2;
+        };
+        const double g_q[4] = {guide_at(r2[x - 2], r2[x], r1[x - 1], r3[x - 1]),
+                               guide_at(r2[x], r2[x + 2], r1[x + 1], r3[x + 1]),
+                               guide_at(r1[x - 1], r1[x + 1], r0[x], r2[x]),
+                               guide_at(r3[x - 1], r3[x + 1], r2[x], r4[x])};
+        double guide_mag = std::fabs(g);
+        for (int k = 0; k < 4; ++k)
+            guide_mag += std::fabs(g_q[k]);
+        const double scale = edge_threshold * (guide_mag / 5) + 1e-30;
+        double wsum = 0.0, vsum = 0.0, plain = 0.0, w2sum = 0.0;
+        for (int k = 0; k < 4; ++k) {
+            const double t = (g - g_q[k]) / scale;
+            const double wk = 1.0 / (1.0 + t * t);
+            wsum += wk;
+            w2sum += wk * wk;
+            vsum += wk * value[k];
+            plain += value[k];
+        }
+        return {static_cast<float>(wsum > 0.0 ? vsum / wsum : plain / 4),
+                static_cast<float>(wsum > 0.0 ? w2sum / (wsum * wsum) : 1.0 / 4)};
     }
 };
 

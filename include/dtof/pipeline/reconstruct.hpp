@@ -48,125 +48,17 @@
 #include "../kernels/reason.hpp"
 #include "../layout/registry.hpp"
 #include "../model/forward.hpp"
+#include "closed_form.hpp"
 #include "noise.hpp"
 #include "options.hpp"
+#include "parallel_rows.hpp"
 #include "reconstruction.hpp"
 #include "roles.hpp"
-
-#if defined(DTOF_HAVE_KERNELS_DISPATCH)
-#include "../kernels/dispatch.hpp"
-#else
-#include "../kernels/pixel_kernels.hpp"
-#endif
+#include "subframes.hpp"
 
 namespace dtof {
 
 namespace detail {
-
-/// A bucket this close to the full well (relative) counts as saturated.
-inline constexpr double saturation_margin = 2e-3;
-
-/// A subframe's values: a raw plane read in place (a layout's identity
-/// plane, no copy) until something writes to it, then a copy of its own.
-struct subframe_values {
-    image_buffer<float> owned;
-    image_view<const float> borrowed;
-
-    bool empty() const { return owned.empty() && borrowed.empty(); }
-    bool in_place() const { return owned.empty() && !borrowed.empty(); }
-    std::size_t size() const {
-        return in_place() ? static_cast<std::size_t>(borrowed.width) * borrowed.height
-                          : owned.pixels.size();
-    }
-    /// Pixel i of the dense width x height frame.
-    float operator[](std::size_t i) const {
-        return in_place() ? borrowed.data[i] : owned.pixels[i];
-    }
-    image_view<const float> view() const { return in_place() ? borrowed : owned.view(); }
-    /// The values to write to: the plane is copied the first time.
-    image_buffer<float>& own() {
-        if (in_place()) {
-            owned = image_buffer<float>(borrowed.width, borrowed.height);
-            for (int y = 0; y < borrowed.height; ++y)
-                for (int x = 0; x < borrowed.width; ++x)
-                    owned(x, y) = borrowed(x, y);
-            borrowed = {};
-        }
-        return owned;
-    }
-    std::vector<float> to_vector() const {
-        std::vector<float> v(size());
-        for (std::size_t i = 0; i < v.size(); ++i)
-            v[i] = (*this)[i];
-        return v;
-    }
-};
-
-/// One demultiplexed subframe: values [electrons], valid flags, and the
-/// layout's noise variance scale (1 where measured, below where interpolated).
-struct subframe_image {
-    subframe_values value;
-    image_buffer<std::uint8_t> valid;
-    image_buffer<float> scale; ///< empty: 1 wherever valid
-    /// Demultiplexed flags (saturation) as 0/1 bytes, until flags_as_values() turns them into
-    /// values (what alignment warps and the fit reads).
-    image_buffer<std::uint8_t> flags;
-    bool empty() const { return value.empty(); }
-};
-
-/// flag[x] = std::isfinite(v[x]): the exponent bits not all set, a loop the compiler vectorises.
-inline void finite_flags(std::uint8_t* __restrict flag, const float* __restrict v, int n) {
-    for (int x = 0; x < n; ++x) {
-        std::uint32_t bits;
-        std::memcpy(&bits, v + x, sizeof bits);
-        flag[x] = (bits & 0x7f800000u) != 0x7f800000u ? 1 : 0;
-    }
-}
-
-inline subframe_image demultiplexed(const any_layout& layout, const capture_meta& meta,
-                                    const raw_planes& raw, int subframe, bool with_scale) {
-    subframe_image img;
-    const int w = meta.width, h = meta.height;
-    img.valid = image_buffer<std::uint8_t>(w, h, 0);
-    const int p = layout.identity_plane(meta, subframe);
-    if (p >= 0 && p < raw.planes && raw.width == w && raw.height == h) {
-        // the raw plane is the subframe's image: read it where it is
-        img.value.borrowed = raw.view(p);
-        for (int y = 0; y < h; ++y)
-            finite_flags(img.valid.row(y), img.value.borrowed.row(y), w);
-        return img;
-    }
-    img.value.owned = image_buffer<float>(w, h, 0.0f);
-    if (with_scale) img.scale = image_buffer<float>(w, h, 1.0f);
-    if (with_scale)
-        layout.demultiplex(meta, raw, subframe, img.value.owned.view(), img.valid.view(),
-                           img.scale.view());
-    else
-        layout.demultiplex(meta, raw, subframe, img.value.owned.view(), img.valid.view());
-    return img;
-}
-
-/// A subframe's saturation flags demultiplexed as flags (the layout's
-/// demultiplex_mask), as bytes in `flags`; flags_as_values() makes them values.
-inline subframe_image demultiplexed_flags(const any_layout& layout, const capture_meta& meta,
-                                          const plane_stack<std::uint8_t>& flags, int subframe) {
-    subframe_image img;
-    img.flags = image_buffer<std::uint8_t>(meta.width, meta.height, 0);
-    layout.demultiplex_mask(meta, flags, subframe, img.flags.view());
-    return img;
-}
-
-/// The flags held as 0/1 values (all valid), so that alignment warps them like the
-/// readings; a warped value is flagged if it is not 0.
-inline void flags_as_values(subframe_image& img) {
-    if (img.flags.empty()) return;
-    const int w = img.flags.width, h = img.flags.height;
-    img.value.owned = image_buffer<float>(w, h, 0.0f);
-    img.valid = image_buffer<std::uint8_t>(w, h, 1);
-    for (std::size_t i = 0; i < img.flags.pixels.size(); ++i)
-        img.value.owned.pixels[i] = img.flags.pixels[i] ? 1.0f : 0.0f;
-    img.flags = {};
-}
 
 /// A plane with its invalid pixels as NaN, for the flow and the warp.
 inline image_buffer<float> with_nan_holes(const subframe_image& img, int w, int h) {
@@ -237,37 +129,6 @@ inline void align_used_subframes(const any_layout& layout, const capture& cap,
         warp_in_place(sums[u]);
         warp_in_place(saturation[u]);
     }
-}
-
-/// Calls body(y) for every row, rows handed out one at a time to `threads`
-/// threads (the caller's included); `progress` (may be empty) is called on
-/// the calling thread. The first exception thrown by a body is rethrown.
-template <class Body>
-void parallel_rows(int rows, int threads, const std::function<void(double)>& progress,
-                   Body&& body) {
-    std::atomic<int> next{0}, done{0};
-    std::exception_ptr failure;
-    std::mutex failure_mutex;
-    auto work = [&](bool caller) {
-        try {
-            for (int y = next++; y < rows; y = next++) {
-                body(y);
-                const int d = ++done;
-                if (caller && progress) progress(static_cast<double>(d) / rows);
-            }
-        } catch (...) {
-            std::lock_guard lock(failure_mutex);
-            if (!failure) failure = std::current_exception();
-            next = rows;
-        }
-    };
-    {
-        std::vector<std::jthread> pool;
-        for (int t = 1; t < std::min(threads, rows); ++t)
-            pool.emplace_back([&] { work(false); });
-        work(true);
-    }
-    if (failure) std::rethrow_exception(failure);
 }
 
 /// The rig model's static offset (calibration.hpp, rig_model_parameters::
@@ -346,354 +207,6 @@ inline namespace with_dispatched_kernels {
 #else
 inline namespace with_header_only_kernels {
 #endif
-
-namespace pipeline_detail {
-
-// Row loops of closed_form_rows: plain loops over arrays the compiler vectorises.
-inline void mark_zero(std::uint8_t* __restrict flag, const std::uint8_t* __restrict v, int n) {
-    for (int x = 0; x < n; ++x)
-        flag[x] |= v[x] == 0 ? 1 : 0;
-}
-inline void mark_nonzero(std::uint8_t* __restrict flag, const std::uint8_t* __restrict v, int n) {
-    for (int x = 0; x < n; ++x)
-        flag[x] |= v[x] != 0 ? 1 : 0;
-}
-inline void mark_nonzero(std::uint8_t* __restrict flag, const float* __restrict v, int n) {
-    for (int x = 0; x < n; ++x)
-        flag[x] |= v[x] == 0.0f ? 0 : 1;
-}
-/// noise_model::variance at each level, times the layout's noise scale (1 where not finite).
-inline void variance_row(double* __restrict var, const float* __restrict level,
-                         const float* __restrict scale, int n, double shot_gain, double floor_e2) {
-    for (int x = 0; x < n; ++x)
-        var[x] = shot_gain * std::max(static_cast<double>(level[x]), 0.0) + floor_e2;
-    if (scale)
-        for (int x = 0; x < n; ++x) {
-            const double c = scale[x];
-            var[x] = (std::isfinite(c) ? c : 1.0) * var[x];
-        }
-}
-
-/// What the closed forms read (reconstruct's state after demultiplexing and the noise model).
-struct closed_form_inputs {
-    const capture_meta& meta;
-    const frequency_plan& plan;
-    estimator_kind estimator; ///< ratio, quadrature or linear
-    const plan_roles& roles;
-    const std::vector<detail::subframe_image>& values;
-    const std::vector<detail::subframe_image>& sums;
-    const std::vector<detail::subframe_image>& saturation;
-    const std::vector<float>& level; ///< the estimated noise model's signal level, or empty
-    const reconstruct_options& options;
-    bool have_intensity;
-    bool have_noise;
-    double gain;        ///< the nominal fundamentals g_1 c_1
-    double t_mid_phase; ///< the homodyne midpoint [s]
-    double t_ref;       ///< [s]
-    int threads;
-};
-
-/// The closed forms (ratio, quadrature, the paper's linear formula) at every pixel: per band
-/// of rows, the SIMD kernel (not for the linear formula), then each pixel's reason, its maps
-/// and sigmas; invalid pixels get NaN maps. With `count`, also out.counts. Bands are shared
-/// out to the threads; every pixel's result is the same for any thread count.
-inline void closed_form_rows(const closed_form_inputs& in, reconstruction& out, bool count) {
-    const capture_meta& meta = in.meta;
-    const int W = meta.width, H = meta.height;
-    const bool quad = in.estimator == estimator_kind::quadrature;
-    const bool linear = in.estimator == estimator_kind::linear;
-    // the measurements used, in the order h0, m0, m90 (, h90)
-    const std::array<int, 4> role{in.roles.h0, in.roles.m0, in.roles.m90, in.roles.h90};
-    const int nk = quad ? 4 : 3;
-    const noise_model& noise = out.noise;
-    const bool from_intensity = noise.source == noise_source::intensity;
-    const bool exact = noise.source == noise_source::exact;
-    const bool have_noise = in.have_noise;
-    const double min_snr = in.options.min_snr, max_speed = in.options.max_speed_mps;
-    const double gain = in.gain;
-    const frequency_plan& plan = in.plan;
-    const double mid = in.t_mid_phase - in.t_ref;
-    const double beat = plan.beat_rad_s();
-    const double per_unit = 1.0 / plan.doppler_shift_per_mps(); // as propagate_closed_form
-    const auto pc = kernels::plan_constants::of(plan);
-    kernels::pixel_options po;
-    po.max_speed_mps = static_cast<float>(in.options.max_speed_mps);
-    constexpr float nan = std::numeric_limits<float>::quiet_NaN();
-    // bands big enough to amortise a kernel call, and several per thread
-    int rows = std::clamp(16384 / std::max(W, 1), 1, 64);
-    rows = std::min(rows, std::max(1, (H + 4 * in.threads - 1) / (4 * in.threads)));
-    const int bands = H > 0 ? (H + rows - 1) / rows : 0;
-    std::array<std::atomic<std::size_t>, pixel_reason_count> counts{};
-    // copied into each band's locals: nothing the loops store to can alias them
-    struct constants {
-        int W, nk;
-        bool quad, linear, from_intensity, exact, have_noise;
-        double min_snr, max_speed, gain, mid, beat, per_unit, shot_gain, floor_e2;
-    };
-    const constants shared{W,     nk,         quad,     linear,          from_intensity,
-                           exact, have_noise, min_snr,  max_speed,       gain,
-                           mid,   beat,       per_unit, noise.shot_gain, noise.floor_e2};
-    detail::parallel_rows(bands, in.threads, in.options.progress, [&](int band) {
-        const auto [W, nk, quad, linear, from_intensity, exact, have_noise, min_snr, max_speed,
-                    gain, mid, beat, per_unit, shot_gain, floor_e2] = shared;
-        const int y0 = band * rows, n = std::min(H, y0 + rows) - y0;
-        const std::size_t band_pixels = static_cast<std::size_t>(n) * static_cast<std::size_t>(W);
-        std::vector<float> phase;
-        std::vector<std::uint8_t> why;
-        if (!linear) {
-            phase.resize(band_pixels);
-            why.resize(band_pixels);
-            auto plane = [&](int j) {
-                const auto v = in.values[static_cast<std::size_t>(j)].value.view();
-                return image_view<const float>(v.row(y0), W, n, v.row_stride);
-            };
-            auto map = [&](image_buffer<float>& m) {
-                return image_view<float>(m.row(y0), W, n, m.row_stride);
-            };
-            const kernels::corrected_maps maps{
-                map(out.velocity_mps), image_view<float>(phase.data(), W, n), map(out.depth_m),
-                map(out.amplitude), image_view<std::uint8_t>(why.data(), W, n)};
-#if defined(DTOF_HAVE_KERNELS_DISPATCH)
-            if (quad)
-                kernels::dispatched::corrected_depth(
-                    pc,
-                    kernels::quadrature_planes<float>{plane(in.roles.h0), plane(in.roles.h90),
-                                                      plane(in.roles.m0), plane(in.roles.m90)},
-                    maps, mid, po);
-            else
-                kernels::dispatched::corrected_depth(
-                    pc,
-                    kernels::ratio_depth_planes<float>{plane(in.roles.h0), plane(in.roles.m0),
-                                                       plane(in.roles.m90)},
-                    maps, mid, po);
-#else
-            if (quad)
-                kernels::corrected_depth(
-                    xsimd::default_arch{}, pc,
-                    kernels::quadrature_planes<float>{plane(in.roles.h0), plane(in.roles.h90),
-                                                      plane(in.roles.m0), plane(in.roles.m90)},
-                    maps, mid, po);
-            else
-                kernels::corrected_depth(xsimd::default_arch{}, pc,
-                                         kernels::ratio_depth_planes<float>{plane(in.roles.h0),
-                                                                            plane(in.roles.m0),
-                                                                            plane(in.roles.m90)},
-                                         maps, mid, po);
-#endif
-        }
-        std::array<std::size_t, pixel_reason_count> local{};
-        // per row: the reasons found from the flags alone, and each measurement's variance
-        std::vector<std::uint8_t> no_data(static_cast<std::size_t>(W)), saturated(no_data);
-        std::vector<double> variances(have_noise ? 4 * static_cast<std::size_t>(W) : 0);
-        for (int y = y0; y < y0 + n; ++y) {
-            const float* value[4] = {};
-            const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(W);
-            std::uint8_t* nd = no_data.data();
-            std::uint8_t* sat = saturated.data();
-            std::fill(no_data.begin(), no_data.end(), std::uint8_t{0});
-            std::fill(saturated.begin(), saturated.end(), std::uint8_t{0});
-            for (int k = 0; k < nk; ++k) {
-                const auto u = static_cast<std::size_t>(role[static_cast<std::size_t>(k)]);
-                const auto& v = in.values[u];
-                value[k] = v.value.view().row(y);
-                // a sample, or its A + B, not finite there
-                mark_zero(nd, v.valid.row(y), W);
-                if (in.have_intensity) mark_zero(nd, in.sums[u].valid.row(y), W);
-                const auto& f = in.saturation[u];
-                if (!f.empty())
-                    mark_nonzero(sat, f.value.view().row(y), W);
-                else if (!f.flags.empty())
-                    mark_nonzero(sat, f.flags.row(y), W);
-                // the variance of the value [electrons^2]: the noise model at the pixel's
-                // A + B (or signal level), times the layout's noise scale
-                if (have_noise)
-                    variance_row(
-                        variances.data() + static_cast<std::size_t>(k) * W,
-                        from_intensity ? in.sums[u].value.view().row(y) : in.level.data() + row,
-                        v.scale.empty() ? nullptr : v.scale.row(y), W, shot_gain, floor_e2);
-            }
-            const std::size_t band_row = static_cast<std::size_t>(y - y0) * W;
-            const double* var0 = variances.data();
-            if (!linear) {
-                // The kernel's maps are in place; per pixel the reason, the amplitude in the
-                // model's units and the sigmas (quadrature_sigma / ratio_sigma written out,
-                // the same operations in the same order).
-                const float* h0_row = value[0];
-                const float* m0_row = value[1];
-                const float* m90_row = value[2];
-                const float* h90_row = quad ? value[3] : value[0];
-                const double* var1 = have_noise ? var0 + W : nullptr;
-                const double* var2 = have_noise ? var0 + 2 * static_cast<std::size_t>(W) : nullptr;
-                const double* var3 = have_noise ? var0 + 3 * static_cast<std::size_t>(W) : nullptr;
-                const std::uint8_t* kernel_why = why.data() + band_row;
-                float* velocity = out.velocity_mps.row(y);
-                float* depth = out.depth_m.row(y);
-                float* amplitude = out.amplitude.row(y);
-                float* velocity_sigma = out.velocity_sigma_mps.row(y);
-                float* depth_sigma = out.depth_sigma_m.row(y);
-                pixel_reason* reason = out.reason.row(y);
-                for (int x = 0; x < W; ++x) {
-                    const double h0 = h0_row[x], m0 = m0_row[x], m90 = m90_row[x];
-                    const double h90 = quad ? h90_row[x] : 0.0;
-                    double s_h0 = 0, s_m0 = 0, s_m90 = 0, s_h90 = 0;
-                    bool variance_ok = true;
-                    double denominator_var = 0.0;
-                    if (have_noise) {
-                        s_h0 = var0[x];
-                        s_m0 = var1[x];
-                        s_m90 = var2[x];
-                        s_h90 = quad ? var3[x] : 0.0;
-                        variance_ok = std::isfinite(s_h0) && std::isfinite(s_m0) &&
-                                      std::isfinite(s_m90) && std::isfinite(s_h90);
-                        denominator_var = quad ? 0.5 * (s_m0 + s_m90) : s_m0;
-                    }
-                    // |M| of float inputs: the squares are exact in double
-                    const double mm = m0 * m0 + m90 * m90;
-                    const double denominator = quad ? std::sqrt(mm) : std::fabs(m0);
-                    const bool low =
-                        denominator == 0.0 ||
-                        (have_noise && denominator < min_snr * std::sqrt(denominator_var));
-                    const double v = velocity[x];
-                    pixel_reason r = pixel_reason::ok;
-                    if (nd[x] || !variance_ok)
-                        r = sat[x] && !nd[x] ? pixel_reason::saturated : pixel_reason::no_data;
-                    else if (sat[x])
-                        r = pixel_reason::saturated;
-                    else if (low)
-                        r = pixel_reason::low_signal;
-                    else if (kernel_why[x] != kernels::reason::none)
-                        r = kernels::pixel_reason_of_mask(kernel_why[x]);
-                    else if (!std::isfinite(v) || std::fabs(v) > max_speed)
-                        r = pixel_reason::out_of_range;
-                    reason[x] = r;
-                    ++local[static_cast<std::size_t>(r)];
-                    if (r != pixel_reason::ok) {
-                        velocity[x] = depth[x] = amplitude[x] = velocity_sigma[x] = depth_sigma[x] =
-                            nan;
-                        continue;
-                    }
-                    amplitude[x] = static_cast<float>(amplitude[x] / gain);
-                    if (!have_noise) {
-                        if (exact) velocity_sigma[x] = depth_sigma[x] = 0.0f;
-                        continue;
-                    }
-                    s_h0 = std::sqrt(s_h0);
-                    s_m0 = std::sqrt(s_m0);
-                    s_m90 = std::sqrt(s_m90);
-                    double var_dw = 0.0, var_phi = 0.0;
-                    bool determined = true;
-                    auto add = [&](double g_dw, double dphibar, double sigma) {
-                        const double g_phi = dphibar + mid * g_dw;
-                        var_dw += (g_dw * sigma) * (g_dw * sigma);
-                        var_phi += (g_phi * sigma) * (g_phi * sigma);
-                    };
-                    if (quad) {
-                        s_h90 = std::sqrt(s_h90);
-                        const double inv_mm = 1.0 / mm;
-                        const double ratio = (h0 * m0 + h90 * m90) * inv_mm;
-                        determined = ratio < 1.0;
-                        const double dw_dr = -beat / ((1.0 - ratio) * (1.0 - ratio));
-                        const double a0 = m0 * inv_mm, a90 = m90 * inv_mm;
-                        add(dw_dr * a0, 0.0, s_h0);
-                        add(dw_dr * a90, 0.0, s_h90);
-                        add(dw_dr * ((h0 - 2.0 * ratio * m0) * inv_mm), a90, s_m0);
-                        add(dw_dr * ((h90 - 2.0 * ratio * m90) * inv_mm), -a0, s_m90);
-                    } else {
-                        const double inv_m0 = 1.0 / m0;
-                        const double ratio = h0 * inv_m0;
-                        determined = ratio < 1.0;
-                        const double dw_dr = -beat / ((1.0 - ratio) * (1.0 - ratio));
-                        const double inv_mm = 1.0 / mm;
-                        add(dw_dr * inv_m0, 0.0, s_h0);
-                        add(dw_dr * (-ratio * inv_m0), m90 * inv_mm, s_m0);
-                        add(dw_dr * 0.0, -m0 * inv_mm, s_m90);
-                    }
-                    constexpr double inf = std::numeric_limits<double>::infinity();
-                    const double sv =
-                        determined && !std::isnan(var_dw) ? std::sqrt(var_dw) * per_unit : inf;
-                    const double sd =
-                        determined && !std::isnan(var_phi) ? std::sqrt(var_phi) * per_unit : inf;
-                    velocity_sigma[x] = static_cast<float>(sv);
-                    depth_sigma[x] = static_cast<float>(sd);
-                }
-                continue;
-            }
-            auto solve = [&](int x) {
-                if (nd[x]) return pixel_reason::no_data;
-                if (sat[x]) return pixel_reason::saturated;
-                double m[4] = {}, var[4] = {};
-                for (int k = 0; k < nk; ++k) {
-                    m[k] = value[k][x];
-                    if (have_noise) {
-                        var[k] = var0[static_cast<std::size_t>(k) * W + x];
-                        if (!std::isfinite(var[k])) return pixel_reason::no_data;
-                    }
-                }
-                const double h0 = m[0], m0 = m[1], m90 = m[2];
-                // |M| of float inputs: the squares are exact in double
-                const double denominator = quad ? std::sqrt(m0 * m0 + m90 * m90) : std::fabs(m0);
-                const double denominator_var = quad ? 0.5 * (var[1] + var[2]) : var[1];
-                if (denominator == 0.0 ||
-                    (have_noise && denominator < min_snr * std::sqrt(denominator_var)))
-                    return pixel_reason::low_signal;
-                const std::size_t i = row + static_cast<std::size_t>(x);
-                double v = 0, depth = 0, amp = 0;
-                if (!linear) {
-                    const std::uint8_t w = why[band_row + static_cast<std::size_t>(x)];
-                    if (w != kernels::reason::none) return kernels::pixel_reason_of_mask(w);
-                    v = out.velocity_mps.pixels[i];
-                    depth = out.depth_m.pixels[i];
-                    amp = out.amplitude.pixels[i] / gain;
-                } else { // the paper's linear formula
-                    const double r = h0 / m0;
-                    const double dw = -r * plan.beat_rad_s();
-                    v = plan.velocity_of_shift(dw);
-                    const auto ph = homodyne_phase(m0, m90);
-                    depth = corrected_depth(plan, ph.phase_rad, dw, in.t_mid_phase, in.t_ref);
-                    amp = amplitude_of_magnitude(plan, ph.magnitude, dw) / gain;
-                }
-                if (!std::isfinite(v) || std::fabs(v) > max_speed)
-                    return pixel_reason::out_of_range;
-                out.velocity_mps.pixels[i] = static_cast<float>(v);
-                out.depth_m.pixels[i] = static_cast<float>(depth);
-                out.amplitude.pixels[i] = static_cast<float>(amp);
-                if (have_noise) {
-                    const estimate_sigma s =
-                        quad
-                            ? quadrature_sigma(plan, h0, m[3], m0, m90,
-                                               {std::sqrt(var[0]), std::sqrt(var[3]),
-                                                std::sqrt(var[1]), std::sqrt(var[2])},
-                                               mid)
-                            : ratio_sigma(plan, h0, m0, m90,
-                                          {std::sqrt(var[0]), std::sqrt(var[1]), std::sqrt(var[2])},
-                                          mid, linear);
-                    out.velocity_sigma_mps.pixels[i] = static_cast<float>(s.velocity_mps);
-                    out.depth_sigma_m.pixels[i] = static_cast<float>(s.depth_m);
-                } else if (exact) {
-                    out.velocity_sigma_mps.pixels[i] = out.depth_sigma_m.pixels[i] = 0.0f;
-                }
-                return pixel_reason::ok;
-            };
-            for (int x = 0; x < W; ++x) {
-                const pixel_reason r = solve(x);
-                const std::size_t i = row + static_cast<std::size_t>(x);
-                out.reason.pixels[i] = r;
-                ++local[static_cast<std::size_t>(r)];
-                if (r != pixel_reason::ok)
-                    out.velocity_mps.pixels[i] = out.depth_m.pixels[i] = out.amplitude.pixels[i] =
-                        out.velocity_sigma_mps.pixels[i] = out.depth_sigma_m.pixels[i] = nan;
-            }
-        }
-        if (count)
-            for (std::size_t r = 0; r < local.size(); ++r)
-                counts[r] += local[r];
-    });
-    if (count)
-        for (std::size_t r = 0; r < counts.size(); ++r)
-            out.counts[r] = counts[r];
-}
-
-} // namespace pipeline_detail
 
 /// Reconstructs a capture. Throws dtof::error (layout_error, plan_error,
 /// domain_error, align_error) when the capture cannot be used as asked.
@@ -850,10 +363,14 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         const float* sum = cap.intensity.pixels.data();
         const float* diff = cap.raw.pixels.data();
         const std::size_t n = saturation_raw.pixels.size();
-        // one loop per case, so that each is a plain loop the compiler vectorises
-        if (have_intensity)
-            for (std::size_t i = 0; i < n; ++i)
-                flag[i] = 0.5 * (sum[i] + std::fabs(diff[i])) >= limit ? 1 : 0;
+        // one loop per case, so that each is a plain loop the compiler vectorises; in
+        // float, against the smallest float at or above the limit (the same test)
+        float limit_f = limit > std::numeric_limits<float>::max()
+                            ? std::numeric_limits<float>::infinity()
+                            : static_cast<float>(limit);
+        if (static_cast<double>(limit_f) < limit)
+            limit_f = std::nextafter(limit_f, std::numeric_limits<float>::infinity());
+        if (have_intensity) detail::flag_at_or_above(flag, sum, diff, n, limit_f);
         if (have_dn)
             for (std::size_t i = 0; i < n; ++i)
                 flag[i] |= cap.raw_dn[i] >= top ? 1 : 0;
@@ -1046,7 +563,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     const double t_mid_phase =
         roles.m0 >= 0 ? meta.subframes[static_cast<std::size_t>(roles.m0)].start_s + 0.5 * T : 0.0;
 
-    // The closed forms: kernel, validity and sigma maps per band of rows (closed_form_band)
+    // The closed forms: kernel, validity and sigma maps per band of rows (closed_form.hpp)
     const bool closed_form_counted =
         !fitting && !rig_calibrated && !(cal && cal->method == calibration_method::paper);
     if (!fitting)
