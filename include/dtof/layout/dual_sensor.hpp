@@ -11,7 +11,6 @@
 #include <limits>
 #include <string>
 #include <string_view>
-#include <vector>
 
 #include "../core/sample.hpp"
 #include "arrangement.hpp"
@@ -45,18 +44,24 @@ inline double floor_of(double v) {
     return t > v ? t - 1.0 : t;
 }
 
-/// sample_bilinear(in, u, v, sample_border::centres) (core/sample.hpp), the same
-/// arithmetic written out for the resampling loop below.
-inline float sample_centres(image_view<const float> in, double u, double v) {
+/// One output pixel of the sensor-1 resampling: sample_bilinear(in, u, v,
+/// sample_border::centres) (core/sample.hpp) written out, and the noise scale's weights
+/// u - floor(u), v - floor(v).
+struct resampled {
+    float value;
+    bool ok;
+    double wx, wy;
+};
+inline resampled resample_at(image_view<const float> in, double u, double v) {
     constexpr float nan = std::numeric_limits<float>::quiet_NaN();
-    constexpr double margin = 1e-9;
+    constexpr double margin = 1e-9, largest = std::numeric_limits<float>::max();
     const double right = in.width - 1.0, bottom = in.height - 1.0;
-    if (!(u >= -margin) || !(v >= -margin) || u > right + margin || v > bottom + margin) return nan;
-    // not NaN here: the clamp of fmin(fmax(., 0), last) without the calls
-    u = u < 0.0 ? 0.0 : (u > right ? right : u);
-    v = v < 0.0 ? 0.0 : (v > bottom ? bottom : v);
-    const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
-    const double fx = u - x0, fy = v - y0;
+    if (!(u >= -margin && v >= -margin && u <= right + margin && v <= bottom + margin))
+        return {nan, false, 0.0, 0.0};
+    const double cu = u < 0.0 ? 0.0 : (u > right ? right : u);
+    const double cv = v < 0.0 ? 0.0 : (v > bottom ? bottom : v);
+    const int x0 = static_cast<int>(cu), y0 = static_cast<int>(cv);
+    const double fx = cu - x0, fy = cv - y0;
     const int x1 = fx > 0.0 ? x0 + 1 : x0, y1 = fy > 0.0 ? y0 + 1 : y0;
     const float* r0 = in.row(y0);
     const float* r1 = in.row(y1);
@@ -64,71 +69,9 @@ inline float sample_centres(image_view<const float> in, double u, double v) {
     const double top = fx > 0.0 ? (1.0 - fx) * v00 + fx * v10 : v00;
     const double low = fx > 0.0 ? (1.0 - fx) * v01 + fx * v11 : v01;
     const double value = fy > 0.0 ? (1.0 - fy) * top + fy * low : top;
-    return std::isfinite(value) ? static_cast<float>(value) : nan;
+    if (!(std::fabs(value) <= largest)) return {nan, false, 0.0, 0.0};
+    return {static_cast<float>(value), true, u - floor_of(u), v - floor_of(v)};
 }
-
-/// Bilinear resampling of one output row, as sample_centres() pixel by pixel, in two
-/// passes: where each pixel samples (arithmetic only), then the loads and the blend.
-struct resample_row {
-    std::vector<int> x0, x1, y0, y1;
-    std::vector<double> fx, fy; ///< the blend weights, 0 where the sample is on a column / row
-    std::vector<double> wx, wy; ///< u - floor(u), v - floor(v): the noise scale's weights
-    std::vector<std::uint8_t> inside;
-
-    void locate(const affine2& a, int y, int w, int in_w, int in_h) {
-        const auto n = static_cast<std::size_t>(w);
-        for (auto* v : {&x0, &x1, &y0, &y1})
-            v->resize(n);
-        for (auto* v : {&fx, &fy, &wx, &wy})
-            v->resize(n);
-        inside.resize(n);
-        constexpr double margin = 1e-9;
-        const double right = in_w - 1.0, bottom = in_h - 1.0;
-        for (int x = 0; x < w; ++x) {
-            const auto [u, v] = a.apply(x, y);
-            const auto i = static_cast<std::size_t>(x);
-            const bool in =
-                u >= -margin && v >= -margin && u <= right + margin && v <= bottom + margin;
-            inside[i] = in ? 1 : 0;
-            if (!in) {
-                x0[i] = x1[i] = y0[i] = y1[i] = 0;
-                fx[i] = fy[i] = wx[i] = wy[i] = 0.0;
-                continue;
-            }
-            const double cu = u < 0.0 ? 0.0 : (u > right ? right : u);
-            const double cv = v < 0.0 ? 0.0 : (v > bottom ? bottom : v);
-            const int ix = static_cast<int>(cu), iy = static_cast<int>(cv);
-            fx[i] = cu - ix;
-            fy[i] = cv - iy;
-            x0[i] = ix;
-            y0[i] = iy;
-            x1[i] = fx[i] > 0.0 ? ix + 1 : ix;
-            y1[i] = fy[i] > 0.0 ? iy + 1 : iy;
-            wx[i] = u - floor_of(u);
-            wy[i] = v - floor_of(v);
-        }
-    }
-
-    /// out[x] = the blend of the four samples, valid[x] = 1 where inside and finite.
-    void sample(image_view<const float> in, float* out, std::uint8_t* valid) const {
-        constexpr float nan = std::numeric_limits<float>::quiet_NaN();
-        constexpr double largest = std::numeric_limits<float>::max();
-        const float* base = in.data;
-        const std::ptrdiff_t stride = in.row_stride;
-        for (std::size_t i = 0; i < inside.size(); ++i) {
-            const float* r0 = base + y0[i] * stride;
-            const float* r1 = base + y1[i] * stride;
-            const double v00 = r0[x0[i]], v10 = r0[x1[i]], v01 = r1[x0[i]], v11 = r1[x1[i]];
-            const double a = fx[i], b = fy[i];
-            const double top = a > 0.0 ? (1.0 - a) * v00 + a * v10 : v00;
-            const double low = a > 0.0 ? (1.0 - a) * v01 + a * v11 : v01;
-            const double value = b > 0.0 ? (1.0 - b) * top + b * low : top;
-            const bool ok = inside[i] != 0 && std::fabs(value) <= largest;
-            out[i] = ok ? static_cast<float>(value) : nan;
-            valid[i] = ok ? 1 : 0;
-        }
-    }
-};
 
 } // namespace detail
 
@@ -251,22 +194,20 @@ struct dual_sensor {
             return;
         }
         const affine2 to_sensor1 = inverse(*m.registration);
-        // per row: first where every output pixel samples (no loads), then the samples
-        detail::resample_row g;
         for (int y = 0; y < m.height; ++y) {
-            g.locate(to_sensor1, y, m.width, in.width, in.height);
             float* o = out.row(y);
             std::uint8_t* ok_row = valid.row(y);
-            g.sample(in, o, ok_row);
-            if (!scale_wanted) continue;
-            float* scale_row = noise_scale.row(y);
+            float* scale_row = scale_wanted ? noise_scale.row(y) : nullptr;
             for (int x = 0; x < m.width; ++x) {
+                const auto [u, v] = to_sensor1.apply(x, y);
+                const detail::resampled r = detail::resample_at(in, u, v);
+                o[x] = r.value;
+                ok_row[x] = r.ok ? 1 : 0;
+                if (!scale_row) continue;
                 // the weights (1 - fx, fx) x (1 - fy, fy) of sample_bilinear()
-                const double fx = g.wx[static_cast<std::size_t>(x)],
-                             fy = g.wy[static_cast<std::size_t>(x)];
-                const double sx = (1 - fx) * (1 - fx) + fx * fx;
-                const double sy = (1 - fy) * (1 - fy) + fy * fy;
-                scale_row[x] = ok_row[x] ? static_cast<float>(sx * sy) : nan;
+                const double sx = (1 - r.wx) * (1 - r.wx) + r.wx * r.wx;
+                const double sy = (1 - r.wy) * (1 - r.wy) + r.wy * r.wy;
+                scale_row[x] = r.ok ? static_cast<float>(sx * sy) : nan;
             }
         }
     }
