@@ -44,18 +44,24 @@ inline double floor_of(double v) {
     return t > v ? t - 1.0 : t;
 }
 
-/// sample_bilinear(in, u, v, sample_border::centres) (core/sample.hpp), the same
-/// arithmetic written out for the resampling loop below.
-inline float sample_centres(image_view<const float> in, double u, double v) {
+/// One output pixel of the sensor-1 resampling: sample_bilinear(in, u, v,
+/// sample_border::centres) (core/sample.hpp) written out, and the noise scale's weights
+/// u - floor(u), v - floor(v).
+struct resampled {
+    float value;
+    bool ok;
+    double wx, wy;
+};
+inline resampled resample_at(image_view<const float> in, double u, double v) {
     constexpr float nan = std::numeric_limits<float>::quiet_NaN();
-    constexpr double margin = 1e-9;
+    constexpr double margin = 1e-9, largest = std::numeric_limits<float>::max();
     const double right = in.width - 1.0, bottom = in.height - 1.0;
-    if (!(u >= -margin) || !(v >= -margin) || u > right + margin || v > bottom + margin) return nan;
-    // not NaN here: the clamp of fmin(fmax(., 0), last) without the calls
-    u = u < 0.0 ? 0.0 : (u > right ? right : u);
-    v = v < 0.0 ? 0.0 : (v > bottom ? bottom : v);
-    const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
-    const double fx = u - x0, fy = v - y0;
+    if (!(u >= -margin && v >= -margin && u <= right + margin && v <= bottom + margin))
+        return {nan, false, 0.0, 0.0};
+    const double cu = u < 0.0 ? 0.0 : (u > right ? right : u);
+    const double cv = v < 0.0 ? 0.0 : (v > bottom ? bottom : v);
+    const int x0 = static_cast<int>(cu), y0 = static_cast<int>(cv);
+    const double fx = cu - x0, fy = cv - y0;
     const int x1 = fx > 0.0 ? x0 + 1 : x0, y1 = fy > 0.0 ? y0 + 1 : y0;
     const float* r0 = in.row(y0);
     const float* r1 = in.row(y1);
@@ -63,7 +69,8 @@ inline float sample_centres(image_view<const float> in, double u, double v) {
     const double top = fx > 0.0 ? (1.0 - fx) * v00 + fx * v10 : v00;
     const double low = fx > 0.0 ? (1.0 - fx) * v01 + fx * v11 : v01;
     const double value = fy > 0.0 ? (1.0 - fy) * top + fy * low : top;
-    return std::isfinite(value) ? static_cast<float>(value) : nan;
+    if (!(std::fabs(value) <= largest)) return {nan, false, 0.0, 0.0};
+    return {static_cast<float>(value), true, u - floor_of(u), v - floor_of(v)};
 }
 
 } // namespace detail
@@ -193,21 +200,14 @@ struct dual_sensor {
             float* scale_row = scale_wanted ? noise_scale.row(y) : nullptr;
             for (int x = 0; x < m.width; ++x) {
                 const auto [u, v] = to_sensor1.apply(x, y);
-                const double value = detail::sample_centres(in, u, v);
-                const bool ok = std::isfinite(value);
-                o[x] = ok ? static_cast<float>(value) : nan;
-                ok_row[x] = ok ? 1 : 0;
-                if (scale_row) {
-                    if (!ok) {
-                        scale_row[x] = nan;
-                        continue;
-                    }
-                    // the weights (1 - fx, fx) x (1 - fy, fy) of sample_bilinear()
-                    const double fx = u - detail::floor_of(u), fy = v - detail::floor_of(v);
-                    const double sx = (1 - fx) * (1 - fx) + fx * fx;
-                    const double sy = (1 - fy) * (1 - fy) + fy * fy;
-                    scale_row[x] = static_cast<float>(sx * sy);
-                }
+                const detail::resampled r = detail::resample_at(in, u, v);
+                o[x] = r.value;
+                ok_row[x] = r.ok ? 1 : 0;
+                if (!scale_row) continue;
+                // the weights (1 - fx, fx) x (1 - fy, fy) of sample_bilinear()
+                const double sx = (1 - r.wx) * (1 - r.wx) + r.wx * r.wx;
+                const double sy = (1 - r.wy) * (1 - r.wy) + r.wy * r.wy;
+                scale_row[x] = r.ok ? static_cast<float>(sx * sy) : nan;
             }
         }
     }
