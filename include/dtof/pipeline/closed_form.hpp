@@ -16,6 +16,7 @@
 #include <xsimd/xsimd.hpp>
 
 #include "../core/capture.hpp"
+#include "../core/parallel.hpp"
 #include "../estimate/phase.hpp"
 #include "../estimate/ratio.hpp"
 #include "../estimate/uncertainty.hpp"
@@ -24,7 +25,6 @@
 #include "estimator.hpp"
 #include "noise.hpp"
 #include "options.hpp"
-#include "parallel_rows.hpp"
 #include "reconstruction.hpp"
 #include "roles.hpp"
 #include "subframes.hpp"

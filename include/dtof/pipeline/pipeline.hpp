@@ -3,7 +3,7 @@
 // reason out (docs/pipeline.md). Header-only; link dtof::kernels_dispatch
 // (find_package(dtof COMPONENTS kernels)) for the run-time dispatched SIMD
 // kernels, else the header-only kernels run.
-// Not included here: closed_form.hpp, subframes.hpp, parallel_rows.hpp (parts of reconstruct.hpp).
+// Not included here: closed_form.hpp, subframes.hpp (parts of reconstruct.hpp).
 #include "calibrate.hpp"
 #include "compare.hpp"
 #include "estimator.hpp"

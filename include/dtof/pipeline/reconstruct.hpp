@@ -52,7 +52,6 @@
 #include "closed_form.hpp"
 #include "noise.hpp"
 #include "options.hpp"
-#include "parallel_rows.hpp"
 #include "reconstruction.hpp"
 #include "roles.hpp"
 #include "subframes.hpp"
@@ -380,9 +379,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     {
         // every used subframe's values, sums and flags are demultiplexed on their own: the
         // pieces are shared out to the threads (each writes only its own images)
-        const int workers = std::max(
-            1, options.threads > 0 ? options.threads
-                                   : static_cast<int>(std::thread::hardware_concurrency()));
+        const int workers = detail::thread_count(options.threads);
         std::vector<std::pair<int, int>> pieces; // (subframe, 0 values / 1 sums / 2 flags)
         for (int j : used) {
             pieces.emplace_back(j, 0);
@@ -514,9 +511,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
             "the fundamental amplitudes of \"illumination.harmonics\" and \"sensor_harmonics\" "
             "must be positive; their product is " +
             std::to_string(gain));
-    const int threads =
-        std::max(1, options.threads > 0 ? options.threads
-                                        : static_cast<int>(std::thread::hardware_concurrency()));
+    const int threads = detail::thread_count(options.threads);
 
     std::optional<tabulated_fitter<harmonic_series, harmonic_series>> fitter;
     std::optional<tabulated_fitter<rig_harmonics, rig_harmonics>> rig_fitter; ///< calibrated rig
