@@ -11,6 +11,7 @@
 #include <limits>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <dtof/io/png.hpp>
@@ -48,6 +49,24 @@ loaded load_png(const std::filesystem::path& p) {
     out.rgb.assign(data, data + static_cast<std::size_t>(out.w) * out.h * 3);
     stbi_image_free(data);
     return out;
+}
+
+/// The finite values of v, and their magnitudes, each sorted: what auto_range ranks.
+std::pair<std::vector<double>, std::vector<double>> sorted_finite(const std::vector<float>& v) {
+    std::vector<double> sorted, sorted_abs;
+    for (float x : v)
+        if (std::isfinite(x)) {
+            sorted.push_back(x);
+            sorted_abs.push_back(std::fabs(x));
+        }
+    std::sort(sorted.begin(), sorted.end());
+    std::sort(sorted_abs.begin(), sorted_abs.end());
+    return {sorted, sorted_abs};
+}
+
+/// The nearest-rank q-quantile of sorted values.
+double rank(const std::vector<double>& s, double q) {
+    return s[static_cast<std::size_t>(std::lround(q * static_cast<double>(s.size() - 1)))];
 }
 
 bool near(io::rgb8 a, io::rgb8 b, int tol = 1) {
@@ -145,17 +164,7 @@ TEST_CASE("colormap: automatic limits are nearest-rank percentiles of a full sor
     v.push_back(std::numeric_limits<float>::quiet_NaN());
     v.push_back(-std::numeric_limits<float>::infinity());
     for (double clip : {0.0, 0.5, 1.0, 5.0, 25.0, 49.0}) {
-        std::vector<double> sorted, sorted_abs;
-        for (float x : v)
-            if (std::isfinite(x)) {
-                sorted.push_back(x);
-                sorted_abs.push_back(std::fabs(x));
-            }
-        std::sort(sorted.begin(), sorted.end());
-        std::sort(sorted_abs.begin(), sorted_abs.end());
-        auto rank = [&](const std::vector<double>& s, double q) {
-            return s[static_cast<std::size_t>(std::lround(q * static_cast<double>(s.size() - 1)))];
-        };
+        const auto [sorted, sorted_abs] = sorted_finite(v);
         const double p = clip / 100.0;
         const auto r = io::auto_range(v, io::range_kind::percentile, clip);
         CHECK(r.lo == rank(sorted, p));
@@ -182,17 +191,7 @@ TEST_CASE("colormap: automatic limits of large maps match a full sort") {
                                         : (i % 3 == 0 ? -0.0f : static_cast<float>(i % 7) - 3.0f);
             v.push_back(i % 1000 == 0 ? std::nanf("") : i % 1001 == 0 ? -inf : x);
         }
-        std::vector<double> sorted, sorted_abs;
-        for (float x : v)
-            if (std::isfinite(x)) {
-                sorted.push_back(x);
-                sorted_abs.push_back(std::fabs(x));
-            }
-        std::sort(sorted.begin(), sorted.end());
-        std::sort(sorted_abs.begin(), sorted_abs.end());
-        auto rank = [&](const std::vector<double>& s, double q) {
-            return s[static_cast<std::size_t>(std::lround(q * static_cast<double>(s.size() - 1)))];
-        };
+        const auto [sorted, sorted_abs] = sorted_finite(v);
         for (double clip : {0.0, 1.0, 10.0}) {
             CAPTURE(kind);
             CAPTURE(clip);
