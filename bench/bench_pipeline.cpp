@@ -197,7 +197,7 @@ void bench_write_result(benchmark::State& state, int w, int h) {
     const nlohmann::json info = io::describe(rec, o);
     const auto dir = scratch("result_" + std::to_string(w) + "x" + std::to_string(h));
     for (auto _ : state)
-        io::write_reconstruction(dir, rec, info, true);
+        io::write_reconstruction(dir, rec, info, {}, true);
     std::filesystem::remove_all(dir);
     // what is written: 5 float maps and the reason map
     const double pixels = static_cast<double>(w) * h;

@@ -90,6 +90,8 @@ struct reconstruct_args {
     bool align = false;         ///< warp the subframes onto the reference subframe first
     bool denoise = false;       ///< denoise the velocity map afterwards
     std::string calibration;    ///< a calibration folder to apply; empty: none
+    std::string velocity_range; ///< "M" or "LO,HI" [m/s]; empty: from the data
+    std::string depth_range;    ///< "LO,HI" [m]; empty: from the data
 };
 int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& err);
 

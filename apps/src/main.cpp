@@ -202,6 +202,12 @@ int dtof::tool::run(int argc, char** argv) {
     cmd_rec->add_option("--calibration", rec.calibration,
                         "calibration folder (dtof calibrate) to apply; it must belong to the "
                         "capture's sensor, layout and plan");
+    cmd_rec->add_option("--velocity-range", rec.velocity_range,
+                        "velocity colour range of the pictures [m/s]: M for -M..M, or LO,HI "
+                        "(default: from the data, 99th percentile of |v| over valid pixels)");
+    cmd_rec->add_option("--depth-range", rec.depth_range,
+                        "depth colour range of the pictures [m]: LO,HI (default: the 1st to "
+                        "99th percentile over valid pixels)");
     cmd_rec->add_flag("--quiet", rec.quiet, "print nothing on success");
 
     // ---- calibrate -----------------------------------------------------------------------------

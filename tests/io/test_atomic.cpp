@@ -213,8 +213,8 @@ TEST_CASE("result: write, read back, replace") {
                                  {"rmse_velocity_mps", std::nan("")}};
     io::write_result(dir, small_result(1.0f), info);
     CHECK(entries(dir) == std::vector<std::string>{"amplitude.npy", "amplitude.png", "depth.npy",
-                                                   "depth.png", "result.json", "velocity.npy",
-                                                   "velocity.png"});
+                                                   "depth.png", "result.json", "sheet.png",
+                                                   "velocity.npy", "velocity.png"});
     auto r = io::read_result(dir);
     CHECK(r.maps.width() == 5);
     CHECK(r.maps.height() == 4);

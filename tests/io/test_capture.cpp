@@ -141,6 +141,52 @@ TEST_CASE("capture: write then read returns the same capture, unknown keys kept"
     CHECK(io::validate_capture(dir).empty());
 }
 
+TEST_CASE("capture: the truth's unsteady pixels round trip, and a bad file is named") {
+    temp_dir tmp;
+    const auto dir = tmp / "cap";
+    const auto c = good_capture();
+    io::capture_truth truth;
+    truth.velocity_mps = dtof::image_buffer<float>(6, 4, 0.5f);
+    truth.unsteady = dtof::image_buffer<std::uint8_t>(6, 4, std::uint8_t{0});
+    truth.unsteady.pixels[7] = truth.unsteady.pixels[8] = 1;
+    io::write_capture(dir, c, &truth);
+    const auto t = io::read_capture_truth(dir);
+    REQUIRE(t);
+    CHECK(t->unsteady.pixels == truth.unsteady.pixels);
+    CHECK(t->is_unsteady(7));
+    CHECK_FALSE(t->is_unsteady(6));
+    CHECK(io::validate_capture(dir).empty());
+    // As NumPy would write it: |u1 [4, 6].
+    const std::string header = slurp(dir / "truth_unsteady.npy").substr(0, 128);
+    CHECK(header.find("'descr': '|u1'") != std::string::npos);
+    CHECK(header.find("'shape': (4, 6)") != std::string::npos);
+
+    // Without the file (an older folder): no pixel is unsteady.
+    fs::remove(dir / "truth_unsteady.npy");
+    CHECK(io::read_capture_truth(dir)->unsteady.empty());
+
+    // A value other than 0 or 1 is refused with the file and pixel named.
+    const std::vector<std::size_t> hw{4, 6};
+    std::vector<std::uint8_t> bad(24, 0);
+    bad[5] = 2;
+    io::write_npy(dir / "truth_unsteady.npy", hw, bad);
+    const std::string e = error_of([&] { (void)io::read_capture_truth(dir); });
+    CHECK(e.find("truth_unsteady.npy: value 2 at pixel 5") != std::string::npos);
+    // float32 instead of uint8: validation names the dtype.
+    io::write_npy(dir / "truth_unsteady.npy", hw, std::vector<float>(24, 0.0f));
+    const auto problems = io::validate_capture(dir);
+    REQUIRE(problems.size() == 1);
+    CHECK(problems[0].find("truth_unsteady.npy: dtype '<f4', expected '|u1'") != std::string::npos);
+
+    // The writer refuses a mask of another size.
+    io::capture_truth wrong = truth;
+    wrong.unsteady = dtof::image_buffer<std::uint8_t>(5, 4, std::uint8_t{0});
+    CHECK(error_of([&] {
+              io::write_capture(tmp / "other", c, &wrong);
+          }).find("truth unsteady is 5 x 4") != std::string::npos);
+    CHECK_FALSE(fs::exists(tmp / "other"));
+}
+
 TEST_CASE("capture: the other layouts round trip") {
     temp_dir tmp;
     auto c = good_capture();

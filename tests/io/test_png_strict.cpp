@@ -234,3 +234,81 @@ TEST_CASE("png strict: the result folder's images show each value's colour") {
         CHECK(d.at(L.image_x - 1, L.image_y) == io::rgb8{255, 255, 255});
     }
 }
+
+TEST_CASE("png strict: the sheet shows each map and every pixel's reason in its colour") {
+    const int w = 40, h = 30;
+    io::result_maps m;
+    auto fill = [&](auto f) {
+        dtof::image_buffer<float> b(w, h);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                b.pixels[static_cast<std::size_t>(y) * w + x] = f(x, y);
+        return b;
+    };
+    m.velocity_mps = fill([](int x, int) { return 0.2f * static_cast<float>(x - 20); });
+    m.depth_m = fill([](int, int y) { return 1.0f + 0.02f * static_cast<float>(y); });
+    m.amplitude = fill([](int x, int y) { return static_cast<float>(x + y); });
+    m.velocity_sigma_mps = fill([](int x, int) { return 0.5f + 0.01f * static_cast<float>(x); });
+    m.reason = dtof::image_buffer<std::uint8_t>(w, h, std::uint8_t{0});
+    for (std::size_t i = 0; i < m.reason.pixels.size(); ++i)
+        m.reason.pixels[i] = static_cast<std::uint8_t>((i / 7) % dtof::pixel_reason_count);
+    io::result_images images;
+    images.velocity_range = io::display_range{-4.0, 4.0};
+    images.notes = {"a note"};
+    temp_dir tmp;
+    io::write_result(tmp / "res", m, nlohmann::json::object(), images);
+    const decoded d = decode_strict(io::read_file(tmp / "res" / io::sheet_file));
+
+    // The same sheet rendered here says where the panels are; the file's
+    // pixels there are the colours of the values (ranges: the user's for
+    // velocity, from the data for the others, as the single-map PNGs).
+    io::sheet_parts parts{w, h, {}, m.reason.pixels, images.notes, "result"};
+    const io::display_range ranges[] = {
+        *images.velocity_range, io::auto_range(m.depth_m.pixels, io::range_kind::percentile),
+        io::auto_range(m.amplitude.pixels, io::range_kind::from_zero),
+        io::auto_range(m.velocity_sigma_mps.pixels, io::range_kind::from_zero)};
+    const dtof::image_buffer<float>* data[] = {&m.velocity_mps, &m.depth_m, &m.amplitude,
+                                               &m.velocity_sigma_mps};
+    const io::colormap maps[] = {io::colormap::diverging_blue_red, io::colormap::viridis,
+                                 io::colormap::viridis, io::colormap::viridis};
+    for (int k = 0; k < 4; ++k)
+        parts.maps.push_back({data[k]->pixels, {maps[k], ranges[k], "x"}});
+    const io::rendered_sheet sheet = io::render_sheet(parts);
+    REQUIRE(sheet.image.width == d.width);
+    REQUIRE(sheet.image.height == d.height);
+    REQUIRE(sheet.panels.size() == 5);
+    for (int k = 0; k < 5; ++k) {
+        CAPTURE(k);
+        const auto& p = sheet.panels[static_cast<std::size_t>(k)];
+        const auto& L = p.layout;
+        CHECK(L.image_w == w * L.scale);
+        int wrong = 0;
+        for (int y = 0; y < L.image_h; ++y)
+            for (int x = 0; x < L.image_w; ++x) {
+                const std::size_t i = static_cast<std::size_t>(y / L.scale) * w + x / L.scale;
+                const io::rgb8 want =
+                    k < 4 ? io::colour_of(maps[k], data[k]->pixels[i], ranges[k].lo, ranges[k].hi)
+                          : io::reason_colours[m.reason.pixels[i]];
+                wrong += d.at(p.x + L.image_x + x, p.y + L.image_y + y) == want ? 0 : 1;
+            }
+        CHECK(wrong == 0);
+    }
+    // The velocity panel agrees with velocity.png, pixel for pixel.
+    const decoded v = decode_strict(io::read_file(tmp / "res" / "velocity.png"));
+    const io::map_layout Lv =
+        io::render_map(m.velocity_mps.pixels, w, h, {maps[0], ranges[0], "x", 0}).layout;
+    const auto& p0 = sheet.panels[0];
+    int differ = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            differ += v.at(Lv.image_x + x * Lv.scale, Lv.image_y + y * Lv.scale) ==
+                              d.at(p0.x + p0.layout.image_x + x * p0.layout.scale,
+                                   p0.y + p0.layout.image_y + y * p0.layout.scale)
+                          ? 0
+                          : 1;
+    CHECK(differ == 0);
+    // A result written without the sheet has none.
+    images.sheet = false;
+    io::write_result(tmp / "res2", m, nlohmann::json::object(), images);
+    CHECK_FALSE(std::filesystem::exists(tmp / "res2" / io::sheet_file));
+}

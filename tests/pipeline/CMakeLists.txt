@@ -5,6 +5,9 @@ dtof_add_test(dtof_test_pipeline SOURCES test_pipeline.cpp LIBS dtof::io dtof::k
               LABELS pipeline)
 set_tests_properties(dtof_test_pipeline PROPERTIES TIMEOUT 600)
 
+# The report: errors over steady and unsteady pixels, the noise-limited check.
+dtof_add_test(dtof_test_report SOURCES test_report.cpp LIBS dtof::dtof LABELS pipeline)
+
 # A layout defined in the test, registered and reconstructed like a built-in one.
 dtof_add_test(dtof_test_toy_layout SOURCES test_toy_layout.cpp LIBS dtof::dtof LABELS pipeline)
 

@@ -2,6 +2,7 @@
 # the rig's hidden physics, and the calibration sweep's description.
 dtof_add_test(dtof_test_sim
   SOURCES test_random.cpp test_objects.cpp test_render.cpp test_rig.cpp test_sweep.cpp
+    test_unsteady.cpp
   LIBS dtof::dtof
   LABELS sim)
 

@@ -3,6 +3,9 @@
 // amplitude, each an image_buffer<float> [height][width]. The simulator's
 // truth, a capture folder's truth files, a result folder's maps and the
 // comparison's truth are all this one type.
+#include <cstddef>
+#include <cstdint>
+
 #include "view.hpp"
 
 namespace dtof {
@@ -28,6 +31,20 @@ struct velocity_depth_maps {
     std::size_t pixels() const { return first() ? first()->pixel_count() : 0; }
     /// No map present.
     bool empty() const { return first() == nullptr; }
+};
+
+/// The ground truth of a capture (the simulator's, or a measured reference):
+/// the maps at the capture's reference time, NaN where the pixel meets no
+/// surface or several (a mixed pixel at an edge); and `unsteady`, 1 where the
+/// pixel sees different surfaces during the capture (an edge crosses it
+/// between the subframes' starts), 0 elsewhere. An unsteady pixel's maps hold
+/// the surface it sees at the reference time, which its subframes do not all
+/// measure, so its errors are reported apart. An empty `unsteady` means not
+/// known: every pixel counts as steady.
+struct scene_truth : velocity_depth_maps {
+    image_buffer<std::uint8_t> unsteady;
+
+    bool is_unsteady(std::size_t i) const { return !unsteady.empty() && unsteady.pixels[i] != 0; }
 };
 
 } // namespace dtof

@@ -38,13 +38,16 @@ namespace dtof::io {
 /// [height, width] files). Kept as a name; the type is dtof::velocity_depth_maps.
 using pixel_maps = velocity_depth_maps;
 
-/// The simulator's ground truth of a capture.
-using capture_truth = pixel_maps;
+/// The ground truth of a capture: the maps and the unsteady pixels.
+using capture_truth = scene_truth;
 
 inline constexpr const char* meta_file = "meta.json";
 inline constexpr const char* truth_velocity_file = "truth_velocity.npy";
 inline constexpr const char* truth_depth_file = "truth_depth.npy";
 inline constexpr const char* truth_amplitude_file = "truth_amplitude.npy";
+/// uint8 [height, width]: 1 where the pixel sees different surfaces during the
+/// capture (scene_truth::unsteady), 0 elsewhere.
+inline constexpr const char* truth_unsteady_file = "truth_unsteady.npy";
 
 namespace detail {
 
@@ -255,6 +258,19 @@ inline std::vector<std::string> validate_capture(const std::filesystem::path& di
                 p.report(e.what());
             }
         }
+        if (const auto file = dir / truth_unsteady_file; std::filesystem::exists(file)) {
+            try {
+                const auto h = read_npy_header(file);
+                if (h.dtype != npy_dtype::u1)
+                    p.report(file.string() + ": dtype '" + std::string(npy_descr(h.dtype)) +
+                             "', expected '|u1'");
+                if (h.shape != hw)
+                    p.report(file.string() + ": shape " + format_shape(h.shape) + ", expected " +
+                             format_shape(hw) + " (height, width)");
+            } catch (const io_error& e) {
+                p.report(e.what());
+            }
+        }
     }
     return p.list();
 }
@@ -265,8 +281,10 @@ inline void check_capture(const std::filesystem::path& dir) {
     (void)detail::load_capture(dir, p, false, nullptr);
 }
 
-/// The ground truth next to a capture, if the folder has any truth file (the
-/// maps without a file stay empty). Each file must be float32 [height, width].
+/// The ground truth next to a capture, if the folder has any truth map file
+/// (the maps without a file stay empty). Each map file must be float32
+/// [height, width]; truth_unsteady.npy, if present, uint8 [height, width] of
+/// 0 and 1.
 inline std::optional<capture_truth> read_capture_truth(const std::filesystem::path& dir) {
     const capture_meta m = read_capture_meta(dir);
     capture_truth t;
@@ -283,6 +301,15 @@ inline std::optional<capture_truth> read_capture_truth(const std::filesystem::pa
     load(truth_depth_file, t.depth_m);
     load(truth_amplitude_file, t.amplitude);
     if (!any) return std::nullopt;
+    if (const auto file = dir / truth_unsteady_file; std::filesystem::exists(file)) {
+        t.unsteady =
+            image_buffer<std::uint8_t>(m.width, m.height, read_npy<std::uint8_t>(file, hw).data);
+        for (std::size_t i = 0; i < t.unsteady.pixels.size(); ++i)
+            if (t.unsteady.pixels[i] > 1)
+                throw io_error(file.string() + ": value " + std::to_string(t.unsteady.pixels[i]) +
+                               " at pixel " + std::to_string(i) +
+                               ", expected 0 (steady) or 1 (unsteady)");
+    }
     return t;
 }
 
@@ -344,6 +371,9 @@ inline void write_truth_files(const std::filesystem::path& staging, const captur
     put(truth_velocity_file, t.velocity_mps);
     put(truth_depth_file, t.depth_m);
     put(truth_amplitude_file, t.amplitude);
+    if (!t.unsteady.empty())
+        write_npy_file(staging / truth_unsteady_file, hw,
+                       std::span<const std::uint8_t>(t.unsteady.pixels));
 }
 
 inline void check_truth(const std::string& where, const capture_truth& t, const capture_meta& m) {
@@ -355,6 +385,9 @@ inline void check_truth(const std::string& where, const capture_truth& t, const 
     check_map(where, "truth velocity", t.velocity_mps, m.width, m.height, false);
     check_map(where, "truth depth", t.depth_m, m.width, m.height, false);
     check_map(where, "truth amplitude", t.amplitude, m.width, m.height, false);
+    check_map(where, "truth unsteady", t.unsteady, m.width, m.height, false);
+    if (!t.unsteady.empty() && t.empty())
+        throw io_error(where + ": an unsteady-pixel map without truth maps");
 }
 
 } // namespace detail

@@ -145,7 +145,11 @@ inline std::vector<tick> nice_ticks(double lo, double hi, int target = 5) {
         if (t > hi + 1e-9 * step) break;
         if (std::fabs(t) < 1e-9 * step) t = 0.0; // no "-0.00"
         char buf[64];
-        std::snprintf(buf, sizeof buf, "%.*f", decimals, t);
+        // Beyond 1e5 or below 1e-3 the fixed-point labels grow long: %g.
+        if (mag >= 1e5 || mag < 1e-3)
+            std::snprintf(buf, sizeof buf, "%g", t);
+        else
+            std::snprintf(buf, sizeof buf, "%.*f", decimals, t);
         out.push_back({t, buf});
         if (out.size() > 50) break;
     }

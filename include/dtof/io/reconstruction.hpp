@@ -3,16 +3,19 @@
 // maps and reason.npy, the PNGs, and result.json describing what was done
 // (docs/capture-format.md, "A result folder"). Needs dtof::io.
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <span>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "../calibrate/calibration.hpp"
 #include "../pipeline/compare.hpp"
+#include "../pipeline/noise_limit.hpp"
 #include "../pipeline/options.hpp"
 #include "../pipeline/reconstruction.hpp"
 #include "capture.hpp"
@@ -41,13 +44,25 @@ inline nlohmann::json describe(const error_stats& s) {
             {"beyond_4_sigma", s.beyond_4_sigma}};
 }
 
-inline nlohmann::json describe(const truth_comparison& c) {
-    return {{"over", "pixels where the truth has a surface and the result is valid"},
+inline nlohmann::json describe(const pixel_set_errors& c, const char* over) {
+    return {{"over", over},
             {"velocity_mps", describe(c.velocity)},
             {"depth_m", describe(c.depth)},
             {"truth_pixels", c.truth_pixels},
             {"valid_pixels", c.valid_pixels},
             {"valid_fraction", c.valid_fraction()}};
+}
+
+/// The steady pixels' errors at the top level, the unsteady ones under
+/// "unsteady".
+inline nlohmann::json describe(const truth_comparison& c) {
+    nlohmann::json j = describe(static_cast<const pixel_set_errors&>(c),
+                                "steady pixels (one surface throughout the capture) where the "
+                                "result is valid");
+    j["unsteady"] = describe(c.unsteady, "unsteady pixels (an edge crosses them during the "
+                                         "capture; truth at the reference time) where the "
+                                         "result is valid");
+    return j;
 }
 
 /// The calibration a reconstruction applied, as result.json names it.
@@ -106,6 +121,16 @@ inline nlohmann::json describe(const reconstruction& r, const reconstruct_option
         {"method", r.used == estimator_kind::fit
                        ? "covariance of the model fit at the estimate (Jacobian sandwich)"
                        : "first-order propagation of the measurement noise (delta method)"}};
+    const auto& vn = r.velocity_noise;
+    j["velocity_noise"] = {
+        {"over", "valid pixels with a finite velocity sigma"},
+        {"map", vn.of_denoised || !r.denoising.applied ? "velocity.npy" : "the raw estimate"},
+        {"pixels", vn.pixels},
+        {"median_sigma_mps", vn.median_sigma_mps},
+        {"speed_rms_mps", vn.speed_rms_mps},
+        {"speed_rms_method", "sqrt(max(0, mean(v^2 - sigma^2)))"},
+        {"resolution_mps", vn.resolution_mps},
+        {"noise_limited", vn.noise_limited}};
     nlohmann::json invalid = nlohmann::json::object();
     for (int k = 1; k < pixel_reason_count; ++k)
         invalid[std::string(to_string(static_cast<pixel_reason>(k)))] =
@@ -182,12 +207,44 @@ inline result_maps maps_of(const reconstruction& r) {
     return m;
 }
 
+/// The sheet's notes for `r`: the pixel counts and the velocity's median
+/// sigma against the speeds present, each saying over which pixels.
+inline std::vector<std::string> sheet_notes(const reconstruction& r) {
+    std::vector<std::string> notes;
+    char buf[320];
+    std::snprintf(buf, sizeof buf, "estimator %s; valid pixels %zu of %zu%s",
+                  std::string(to_string(r.used)).c_str(), r.valid(), r.pixels(),
+                  r.denoising.applied ? "; velocity denoised" : "");
+    notes.emplace_back(buf);
+    const auto& vn = r.velocity_noise;
+    if (vn.pixels > 0) {
+        std::snprintf(buf, sizeof buf,
+                      "velocity%s over the %zu valid pixels: median sigma %.3g m/s, speeds "
+                      "present %s%s",
+                      r.denoising.applied && !vn.of_denoised ? " (raw)" : "", vn.pixels,
+                      vn.median_sigma_mps, speeds_present(vn).c_str(),
+                      vn.noise_limited ? ": NOISE-LIMITED" : "");
+        notes.emplace_back(buf);
+    }
+    if (r.denoising.applied && !r.sigma_describes_denoised)
+        notes.emplace_back("the velocity sigma map describes the raw estimate, before denoising");
+    return notes;
+}
+
 /// Writes `r` as a result folder (atomically, write_result); `info` is
-/// describe(r, ...) plus whatever the caller adds.
+/// describe(r, ...) plus whatever the caller adds. `images` sets the
+/// display ranges (unset: from the data); its notes, if empty, become
+/// sheet_notes(r), and the amplitude unit is the reconstruction's.
 inline void write_reconstruction(const std::filesystem::path& dir, const reconstruction& r,
-                                 const nlohmann::json& info, bool overwrite = true) {
-    result_images images;
+                                 const nlohmann::json& info, result_images images = {},
+                                 bool overwrite = true) {
     images.amplitude_unit = "e-/s";
+    if (images.notes.empty()) images.notes = sheet_notes(r);
+    if (images.sheet_title.empty())
+        images.sheet_title =
+            info.is_object() && info.contains("capture") && info["capture"].is_string()
+                ? "reconstruction of " + info["capture"].get<std::string>()
+                : "reconstruction";
     // The maps as they stand (maps_of would copy them); the reason codes are
     // the enum's bytes, its underlying type being the npy file's uint8.
     static_assert(std::is_same_v<std::underlying_type_t<pixel_reason>, std::uint8_t>);

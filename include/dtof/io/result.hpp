@@ -1,9 +1,11 @@
 #pragma once
 // The result folder (capture-format.md, "A result folder"): velocity.npy,
 // depth.npy, amplitude.npy (float32 [height, width], NaN where invalid),
-// result.json (what was run and how well), and the colour-mapped PNGs
-// velocity.png, depth.png, amplitude.png. Written atomically; an existing
-// result folder is replaced only once the new one is complete.
+// result.json (what was run and how well), the colour-mapped PNGs
+// velocity.png, depth.png, amplitude.png, and the overview sheet.png (the
+// three maps, the velocity sigma and the reasons on one page, sheet.hpp).
+// Written atomically; an existing result folder is replaced only once the new
+// one is complete.
 #include <exception>
 #include <filesystem>
 #include <iterator>
@@ -22,6 +24,7 @@
 #include "meta_json.hpp"
 #include "npy.hpp"
 #include "png.hpp"
+#include "sheet.hpp"
 
 namespace dtof::io {
 
@@ -36,17 +39,24 @@ struct result_maps : velocity_depth_maps {
 
 inline constexpr const char* result_file = "result.json";
 
-/// How the result images are drawn. Unset ranges are chosen by auto_range:
-/// symmetric about zero for velocity, percentiles for depth, from zero for
-/// amplitude, each ignoring `clip_percent` of outliers.
+/// How the result images are drawn. Unset ranges are chosen by auto_range
+/// from the valid pixels (the finite values): symmetric about zero for
+/// velocity, percentiles for depth, from zero for amplitude and sigma, each
+/// ignoring `clip_percent` of outliers.
 struct result_images {
     int scale = 0; ///< integer upscaling; 0 picks one
     std::optional<display_range> velocity_range;
     std::optional<display_range> depth_range;
     std::optional<display_range> amplitude_range;
+    std::optional<display_range> velocity_sigma_range;
     double clip_percent = 1.0;
     std::string amplitude_unit = "e-";
+    bool sheet = true;              ///< write sheet.png
+    std::string sheet_title;        ///< its first line; empty: "result"
+    std::vector<std::string> notes; ///< lines under the title (what the numbers are over)
 };
+
+inline constexpr const char* sheet_file = "sheet.png";
 
 namespace detail {
 
@@ -114,6 +124,13 @@ inline void write_result_parts(const std::filesystem::path& dir, const result_pa
                                       static_cast<std::size_t>(width)};
     const std::size_t n_plots = std::size(plots);
     const bool has_reason = !parts.reason.empty();
+    // The ranges once, for the single-map PNGs and the sheet alike.
+    display_range ranges[std::size(plots)];
+    for (std::size_t i = 0; i < n_plots; ++i)
+        ranges[i] = plots[i].range
+                        ? *plots[i].range
+                        : auto_range(plots[i].data->pixels, plots[i].kind, images.clip_percent);
+    const bool has_sheet = images.sheet;
     // The tasks: the images first (range, colours, deflate: the CPU's work),
     // then the maps, the reasons and result.json (a copy to the page cache and
     // a wait on the device each). Every file is flushed (fsync) by its own
@@ -121,7 +138,8 @@ inline void write_result_parts(const std::filesystem::path& dir, const result_pa
     // overlap the images' encoding and one another (concurrent fsyncs share
     // the journal commits and cache flushes); the staging folder's names are
     // flushed last, by write_folder_atomically (staged_files::flushed).
-    const std::size_t tasks = n_plots + npys.size() + (has_reason ? 1 : 0) + 1;
+    const std::size_t tasks =
+        n_plots + npys.size() + (has_reason ? 1 : 0) + (has_sheet ? 1 : 0) + 1;
     write_folder_atomically(
         dir,
         [&](const std::filesystem::path& staging) {
@@ -135,11 +153,9 @@ inline void write_result_parts(const std::filesystem::path& dir, const result_pa
                         const std::span<const float> data(p.data->pixels);
                         std::string bytes;
                         try {
-                            const display_range r =
-                                p.range ? *p.range : auto_range(data, p.kind, images.clip_percent);
-                            bytes = encode_png(
-                                render_map(data, width, height, {p.map, r, p.label, images.scale})
-                                    .image);
+                            bytes = encode_png(render_map(data, width, height,
+                                                          {p.map, ranges[i], p.label, images.scale})
+                                                   .image);
                         } catch (const io_error& e) {
                             throw io_error((dir / (std::string(p.name) + ".png")).string() + ": " +
                                            e.what());
@@ -156,6 +172,35 @@ inline void write_result_parts(const std::filesystem::path& dir, const result_pa
                     i -= npys.size();
                     if (has_reason && i == 0) {
                         write_npy_file(staging / "reason.npy", hw, parts.reason, true);
+                        return;
+                    }
+                    if (has_reason) --i;
+                    if (has_sheet && i == 0) {
+                        sheet_parts sp{width,
+                                       height,
+                                       {},
+                                       parts.reason,
+                                       images.notes,
+                                       images.sheet_title.empty() ? "result" : images.sheet_title};
+                        for (std::size_t k = 0; k < n_plots; ++k)
+                            sp.maps.push_back(
+                                {plots[k].data->pixels, {plots[k].map, ranges[k], plots[k].label}});
+                        if (!parts.velocity_sigma_mps.empty())
+                            sp.maps.push_back(
+                                {parts.velocity_sigma_mps.pixels,
+                                 {colormap::viridis,
+                                  images.velocity_sigma_range
+                                      ? *images.velocity_sigma_range
+                                      : auto_range(parts.velocity_sigma_mps.pixels,
+                                                   range_kind::from_zero, images.clip_percent),
+                                  "velocity sigma [m/s]"}});
+                        std::string bytes;
+                        try {
+                            bytes = encode_png(render_sheet(sp).image);
+                        } catch (const io_error& e) {
+                            throw io_error((dir / sheet_file).string() + ": " + e.what());
+                        }
+                        write_file(staging / sheet_file, {bytes}, true);
                         return;
                     }
                     write_file(staging / result_file, {info_text}, true);

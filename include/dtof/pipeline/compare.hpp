@@ -2,6 +2,10 @@
 // A reconstruction against a ground truth (the simulator's, or a measured
 // reference): error statistics over the pixels valid in both, and the spread
 // of (estimate - truth) / sigma, which says whether the sigma maps are honest.
+// Two sets of pixels, never pooled: the steady ones (one surface through the
+// whole capture: what the estimators model) and the unsteady ones (an edge
+// crosses them between subframes; their error is that of the motion, not of
+// the estimator).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -15,10 +19,11 @@
 
 namespace dtof {
 
-/// The truth maps a reconstruction is compared with: velocity [m/s], depth
-/// [m] at reference_time_s; NaN where no surface is hit; an empty map is
-/// absent (amplitude is not compared). Kept as a name for velocity_depth_maps.
-using truth_maps = velocity_depth_maps;
+/// The truth a reconstruction is compared with: velocity [m/s], depth [m] at
+/// reference_time_s; NaN where no surface is hit; an empty map is absent
+/// (amplitude is not compared); the unsteady pixels. Kept as a name for
+/// scene_truth.
+using truth_maps = scene_truth;
 
 struct error_stats {
     std::size_t count = 0;
@@ -31,14 +36,22 @@ struct error_stats {
     double beyond_4_sigma = std::numeric_limits<double>::quiet_NaN(); ///< fraction with |z| > 4
 };
 
-struct truth_comparison {
+/// The errors over one set of pixels.
+struct pixel_set_errors {
     error_stats velocity, depth;
-    std::size_t truth_pixels = 0; ///< pixels where the truth has a surface
+    std::size_t truth_pixels = 0; ///< pixels of the set (the truth has a surface there)
     std::size_t valid_pixels = 0; ///< of those, valid in the result
     double valid_fraction() const {
         return truth_pixels ? static_cast<double>(valid_pixels) / static_cast<double>(truth_pixels)
                             : 0.0;
     }
+};
+
+/// The errors over the steady pixels (the members inherited: where the truth
+/// has one surface throughout the capture), and apart over the unsteady ones
+/// (`unsteady`; no pixels when the truth does not mark any).
+struct truth_comparison : pixel_set_errors {
+    pixel_set_errors unsteady;
 };
 
 /// Statistics of errors e (and their sigmas, same length or empty).
@@ -92,8 +105,10 @@ inline error_stats stats_of(std::vector<double> e, const std::vector<double>& si
 }
 
 /// `velocity` defaults to r.velocity_mps; pass r.raw_velocity_mps for the
-/// estimate before denoising (the sigma maps describe that one).
-inline truth_comparison compare(const reconstruction& r, const velocity_depth_maps& truth,
+/// estimate before denoising (the sigma maps describe that one, unless
+/// r.sigma_describes_denoised). A truth without unsteady pixels
+/// (velocity_depth_maps) counts every pixel as steady.
+inline truth_comparison compare(const reconstruction& r, const scene_truth& truth,
                                 const image_buffer<float>* velocity = nullptr) {
     if (truth.width() != r.width() || truth.height() != r.height())
         throw domain_error("the truth is " + std::to_string(truth.width()) + " x " +
@@ -104,31 +119,53 @@ inline truth_comparison compare(const reconstruction& r, const velocity_depth_ma
             throw domain_error("the truth maps differ in size: " + std::to_string(m->width) +
                                " x " + std::to_string(m->height) + " against " +
                                std::to_string(r.width()) + " x " + std::to_string(r.height()));
+    if (!truth.unsteady.empty() && !truth.unsteady.same_size(r.width(), r.height()))
+        throw domain_error("the truth's unsteady-pixel map is " +
+                           std::to_string(truth.unsteady.width) + " x " +
+                           std::to_string(truth.unsteady.height) + " against " +
+                           std::to_string(r.width()) + " x " + std::to_string(r.height()));
     const image_buffer<float>& v = velocity && !velocity->empty() ? *velocity : r.velocity_mps;
-    const bool sigma_valid = &v != &r.velocity_mps || !r.denoising.applied;
+    const bool sigma_valid =
+        &v != &r.velocity_mps || !r.denoising.applied || r.sigma_describes_denoised;
+    struct samples {
+        std::vector<double> ev, ed, sv, sd;
+    } set[2];
     truth_comparison c;
-    std::vector<double> ev, ed, sv, sd;
+    pixel_set_errors* out[2] = {&c, &c.unsteady};
     const float* tv = truth.velocity_mps.empty() ? nullptr : truth.velocity_mps.data();
     const float* td = truth.depth_m.empty() ? nullptr : truth.depth_m.data();
     for (std::size_t i = 0; i < r.pixels(); ++i) {
         const bool has_v = tv && std::isfinite(tv[i]);
         const bool has_d = td && std::isfinite(td[i]);
         if (!has_v && !has_d) continue;
-        ++c.truth_pixels;
+        const int k = truth.is_unsteady(i) ? 1 : 0;
+        ++out[k]->truth_pixels;
         if (r.reason.pixels[i] != pixel_reason::ok) continue;
-        ++c.valid_pixels;
+        ++out[k]->valid_pixels;
         if (has_v) {
-            ev.push_back(static_cast<double>(v.pixels[i]) - tv[i]);
-            sv.push_back(r.velocity_sigma_mps.empty() ? 0.0 : r.velocity_sigma_mps.pixels[i]);
+            set[k].ev.push_back(static_cast<double>(v.pixels[i]) - tv[i]);
+            set[k].sv.push_back(r.velocity_sigma_mps.empty() ? 0.0
+                                                             : r.velocity_sigma_mps.pixels[i]);
         }
         if (has_d) {
-            ed.push_back(static_cast<double>(r.depth_m.pixels[i]) - td[i]);
-            sd.push_back(r.depth_sigma_m.empty() ? 0.0 : r.depth_sigma_m.pixels[i]);
+            set[k].ed.push_back(static_cast<double>(r.depth_m.pixels[i]) - td[i]);
+            set[k].sd.push_back(r.depth_sigma_m.empty() ? 0.0 : r.depth_sigma_m.pixels[i]);
         }
     }
-    c.velocity = stats_of(std::move(ev), sigma_valid ? sv : std::vector<double>{});
-    c.depth = stats_of(std::move(ed), sd);
+    for (int k = 0; k < 2; ++k) {
+        out[k]->velocity =
+            stats_of(std::move(set[k].ev), sigma_valid ? set[k].sv : std::vector<double>{});
+        out[k]->depth = stats_of(std::move(set[k].ed), set[k].sd);
+    }
     return c;
+}
+
+/// The same against maps without unsteady pixels (every pixel steady).
+inline truth_comparison compare(const reconstruction& r, const velocity_depth_maps& truth,
+                                const image_buffer<float>* velocity = nullptr) {
+    scene_truth t;
+    static_cast<velocity_depth_maps&>(t) = truth;
+    return compare(r, t, velocity);
 }
 
 } // namespace dtof

@@ -50,6 +50,7 @@
 #include "../layout/registry.hpp"
 #include "../model/forward.hpp"
 #include "closed_form.hpp"
+#include "noise_limit.hpp"
 #include "noise.hpp"
 #include "options.hpp"
 #include "reconstruction.hpp"
@@ -675,6 +676,9 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
         out.sigma_describes_denoised = false;
         out.seconds.denoise = detail::seconds_since(stage);
     }
+    out.velocity_noise = assess_velocity_noise(out);
+    if (out.velocity_noise.noise_limited)
+        out.warnings.push_back(noise_limited_warning(out.velocity_noise));
     out.seconds.total = detail::seconds_since(started);
     if (options.progress) options.progress(1.0);
     return out;

@@ -35,6 +35,22 @@ struct denoise_report {
     double reference_amplitude = 0.0; ///< [electrons per second]
 };
 
+/// Whether the velocity map is limited by noise (pipeline/noise_limit.hpp):
+/// the median predicted sigma against the speeds present, both over the same
+/// valid pixels with a finite sigma.
+struct velocity_noise_report {
+    std::size_t pixels = 0;      ///< valid pixels with a finite velocity sigma
+    double median_sigma_mps = 0; ///< median predicted 1-sigma over them [m/s]
+    /// RMS of the true speeds, estimated as sqrt(max(0, mean(v^2 - sigma^2)))
+    /// over them (E[v_est^2] = v^2 + sigma^2 for an unbiased estimate) [m/s].
+    double speed_rms_mps = 0;
+    /// The smallest speed_rms_mps the noise resolves: one standard error of
+    /// the estimate, (2 / pixels)^(1/4) median_sigma_mps [m/s].
+    double resolution_mps = 0;
+    bool noise_limited = false; ///< median_sigma_mps > speed_rms_mps
+    bool of_denoised = false;   ///< the numbers describe the denoised map (else the raw one)
+};
+
 /// Wall-clock seconds per stage.
 struct stage_timings {
     double demultiplex = 0, noise = 0, align = 0, estimate = 0, denoise = 0, total = 0;
@@ -71,6 +87,8 @@ struct reconstruction : velocity_depth_maps {
     denoise_report denoising;
     /// The velocity before denoising (empty unless denoised); NaN where invalid.
     image_buffer<float> raw_velocity_mps;
+    /// Set by reconstruct; a warning is added when noise_limited.
+    velocity_noise_report velocity_noise;
 
     std::size_t valid() const { return counts[0]; }
 };

@@ -19,8 +19,10 @@
 // camera positive], and the amplitude a [electrons per second] such that the
 // capture's nominal model (unit fundamentals) predicts A - B; averages over
 // the pixel's rays weighted by their amplitude, NaN where the rays do not all
-// meet the same smooth surface (mixed pixels at edges) or meet none, at the
-// reference time and at every subframe's start.
+// meet the same smooth surface at the reference time (mixed pixels at edges)
+// or meet none. A pixel whose rays meet another surface, or none, at any
+// subframe's start is marked unsteady (scene_truth::unsteady): an edge crosses
+// it during the capture, so no estimate from those subframes has its value.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -51,9 +53,10 @@ struct render_options {
     std::function<void(double)> progress;
 };
 
-/// Ground truth maps, float32 [height][width] row-major (see the header
-/// comment). Kept as a name; the type is dtof::velocity_depth_maps.
-using ground_truth = velocity_depth_maps;
+/// Ground truth maps, float32 [height][width] row-major, and the unsteady
+/// pixels (see the header comment). Kept as a name; the type is
+/// dtof::scene_truth.
+using ground_truth = scene_truth;
 
 struct simulation {
     capture cap;
@@ -122,9 +125,9 @@ inline ray_light light_of_ray(const scene& sc, const device& dev, const vec3& n,
 } // namespace detail
 
 /// The ground truth of `sc` seen by `dev` at time t (see the header comment).
-/// With `steady_over`, a pixel is also NaN unless its rays meet the same
-/// surface at each of those times (the subframes' starts): a pixel that an
-/// edge crosses during the capture has no single true value.
+/// `unsteady` marks the pixels whose rays do not all meet the surface they
+/// meet at t at each of the times `steady_over` (the subframes' starts); it is
+/// empty when `steady_over` is.
 inline ground_truth render_truth(const scene& sc, const device& dev, const capture_meta& meta,
                                  double t, int supersampling = 1,
                                  const std::vector<double>& steady_over = {}) {
@@ -133,15 +136,17 @@ inline ground_truth render_truth(const scene& sc, const device& dev, const captu
     const double weight = 1.0 / (N * N);
     const double contrast = dev.light.modulation_depth * dev.sensor.demodulation_contrast;
     constexpr float nan = std::numeric_limits<float>::quiet_NaN();
-    velocity_depth_maps g;
+    ground_truth g;
     g.velocity_mps = image_buffer<float>(meta.width, meta.height, nan);
     g.depth_m = image_buffer<float>(meta.width, meta.height, nan);
     g.amplitude = image_buffer<float>(meta.width, meta.height, nan);
+    if (!steady_over.empty())
+        g.unsteady = image_buffer<std::uint8_t>(meta.width, meta.height, std::uint8_t{0});
     for (int y = 0; y < meta.height; ++y)
         for (int x = 0; x < meta.width; ++x) {
             double wsum = 0.0, range = 0.0, rate = 0.0;
             int surface = -2;
-            bool pure = true;
+            bool pure = true, steady = true;
             for (double dv : offs)
                 for (double du : offs) {
                     const vec3 n = dev.camera.ray(x + du, y + dv);
@@ -152,15 +157,16 @@ inline ground_truth render_truth(const scene& sc, const device& dev, const captu
                     range += r.photo_rate * r.range_m;
                     rate += r.photo_rate * r.range_rate;
                     for (double ts : steady_over) {
-                        if (!pure) break;
+                        if (!pure || !steady) break;
                         const auto h = sc.trace(n, ts);
-                        if (!h || h->surface_id() != surface) pure = false;
+                        if (!h || h->surface_id() != surface) steady = false;
                     }
                 }
             if (!pure || !(wsum > 0.0)) continue;
             g.depth_m(x, y) = static_cast<float>(range / wsum);
             g.velocity_mps(x, y) = static_cast<float>(-rate / wsum);
             g.amplitude(x, y) = static_cast<float>(wsum * contrast);
+            if (!steady) g.unsteady(x, y) = 1;
         }
     return g;
 }
