@@ -178,6 +178,28 @@ TEST_CASE("capture: the truth's unsteady pixels round trip, and a bad file is na
     REQUIRE(problems.size() == 1);
     CHECK(problems[0].find("truth_unsteady.npy: dtype '<f4', expected '|u1'") != std::string::npos);
 
+    // The object map and its names round trip; one without the other is named.
+    io::capture_truth named = truth;
+    named.objects = {"plate", "wall"};
+    named.object = dtof::image_buffer<std::uint8_t>(6, 4, std::uint8_t{2});
+    named.object.pixels[0] = 0;
+    named.object.pixels[1] = 1;
+    io::write_capture(tmp / "named", c, &named);
+    const auto n = io::read_capture_truth(tmp / "named");
+    REQUIRE(n);
+    CHECK(n->objects == named.objects);
+    CHECK(n->object.pixels == named.object.pixels);
+    CHECK(io::validate_capture(tmp / "named").empty());
+    fs::remove(tmp / "named" / "truth_objects.json");
+    CHECK(error_of([&] {
+              (void)io::read_capture_truth(tmp / "named");
+          }).find("truth_objects.json: missing") != std::string::npos);
+    CHECK(io::validate_capture(tmp / "named").size() == 1);
+    named.object.pixels[3] = 3; // only two names
+    CHECK(error_of([&] {
+              io::write_capture(tmp / "named3", c, &named);
+          }).find("object map holds 3 but names 2 objects") != std::string::npos);
+
     // The writer refuses a mask of another size.
     io::capture_truth wrong = truth;
     wrong.unsteady = dtof::image_buffer<std::uint8_t>(5, 4, std::uint8_t{0});

@@ -307,6 +307,34 @@ TEST_CASE("png strict: the sheet shows each map and every pixel's reason in its 
                           ? 0
                           : 1;
     CHECK(differ == 0);
+    // With the velocity before denoising: six panels, the raw one first in
+    // the velocity range, so both compare by colour.
+    dtof::image_buffer<float> raw = m.velocity_mps;
+    for (auto& x : raw.pixels)
+        x = 3.0f * x + 1.0f;
+    io::detail::write_result_parts(
+        tmp / "res_raw", {m, m.velocity_sigma_mps, m.depth_sigma_m, m.reason.pixels, w, h, &raw},
+        nlohmann::json::object(), images, true);
+    const decoded dr = decode_strict(io::read_file(tmp / "res_raw" / io::sheet_file));
+    io::sheet_parts with_raw = parts;
+    with_raw.maps.insert(with_raw.maps.begin(), {raw.pixels, {maps[0], ranges[0], "x"}});
+    const io::rendered_sheet sr = io::render_sheet(with_raw);
+    REQUIRE(sr.panels.size() == 6);
+    {
+        const auto& p = sr.panels[0];
+        int wrong = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                wrong +=
+                    dr.at(p.x + p.layout.image_x + x * p.layout.scale,
+                          p.y + p.layout.image_y + y * p.layout.scale) ==
+                            io::colour_of(maps[0], raw.pixels[static_cast<std::size_t>(y) * w + x],
+                                          ranges[0].lo, ranges[0].hi)
+                        ? 0
+                        : 1;
+        CHECK(wrong == 0);
+    }
+
     // A result written without the sheet has none.
     images.sheet = false;
     io::write_result(tmp / "res2", m, nlohmann::json::object(), images);

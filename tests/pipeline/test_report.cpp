@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "dtof/pipeline/pipeline.hpp"
@@ -60,6 +61,45 @@ TEST_CASE("compare: steady and unsteady pixels are counted and measured apart") 
     CHECK(c.unsteady.valid_pixels == 2);
     CHECK(c.unsteady.velocity.rmse == doctest::Approx(std::sqrt((100.0 + 36) / 2)));
     CHECK(c.unsteady.valid_fraction() == doctest::Approx(2.0 / 3));
+
+    // No object map: no per-object rows. With one: pixels 0, 1 and 4 are the
+    // "ball" (4 is unsteady, so not counted), the rest the "wall".
+    CHECK(c.objects.empty());
+    t.objects = {"ball", "wall"};
+    t.object = image_buffer<std::uint8_t>(4, 2, std::uint8_t{2});
+    t.object.pixels[0] = t.object.pixels[1] = t.object.pixels[4] = 1;
+    t.velocity_mps.pixels[0] = t.velocity_mps.pixels[1] = 3.0f;
+    const truth_comparison per = compare(r, t);
+    REQUIRE(per.objects.size() == 2);
+    CHECK(per.objects[0].name == "ball");
+    CHECK(per.objects[0].truth_pixels == 2);
+    CHECK(per.objects[0].valid_pixels == 2);
+    CHECK(per.objects[0].truth_median_velocity_mps == doctest::Approx(3.0));
+    CHECK(per.objects[0].estimate_median_velocity_mps == doctest::Approx(0.0)); // (1 + -1) / 2
+    CHECK(per.objects[0].velocity.rmse == doctest::Approx(std::sqrt((4.0 + 16) / 2)));
+    CHECK(per.objects[1].truth_pixels == 2); // pixels 2, 3 (5, 6 unsteady, 7 no surface)
+    CHECK(per.objects[1].velocity.rmse == doctest::Approx(std::sqrt((4.0 + 0) / 2)));
+    const std::string per_text = format_report(capture_meta{}, r, &per);
+    CHECK(per_text.find("per object, over its steady pixels") != std::string::npos);
+    {
+        // The ball's row, field by field: name, valid / pixels, true and
+        // estimated median velocity, median |e|, RMSE, median sigma.
+        const auto at = per_text.find("    ball ");
+        REQUIRE(at != std::string::npos);
+        std::istringstream row(per_text.substr(at, per_text.find('\n', at) - at));
+        std::string name, valid, slash, total;
+        double true_v = 0, est_v = 0, med = 0, rmse = 0, sigma = 0;
+        row >> name >> valid >> slash >> total >> true_v >> est_v >> med >> rmse >> sigma;
+        CHECK(name == "ball");
+        CHECK(valid + slash + total == "2/2");
+        CHECK(true_v == doctest::Approx(3.0));
+        CHECK(est_v == doctest::Approx(0.0));
+        CHECK(med == doctest::Approx(3.0));
+        CHECK(rmse == doctest::Approx(std::sqrt(10.0)).epsilon(1e-3));
+        CHECK(sigma == doctest::Approx(1.0));
+    }
+    t.objects.clear();
+    t.object = {};
 
     // The same maps without the mask: every pixel with a surface is steady.
     const truth_comparison all = compare(r, static_cast<const velocity_depth_maps&>(t));
@@ -120,4 +160,40 @@ TEST_CASE("noise check: the speeds present are recovered from a noisy map, and t
         CHECK(w.find("over the " + std::to_string(n.pixels) + " valid pixels") !=
               std::string::npos);
     }
+}
+
+TEST_CASE("report: std(z) far from 1 is explained where it happens") {
+    const int W = 10, H = 10;
+    scene_truth t;
+    t.velocity_mps = image_buffer<float>(W, H, 0.0f);
+    t.depth_m = image_buffer<float>(W, H, 1.0f);
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> unit(0.0, 1.0);
+    // Pinned: errors of 1e-8 with a predicted sigma of 1 (std(z) ~ 1e-8).
+    reconstruction pinned = blank(W, H);
+    for (auto& v : pinned.velocity_mps.pixels)
+        v = 1e-8f;
+    // Right: errors drawn with the predicted sigma (std(z) ~ 1).
+    reconstruction right = blank(W, H);
+    for (auto& v : right.velocity_mps.pixels)
+        v = static_cast<float>(unit(rng));
+    // Under-predicted: errors 10x the predicted sigma.
+    reconstruction under = blank(W, H);
+    for (auto& v : under.velocity_mps.pixels)
+        v = static_cast<float>(10 * unit(rng));
+    for (auto* r : {&pinned, &right, &under})
+        for (std::size_t i = 0; i < r->depth_m.pixels.size(); ++i)
+            r->depth_m.pixels[i] = static_cast<float>(1.0 + 0.01 * unit(rng));
+    auto text = [&](const reconstruction& r) {
+        const truth_comparison c = compare(r, t);
+        return format_report(capture_meta{}, r, &c);
+    };
+    const std::string a = text(pinned), b = text(right), c = text(under);
+    CHECK(a.find("note: the velocity errors are far below the predicted sigma") !=
+          std::string::npos);
+    CHECK(b.find("note:") == std::string::npos);
+    CHECK(c.find("note: the velocity errors exceed the predicted sigma") != std::string::npos);
+    // Depth errors drawn with sigma 0.01: no note about depth anywhere.
+    for (const auto* s : {&a, &b, &c})
+        CHECK(s->find("note: the depth") == std::string::npos);
 }

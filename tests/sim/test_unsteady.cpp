@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "dtof/layout/registry.hpp"
@@ -70,6 +71,7 @@ TEST_CASE("truth: the pixels an edge crosses during the capture are unsteady, an
         REQUIRE(starts.size() == 3);
         const ground_truth g = render_truth(sc, s.dev, s.meta, s.meta.reference_time_s, 1, starts);
         REQUIRE(g.unsteady.same_size(80, 4));
+        REQUIRE(g.objects == std::vector<std::string>{"plate", "wall"});
         const pinhole& k = s.dev.camera.intrinsics;
         int unsteady_columns = 0;
         for (int x = 0; x < 80; ++x) {
@@ -81,6 +83,8 @@ TEST_CASE("truth: the pixels an edge crosses during the capture are unsteady, an
             for (int y = 0; y < 4; ++y) {
                 CAPTURE(x);
                 CHECK((g.unsteady(x, y) != 0) == crossed);
+                // The object seen at the reference time: 1 the plate, 2 the wall.
+                CHECK(g.object(x, y) == (at_ref ? 1 : 2));
                 // The truth is the surface seen at the reference time, steady or not.
                 REQUIRE(std::isfinite(g.depth_m(x, y)));
                 const double z = at_ref ? plate_z : wall_z;

@@ -5,6 +5,8 @@
 // comparison's truth are all this one type.
 #include <cstddef>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "view.hpp"
 
@@ -43,6 +45,10 @@ struct velocity_depth_maps {
 /// known: every pixel counts as steady.
 struct scene_truth : velocity_depth_maps {
     image_buffer<std::uint8_t> unsteady;
+    /// Which object each pixel sees at the reference time: k for objects[k -
+    /// 1], 0 for none (or a mixed pixel); empty with `objects` when unknown.
+    image_buffer<std::uint8_t> object;
+    std::vector<std::string> objects; ///< the objects' names
 
     bool is_unsteady(std::size_t i) const { return !unsteady.empty() && unsteady.pixels[i] != 0; }
 };

@@ -216,7 +216,8 @@ class tabulated_fitter {
         is_min.assign(padded_ + 8, 0);
         is_min[0] = C == 1 || Rc[0] <= Rc[1];
         for (std::size_t c = 1; c + 1 < C; ++c)
-            is_min[c] = static_cast<unsigned char>((Rc[c] < Rc[c - 1]) & (Rc[c] <= Rc[c + 1]));
+            is_min[c] = static_cast<unsigned char>(static_cast<int>(Rc[c] < Rc[c - 1]) &
+                                                   static_cast<int>(Rc[c] <= Rc[c + 1]));
         if (C > 1) is_min[C - 1] = Rc[C - 1] < Rc[C - 2];
         for (std::size_t c = 0; c < C && keep > 0; ++c) {
             if (c % 8 == 0) {

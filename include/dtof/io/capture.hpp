@@ -48,6 +48,11 @@ inline constexpr const char* truth_amplitude_file = "truth_amplitude.npy";
 /// uint8 [height, width]: 1 where the pixel sees different surfaces during the
 /// capture (scene_truth::unsteady), 0 elsewhere.
 inline constexpr const char* truth_unsteady_file = "truth_unsteady.npy";
+/// uint8 [height, width]: the object each pixel sees at the reference time,
+/// k for the k-th name of truth_objects.json, 0 for none (scene_truth::object).
+inline constexpr const char* truth_object_file = "truth_object.npy";
+/// {"format": "dtof-truth-objects", "version": 1, "objects": [names]}.
+inline constexpr const char* truth_objects_file = "truth_objects.json";
 
 namespace detail {
 
@@ -258,7 +263,9 @@ inline std::vector<std::string> validate_capture(const std::filesystem::path& di
                 p.report(e.what());
             }
         }
-        if (const auto file = dir / truth_unsteady_file; std::filesystem::exists(file)) {
+        for (const char* name : {truth_unsteady_file, truth_object_file}) {
+            const auto file = dir / name;
+            if (!std::filesystem::exists(file)) continue;
             try {
                 const auto h = read_npy_header(file);
                 if (h.dtype != npy_dtype::u1)
@@ -271,6 +278,10 @@ inline std::vector<std::string> validate_capture(const std::filesystem::path& di
                 p.report(e.what());
             }
         }
+        if (std::filesystem::exists(dir / truth_object_file) !=
+            std::filesystem::exists(dir / truth_objects_file))
+            p.report((dir / truth_object_file).string() + " and " + truth_objects_file +
+                     " go together: one of them is missing");
     }
     return p.list();
 }
@@ -284,7 +295,8 @@ inline void check_capture(const std::filesystem::path& dir) {
 /// The ground truth next to a capture, if the folder has any truth map file
 /// (the maps without a file stay empty). Each map file must be float32
 /// [height, width]; truth_unsteady.npy, if present, uint8 [height, width] of
-/// 0 and 1.
+/// 0 and 1; truth_object.npy, if present, uint8 [height, width] of 0 to the
+/// number of names in truth_objects.json, which must be beside it.
 inline std::optional<capture_truth> read_capture_truth(const std::filesystem::path& dir) {
     const capture_meta m = read_capture_meta(dir);
     capture_truth t;
@@ -309,6 +321,38 @@ inline std::optional<capture_truth> read_capture_truth(const std::filesystem::pa
                 throw io_error(file.string() + ": value " + std::to_string(t.unsteady.pixels[i]) +
                                " at pixel " + std::to_string(i) +
                                ", expected 0 (steady) or 1 (unsteady)");
+    }
+    const auto object_file = dir / truth_object_file, names_file = dir / truth_objects_file;
+    const bool has_map = std::filesystem::exists(object_file),
+               has_names = std::filesystem::exists(names_file);
+    if (has_map != has_names)
+        throw io_error((has_map ? names_file : object_file).string() + ": missing; " +
+                       truth_object_file + " and " + truth_objects_file + " go together");
+    if (has_map) {
+        nlohmann::json doc;
+        try {
+            doc = nlohmann::json::parse(read_file(names_file));
+        } catch (const nlohmann::json::exception& e) {
+            throw io_error(names_file.string() + ": not JSON: " + e.what());
+        }
+        if (!doc.is_object() || !doc.contains("format") || doc["format"] != "dtof-truth-objects" ||
+            !doc.contains("objects") || !doc["objects"].is_array())
+            throw io_error(names_file.string() +
+                           ": expected {\"format\": \"dtof-truth-objects\", \"version\": 1, "
+                           "\"objects\": [names]}");
+        for (const auto& n : doc["objects"]) {
+            if (!n.is_string())
+                throw io_error(names_file.string() + ": \"objects\" must hold names (strings)");
+            t.objects.push_back(n.get<std::string>());
+        }
+        t.object = image_buffer<std::uint8_t>(m.width, m.height,
+                                              read_npy<std::uint8_t>(object_file, hw).data);
+        for (std::size_t i = 0; i < t.object.pixels.size(); ++i)
+            if (t.object.pixels[i] > t.objects.size())
+                throw io_error(object_file.string() + ": value " +
+                               std::to_string(t.object.pixels[i]) + " at pixel " +
+                               std::to_string(i) + ", but " + truth_objects_file + " names " +
+                               std::to_string(t.objects.size()) + " objects");
     }
     return t;
 }
@@ -374,6 +418,13 @@ inline void write_truth_files(const std::filesystem::path& staging, const captur
     if (!t.unsteady.empty())
         write_npy_file(staging / truth_unsteady_file, hw,
                        std::span<const std::uint8_t>(t.unsteady.pixels));
+    if (!t.object.empty()) {
+        write_npy_file(staging / truth_object_file, hw,
+                       std::span<const std::uint8_t>(t.object.pixels));
+        const nlohmann::json doc = {
+            {"format", "dtof-truth-objects"}, {"version", 1}, {"objects", t.objects}};
+        write_file(staging / truth_objects_file, {doc.dump(2) + "\n"});
+    }
 }
 
 inline void check_truth(const std::string& where, const capture_truth& t, const capture_meta& m) {
@@ -386,6 +437,11 @@ inline void check_truth(const std::string& where, const capture_truth& t, const 
     check_map(where, "truth depth", t.depth_m, m.width, m.height, false);
     check_map(where, "truth amplitude", t.amplitude, m.width, m.height, false);
     check_map(where, "truth unsteady", t.unsteady, m.width, m.height, false);
+    check_map(where, "truth object", t.object, m.width, m.height, false);
+    for (std::uint8_t k : t.object.pixels)
+        if (k > t.objects.size())
+            throw io_error(where + ": the truth's object map holds " + std::to_string(k) +
+                           " but names " + std::to_string(t.objects.size()) + " objects");
     if (!t.unsteady.empty() && t.empty())
         throw io_error(where + ": an unsteady-pixel map without truth maps");
 }

@@ -62,6 +62,15 @@ inline nlohmann::json describe(const truth_comparison& c) {
     j["unsteady"] = describe(c.unsteady, "unsteady pixels (an edge crosses them during the "
                                          "capture; truth at the reference time) where the "
                                          "result is valid");
+    nlohmann::json objects = nlohmann::json::array();
+    for (const auto& o : c.objects) {
+        nlohmann::json e = describe(o, "steady pixels of this object where the result is valid");
+        e["name"] = o.name;
+        e["truth_median_velocity_mps"] = o.truth_median_velocity_mps;
+        e["estimate_median_velocity_mps"] = o.estimate_median_velocity_mps;
+        objects.push_back(std::move(e));
+    }
+    j["objects"] = std::move(objects);
     return j;
 }
 
@@ -250,9 +259,10 @@ inline void write_reconstruction(const std::filesystem::path& dir, const reconst
     static_assert(std::is_same_v<std::underlying_type_t<pixel_reason>, std::uint8_t>);
     const std::span<const std::uint8_t> reason(
         reinterpret_cast<const std::uint8_t*>(r.reason.pixels.data()), r.reason.pixels.size());
-    detail::write_result_parts(
-        dir, {r, r.velocity_sigma_mps, r.depth_sigma_m, reason, r.reason.width, r.reason.height},
-        info, images, overwrite);
+    detail::write_result_parts(dir,
+                               {r, r.velocity_sigma_mps, r.depth_sigma_m, reason, r.reason.width,
+                                r.reason.height, &r.raw_velocity_mps},
+                               info, images, overwrite);
 }
 
 } // namespace dtof::io

@@ -68,6 +68,9 @@ struct result_parts {
     const image_buffer<float>& depth_sigma_m;
     std::span<const std::uint8_t> reason; ///< the codes; empty for none
     int reason_width = 0, reason_height = 0;
+    /// The velocity before denoising, when `maps` holds the denoised one: the
+    /// sheet shows both side by side in one range; nullptr or empty: none.
+    const image_buffer<float>* raw_velocity = nullptr;
 };
 
 inline void write_result_parts(const std::filesystem::path& dir, const result_parts& parts,
@@ -102,9 +105,11 @@ inline void write_result_parts(const std::filesystem::path& dir, const result_pa
         std::optional<display_range> range;
         std::string label;
     };
+    const bool has_raw = parts.raw_velocity && !parts.raw_velocity->empty();
+    if (has_raw) check_map(where, "raw velocity", *parts.raw_velocity, width, height, true);
     const plot plots[] = {
         {"velocity", &maps.velocity_mps, colormap::diverging_blue_red, range_kind::symmetric,
-         images.velocity_range, "velocity [m/s]"},
+         images.velocity_range, has_raw ? "velocity, denoised [m/s]" : "velocity [m/s]"},
         {"depth", &maps.depth_m, colormap::viridis, range_kind::percentile, images.depth_range,
          "depth [m]"},
         {"amplitude", &maps.amplitude, colormap::viridis, range_kind::from_zero,
@@ -182,6 +187,9 @@ inline void write_result_parts(const std::filesystem::path& dir, const result_pa
                                        parts.reason,
                                        images.notes,
                                        images.sheet_title.empty() ? "result" : images.sheet_title};
+                        if (has_raw)
+                            sp.maps.push_back({parts.raw_velocity->pixels,
+                                               {plots[0].map, ranges[0], "velocity, raw [m/s]"}});
                         for (std::size_t k = 0; k < n_plots; ++k)
                             sp.maps.push_back(
                                 {plots[k].data->pixels, {plots[k].map, ranges[k], plots[k].label}});

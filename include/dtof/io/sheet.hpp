@@ -1,6 +1,7 @@
 #pragma once
-// The overview sheet of a result folder (sheet.png): velocity, depth,
-// amplitude and velocity sigma as colour maps, each with its colour bar, and
+// The overview sheet of a result folder (sheet.png): velocity (raw and
+// denoised side by side when denoised, in one range, as the paper's Fig. 9),
+// depth, amplitude and velocity sigma as colour maps, each with its colour bar, and
 // the reason map with a legend giving each reason's colour and pixel count,
 // on one page with a few lines of notes. The maps use the ranges of the
 // single-map PNGs, so the sheet and velocity.png agree.

@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../core/error.hpp"
@@ -47,11 +48,22 @@ struct pixel_set_errors {
     }
 };
 
+/// The errors over the steady pixels of one object of the scene, and the
+/// median velocity there, true and estimated (over the valid ones).
+struct object_errors : pixel_set_errors {
+    std::string name;
+    double truth_median_velocity_mps = std::numeric_limits<double>::quiet_NaN();
+    double estimate_median_velocity_mps = std::numeric_limits<double>::quiet_NaN();
+};
+
 /// The errors over the steady pixels (the members inherited: where the truth
-/// has one surface throughout the capture), and apart over the unsteady ones
-/// (`unsteady`; no pixels when the truth does not mark any).
+/// has one surface throughout the capture), apart over the unsteady ones
+/// (`unsteady`; no pixels when the truth does not mark any), and over the
+/// steady pixels of each object the truth names (`objects`, in its order,
+/// those with at least one pixel).
 struct truth_comparison : pixel_set_errors {
     pixel_set_errors unsteady;
+    std::vector<object_errors> objects;
 };
 
 /// Statistics of errors e (and their sigmas, same length or empty).
@@ -79,7 +91,7 @@ inline error_stats stats_of(std::vector<double> e, const std::vector<double>& si
             ++nz;
             if (std::fabs(z) > 4) ++far;
         }
-        if (nz > 1) {
+        if (nz > 0) {
             std::sort(sg.begin(), sg.end());
             s.median_sigma = median_of_sorted(sg);
             s.z_std = std::sqrt(zz / static_cast<double>(nz));
@@ -156,6 +168,41 @@ inline truth_comparison compare(const reconstruction& r, const scene_truth& trut
         out[k]->velocity =
             stats_of(std::move(set[k].ev), sigma_valid ? set[k].sv : std::vector<double>{});
         out[k]->depth = stats_of(std::move(set[k].ed), set[k].sd);
+    }
+    if (!truth.object.empty() && !truth.object.same_size(r.width(), r.height()))
+        throw domain_error("the truth's object map is " + std::to_string(truth.object.width) +
+                           " x " + std::to_string(truth.object.height) + " against " +
+                           std::to_string(r.width()) + " x " + std::to_string(r.height()));
+    for (std::size_t k = 1; !truth.object.empty() && k <= truth.objects.size(); ++k) {
+        samples o;
+        std::vector<double> tv_set, ev_set;
+        object_errors e;
+        e.name = truth.objects[k - 1];
+        for (std::size_t i = 0; i < r.pixels(); ++i) {
+            if (truth.object.pixels[i] != k || truth.is_unsteady(i)) continue;
+            const bool has_v = tv && std::isfinite(tv[i]);
+            const bool has_d = td && std::isfinite(td[i]);
+            if (!has_v && !has_d) continue;
+            ++e.truth_pixels;
+            if (r.reason.pixels[i] != pixel_reason::ok) continue;
+            ++e.valid_pixels;
+            if (has_v) {
+                o.ev.push_back(static_cast<double>(v.pixels[i]) - tv[i]);
+                o.sv.push_back(r.velocity_sigma_mps.empty() ? 0.0 : r.velocity_sigma_mps.pixels[i]);
+                tv_set.push_back(tv[i]);
+                ev_set.push_back(v.pixels[i]);
+            }
+            if (has_d) {
+                o.ed.push_back(static_cast<double>(r.depth_m.pixels[i]) - td[i]);
+                o.sd.push_back(r.depth_sigma_m.empty() ? 0.0 : r.depth_sigma_m.pixels[i]);
+            }
+        }
+        if (e.truth_pixels == 0) continue;
+        e.velocity = stats_of(std::move(o.ev), sigma_valid ? o.sv : std::vector<double>{});
+        e.depth = stats_of(std::move(o.ed), o.sd);
+        e.truth_median_velocity_mps = stats_of(std::move(tv_set)).median;
+        e.estimate_median_velocity_mps = stats_of(std::move(ev_set)).median;
+        c.objects.push_back(std::move(e));
     }
     return c;
 }

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <string>
+#include <utility>
 
 #include "../core/capture.hpp"
 #include "compare.hpp"
@@ -20,7 +21,7 @@ namespace detail {
 inline std::string report_number(double v, int width) {
     char buf[64];
     if (std::isfinite(v))
-        std::snprintf(buf, sizeof buf, "%*.4g", width, v);
+        std::snprintf(buf, sizeof buf, "%*.4g", width, v + 0.0); // + 0.0: no "-0"
     else
         std::snprintf(buf, sizeof buf, "%*s", width, "-");
     return buf;
@@ -48,6 +49,22 @@ inline std::string report_set(const char* label, const pixel_set_errors& e,
     if (before) out += report_row("velocity, raw", before->velocity);
     out += report_row(before ? "velocity, denoised" : "velocity [m/s]", e.velocity);
     out += report_row("depth [m]", e.depth);
+    // What std(z) far from 1 means, said where it happens.
+    const error_stats* raw_v = before ? &before->velocity : &e.velocity;
+    for (const auto& [name, st] : {std::pair{"velocity", raw_v}, std::pair{"depth", &e.depth}}) {
+        if (!(st->count >= 30) || !std::isfinite(st->z_std)) continue;
+        if (st->z_std < 0.3)
+            out += std::string("    note: the ") + name +
+                   " errors are far below the predicted sigma (std(z) " +
+                   report_number(st->z_std, 0) +
+                   "): the estimates are pinned to a value, not precise (readings quantised "
+                   "to 0, or selected by the validity tests)\n";
+        else if (st->z_std > 3.0)
+            out += std::string("    note: the ") + name +
+                   " errors exceed the predicted sigma (std(z) " + report_number(st->z_std, 0) +
+                   "): something the model leaves out dominates (motion during the capture, "
+                   "mixed pixels, calibration)\n";
+    }
     return out;
 }
 
@@ -135,6 +152,23 @@ inline std::string format_report(const capture_meta& meta, const reconstruction&
     out += detail::report_set("unsteady pixels (an edge crosses them during the capture; the truth "
                               "is at the reference time)",
                               truth->unsteady, before ? &before->unsteady : nullptr);
+    if (!truth->objects.empty()) {
+        out += "  per object, over its steady pixels (velocity medians over the valid ones):\n";
+        std::snprintf(buf, sizeof buf, "    %-14s%16s%14s%14s%12s%12s%13s\n", "", "valid / pixels",
+                      "true v [m/s]", "estimated v", "median |e|", "RMSE", "median sigma");
+        out += buf;
+        for (const auto& o : truth->objects) {
+            char head[96];
+            std::snprintf(
+                head, sizeof head, "    %-14s%16s", o.name.c_str(),
+                (std::to_string(o.valid_pixels) + " / " + std::to_string(o.truth_pixels)).c_str());
+            out += head + detail::report_number(o.truth_median_velocity_mps, 14) +
+                   detail::report_number(o.estimate_median_velocity_mps, 14) +
+                   detail::report_number(o.velocity.median_abs, 12) +
+                   detail::report_number(o.velocity.rmse, 12) +
+                   detail::report_number(o.velocity.median_sigma, 13) + "\n";
+        }
+    }
     if (before && !r.sigma_describes_denoised)
         out += "  (the sigma maps describe the raw velocity: the denoised row has no sigma)\n";
     return out;

@@ -23,6 +23,7 @@
 // or meet none. A pixel whose rays meet another surface, or none, at any
 // subframe's start is marked unsteady (scene_truth::unsteady): an edge crosses
 // it during the capture, so no estimate from those subframes has its value.
+// scene_truth::object says which object each pixel sees at the reference time.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -142,6 +143,12 @@ inline ground_truth render_truth(const scene& sc, const device& dev, const captu
     g.amplitude = image_buffer<float>(meta.width, meta.height, nan);
     if (!steady_over.empty())
         g.unsteady = image_buffer<std::uint8_t>(meta.width, meta.height, std::uint8_t{0});
+    if (sc.objects.size() > 255)
+        throw domain_error("render_truth: " + std::to_string(sc.objects.size()) +
+                           " objects; the truth's object map holds at most 255");
+    g.object = image_buffer<std::uint8_t>(meta.width, meta.height, std::uint8_t{0});
+    for (const auto& o : sc.objects)
+        g.objects.push_back(o.name);
     for (int y = 0; y < meta.height; ++y)
         for (int x = 0; x < meta.width; ++x) {
             double wsum = 0.0, range = 0.0, rate = 0.0;
@@ -167,6 +174,7 @@ inline ground_truth render_truth(const scene& sc, const device& dev, const captu
             g.velocity_mps(x, y) = static_cast<float>(-rate / wsum);
             g.amplitude(x, y) = static_cast<float>(wsum * contrast);
             if (!steady) g.unsteady(x, y) = 1;
+            g.object(x, y) = static_cast<std::uint8_t>(surface / 256 + 1);
         }
     return g;
 }
