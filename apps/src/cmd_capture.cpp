@@ -27,6 +27,7 @@
 #include <dtof/drivers/usb_transport.hpp>
 #include <dtof/drivers/usbtmc_device.hpp>
 #include <dtof/io/capture.hpp>
+#include <dtof/io/sequence.hpp>
 #include <dtof/sim/presets.hpp>
 #include <dtof/sim/scenes.hpp>
 #include <dtof/sim/write.hpp>
@@ -143,6 +144,8 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
             throw usage_error(std::string("--plan: ") + e.what());
         }
         if (opt.out.empty()) throw usage_error("--out: give the capture folder to write");
+        if (opt.frames > 0 && !opt.sweep.empty())
+            throw usage_error("--frames and --sweep: give one of them (a sequence or a sweep)");
         const std::string layout = opt.layout;
         std::vector<subframe> subframes;
         if (opt.subframes) {
@@ -333,6 +336,45 @@ int run_capture(const capture_args& opt, std::ostream& out, std::ostream& err) {
                 };
             dtof::io::write_capture(dir, a.cap, nullptr, overwrite, extra, truth);
         };
+        if (opt.frames > 0) {
+            // Every frame is acquired before any is written, so that writing
+            // does not delay the next frame; each frame's start is the host
+            // clock when its capture began.
+            std::vector<acquired_capture> frames;
+            io::sequence_info seq;
+            seq.clock = "host clock: each frame starts when the host began its capture, from the "
+                        "first frame's start; each frame's meta.json times are its own";
+            std::chrono::steady_clock::time_point origin{};
+            for (std::size_t n = 0; n < opt.frames; ++n) {
+                const auto began = std::chrono::steady_clock::now();
+                if (n == 0) origin = began;
+                frames.push_back(acquire(plan, subframes, layout, cfg, rig));
+                seq.frames.push_back({io::frame_folder_name(n, opt.frames),
+                                      std::chrono::duration<double>(began - origin).count()});
+            }
+            const double span =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - origin).count();
+            // The mean rate over the frames; one frame: the rate its capture allows.
+            seq.frames_per_second =
+                opt.frames > 1 ? static_cast<double>(opt.frames - 1) / seq.frames.back().start_s
+                               : 1.0 / span;
+            io::write_sequence(
+                opt.out, seq,
+                [&](std::size_t n, const std::filesystem::path& dir) {
+                    nlohmann::json extra = nlohmann::json::object();
+                    extra["sequence_frame"] = {{"index", n}, {"start_s", seq.frames[n].start_s}};
+                    write_one(dir, frames[n], false, extra);
+                },
+                opt.overwrite);
+            out << "wrote " << opt.out.string() << ": sequence of " << opt.frames << " frames ("
+                << seq.frames.front().folder << " to " << seq.frames.back().folder << ") at "
+                << format_scpi_number(seq.frames_per_second, 6) << " fps (host clock), "
+                << subframes.size()
+                << " subframes each, f_g = " << format_scpi_number(plan.illumination_hz())
+                << " Hz, T = " << format_scpi_number(plan.exposure_s(), 9) << " s, layout "
+                << layout << "\n";
+            return 0;
+        }
         if (opt.sweep.empty()) {
             const auto acquired = acquire(plan, subframes, layout, cfg, rig);
             write_one(opt.out, acquired, opt.overwrite, nlohmann::json::object());

@@ -1,10 +1,15 @@
 // dtof reconstruct: a capture folder to a result folder, through the
-// library's pipeline (dtof/pipeline): parse, read, call, write, print.
+// library's pipeline (dtof/pipeline): parse, read, call, write, print. A
+// sequence folder (sequence.json) becomes one result folder per frame and an
+// animation of the velocity (dtof/io/sequence_result.hpp).
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -12,6 +17,8 @@
 #include "dtof/io/calibration.hpp"
 #include "dtof/io/capture.hpp"
 #include "dtof/io/reconstruction.hpp"
+#include "dtof/io/sequence.hpp"
+#include "dtof/io/sequence_result.hpp"
 #include "dtof/pipeline/pipeline.hpp"
 #include "progress.hpp"
 
@@ -100,6 +107,85 @@ void print_report(std::ostream& out, const capture& cap, const reconstruction& r
            "sigma is right)\n";
 }
 
+/// "LO,HI" [m/s] with LO < HI, finite.
+io::display_range parse_velocity_range(const std::string& text) {
+    const auto comma = text.find(',');
+    char* e1 = nullptr;
+    char* e2 = nullptr;
+    const std::string lo_text = text.substr(0, comma);
+    const std::string hi_text = comma == std::string::npos ? "" : text.substr(comma + 1);
+    const double lo = std::strtod(lo_text.c_str(), &e1), hi = std::strtod(hi_text.c_str(), &e2);
+    if (comma == std::string::npos || lo_text.empty() || hi_text.empty() || *e1 || *e2 ||
+        !std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi))
+        throw usage_error("--velocity-range " + text +
+                          ": expected LO,HI in m/s with LO < HI, e.g. -2,2");
+    return {lo, hi};
+}
+
+int reconstruct_sequence_folder(const reconstruct_args& a, reconstruct_options options,
+                                const std::optional<io::calibration_use>& cal_use,
+                                std::ostream& out, std::ostream& err) {
+    io::sequence_result_options written;
+    if (!a.velocity_range.empty()) written.velocity_range = parse_velocity_range(a.velocity_range);
+    io::check_writable_folder(a.out, {true, io::sequence_result_file, "sequence result"});
+    const io::sequence_info seq = io::read_sequence_info(a.capture);
+    std::vector<double> starts;
+    for (const auto& f : seq.frames)
+        starts.push_back(f.start_s);
+    std::optional<progress_meter> meter;
+    if (!a.quiet) {
+        meter.emplace(err, "reconstruct: estimating " + std::to_string(seq.size()) + " frames");
+        options.progress = [&](double f) { (*meter)(f); };
+    }
+    const sequence_reconstruction r = reconstruct_sequence(
+        seq.size(), [&](std::size_t i) { return io::read_sequence_frame(a.capture, seq, i); },
+        starts, seq.frames_per_second, options);
+    if (meter) meter->finish();
+
+    std::vector<std::optional<truth_comparison>> comparisons(r.size());
+    for (std::size_t i = 0; i < r.size(); ++i)
+        if (const auto truth =
+                io::read_capture_truth(std::filesystem::path(a.capture) / seq.frames[i].folder))
+            comparisons[i] = compare(r.frames[i], io::truth_of(*truth));
+    const io::display_range range = io::write_sequence_reconstruction(
+        a.out, r,
+        [&](std::size_t i) {
+            nlohmann::json info = io::describe(r.frames[i], options, comparisons[i], cal_use);
+            info["capture"] = (std::filesystem::path(a.capture) / seq.frames[i].folder).string();
+            info["sequence_frame"] = {{"index", i}, {"start_s", r.start_s[i]}};
+            return info;
+        },
+        written);
+    if (a.quiet) return 0;
+    const auto& first = r.frames.front();
+    out << "sequence: " << r.size() << " frames at " << r.frames_per_second << " fps, "
+        << first.width() << " x " << first.height() << '\n';
+    char buf[256];
+    for (std::size_t i = 0; i < r.size(); ++i) {
+        std::snprintf(buf, sizeof buf, "  %s  t = %-9.6g s  %-10s  valid %zu of %zu",
+                      io::frame_folder_name(i, r.size()).c_str(), r.start_s[i],
+                      to_string(r.frames[i].used).c_str(), r.frames[i].valid(),
+                      r.frames[i].pixels());
+        out << buf;
+        if (comparisons[i]) {
+            std::snprintf(buf, sizeof buf,
+                          "  velocity median |e| %.4g m/s, depth median |e| %.4g m",
+                          comparisons[i]->velocity.median_abs, comparisons[i]->depth.median_abs);
+            out << buf;
+        }
+        out << '\n';
+    }
+    double total = 0;
+    for (const auto& f : r.frames)
+        total += f.seconds.total;
+    std::snprintf(buf, sizeof buf,
+                  "wrote %s: %zu result folders and %s (animated PNG, velocity %.4g to %.4g m/s) "
+                  "(reconstruction %.2f s)\n",
+                  a.out.c_str(), r.size(), io::velocity_animation_file, range.lo, range.hi, total);
+    out << buf;
+    return 0;
+}
+
 } // namespace
 
 int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& err) {
@@ -121,9 +207,12 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
     options.align = a.align;
     options.denoise = a.denoise;
     options.reference_fit = a.reference_fit;
+    const bool sequence = io::is_sequence(a.capture);
+    if (!a.velocity_range.empty() && !sequence)
+        throw usage_error("--velocity-range: for a sequence folder (one with sequence.json)");
     // Refuse an output the result writer would refuse, before the work (the
     // writer checks again, and writes the folder whole or not at all).
-    io::check_writable_folder(a.out, {true, io::result_file, "result"});
+    if (!sequence) io::check_writable_folder(a.out, {true, io::result_file, "result"});
 
     // The calibration first: a missing or broken one fails before the work.
     std::optional<calibration> cal;
@@ -132,6 +221,8 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
         cal = io::read_calibration(a.calibration);
         cal_use = io::calibration_use{a.calibration, cal->method, cal->created_utc};
     }
+    if (cal) options.calibration = &*cal;
+    if (sequence) return reconstruct_sequence_folder(a, options, cal_use, out, err);
     const capture cap = io::read_capture(a.capture);
     const auto truth = io::read_capture_truth(a.capture);
     if (cal) options.calibration = &*cal;

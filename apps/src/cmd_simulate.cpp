@@ -1,6 +1,7 @@
 // dtof simulate: render a named scene with a camera preset into a capture
 // folder, with its ground truth; with --sweep, one capture folder per step
-// of a calibration sweep (rig_options.hpp).
+// of a calibration sweep (rig_options.hpp); with --frames, a sequence folder
+// (dtof/sim/sequence.hpp).
 #include <cmath>
 #include <filesystem>
 #include <ostream>
@@ -11,6 +12,7 @@
 
 #include "commands.hpp"
 #include "dtof/layout/registry.hpp"
+#include "dtof/sim/sequence.hpp"
 #include "dtof/sim/sim.hpp"
 #include "dtof/sim/write.hpp"
 #include "progress.hpp"
@@ -26,6 +28,11 @@ int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err) {
     if (a.supersampling < 1 || a.supersampling > 16)
         throw usage_error("--supersampling must be 1 to 16 rays per pixel side, got " +
                           std::to_string(a.supersampling));
+    if (a.frames > 0 && !a.sweep.empty())
+        throw usage_error("--frames and --sweep: give one of them (a sequence or a sweep)");
+    if (!(a.frames_per_second > 0) || !std::isfinite(a.frames_per_second))
+        throw usage_error("--fps must be a positive number of frames per second, got " +
+                          std::to_string(a.frames_per_second));
     if (a.spacing_s && !(*a.spacing_s > 0))
         throw usage_error("--spacing must be a positive number of seconds, got " +
                           std::to_string(*a.spacing_s));
@@ -131,7 +138,26 @@ int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err) {
         if (!a.sweep.empty()) keys["sweep_step"] = sweep_step_json(i, steps[i]);
         sim::write_simulation(dir, result, dev, overwrite, keys);
     };
-    if (a.sweep.empty())
+    const sim::sequence_request sequence{a.frames, a.frames_per_second};
+    if (a.frames > 0) {
+        std::size_t frame = 0;
+        progress_meter meter(err, "simulate: rendering " + std::to_string(a.frames) + " frames");
+        options.seed = a.seed;
+        options.progress = [&](double f) {
+            meter((static_cast<double>(frame) + f) / static_cast<double>(a.frames));
+        };
+        sim::write_simulated_sequence(
+            a.out, scene, dev, meta, layout, options, sequence, a.overwrite,
+            [&](std::size_t n) {
+                nlohmann::json keys = extra;
+                keys["simulation"]["seed"] = sim::frame_seed(a.seed, n);
+                keys["sequence_frame"] = {
+                    {"index", n}, {"start_s", static_cast<double>(n) / a.frames_per_second}};
+                return keys;
+            },
+            [&](std::size_t n) { frame = n; });
+        meter.finish();
+    } else if (a.sweep.empty())
         render_step(0, a.out, a.overwrite);
     else
         write_sweep_folder(
@@ -148,6 +174,11 @@ int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err) {
         out << "; sweep of " << steps.size() << " steps in step_"
             << std::string(step_folder_name(0, steps.size()).size() - 5, 'N') << " (seeds "
             << a.seed << " to " << a.seed + steps.size() - 1 << ")";
+    if (a.frames > 0)
+        out << "; sequence of " << a.frames << " frames at " << a.frames_per_second << " fps ("
+            << io::frame_folder_name(0, a.frames) << " to "
+            << io::frame_folder_name(a.frames - 1, a.frames) << ", frame n rendered n / "
+            << a.frames_per_second << " s later)";
     if (a.rig.rig != "ideal") out << ", rig " << a.rig.rig;
     out << "\n";
     return 0;

@@ -2,6 +2,7 @@
 // The subcommands of the dtof tool. Each returns the process exit status:
 // 0 success, 1 bad data (a capture that cannot be read or used, an output
 // that cannot be written), 2 bad usage (thrown as usage_error).
+#include <cstddef>
 #include <cstdint>
 #include <iosfwd>
 #include <optional>
@@ -75,6 +76,8 @@ struct simulate_args {
     bool no_falloff = false; ///< every surface lit as if 1 m from the source (no 1 / d^2)
     std::optional<double> full_well_e;
     std::optional<int> adc_bits;
+    std::size_t frames = 0;        ///< --frames N: a sequence folder of N frames; 0: one capture
+    double frames_per_second = 30; ///< --fps: frame n is rendered n / fps later
 };
 int run_simulate(const simulate_args& a, std::ostream& out, std::ostream& err);
 
@@ -90,6 +93,7 @@ struct reconstruct_args {
     bool align = false;         ///< warp the subframes onto the reference subframe first
     bool denoise = false;       ///< denoise the velocity map afterwards
     std::string calibration;    ///< a calibration folder to apply; empty: none
+    std::string velocity_range; ///< a sequence's animation: "LO,HI" [m/s]; empty: from the data
 };
 int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& err);
 

@@ -4,6 +4,7 @@
 //   dtof devices   -> run_devices
 //   dtof capture   -> run_capture
 // Exit status: 0 success, 1 bad data or device, 2 bad usage.
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
@@ -58,6 +59,9 @@ struct capture_args {
     /// sensor channels with the step's phase and frequency offsets and writes
     /// OUT/step_NNN (OUT/sweep.json lists them). Empty: one capture.
     std::string sweep;
+    /// --frames N: a sequence folder of N captures, one after the other
+    /// (capture-format.md, "Sequences"); 0: one capture.
+    std::size_t frames = 0;
     /// The subframes; unset: default_subframes(plan, layout).
     std::optional<std::vector<subframe>> subframes;
     /// Sequencer settings; unset: defaults chosen for the rig (a simulated or

@@ -168,6 +168,12 @@ int dtof::tool::run(int argc, char** argv) {
                         "ADC resolution, 8 to 16 bits, over the same range (default the "
                         "preset's)");
     cmd_sim->add_flag("--overwrite", sim.overwrite, "replace an existing capture folder");
+    cmd_sim->add_option("--frames", sim.frames,
+                        "write a sequence folder of this many frames (frame_0000, ...) and "
+                        "sequence.json instead of one capture");
+    cmd_sim->add_option("--fps", sim.frames_per_second,
+                        "--frames: frames per second; frame n is rendered n / fps later (default "
+                        "30)");
     cmd_sim->add_flag("--no-intensity", no_intensity,
                       "do not record A + B (saturation then goes undetected)");
 
@@ -197,6 +203,9 @@ int dtof::tool::run(int argc, char** argv) {
     cmd_rec->add_flag("--align", rec.align,
                       "warp every subframe onto the reference subframe by a dense flow on the "
                       "intensity planes before estimating (lateral motion between subframes)");
+    cmd_rec->add_option("--velocity-range", rec.velocity_range,
+                        "a sequence's animation: velocity range LO,HI [m/s] of its colours "
+                        "(default: from every frame's data)");
     cmd_rec->add_flag("--denoise", rec.denoise,
                       "denoise the velocity map after estimating (binning non-local means)");
     cmd_rec->add_option("--calibration", rec.calibration,
@@ -311,6 +320,9 @@ int dtof::tool::run(int argc, char** argv) {
         ->check(CLI::IsMember(layout_names()));
     cmd_capture->add_option("--out", cap_out, "capture folder to write")->required();
     cmd_capture->add_flag("--overwrite", cap.overwrite, "replace an existing capture folder");
+    cmd_capture->add_option("--frames", cap.frames,
+                            "record a sequence folder of this many captures (frame_0000, ...) "
+                            "and sequence.json, timed by the host clock");
     cmd_capture->add_option("--scene", cap.scene, "--camera sim: scene (default target)")
         ->check(CLI::IsMember(dtof::sim::scene_names()));
     cmd_capture->add_option("--preset", cap.preset, "--camera sim: camera preset (default pmd19k)")

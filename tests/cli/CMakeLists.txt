@@ -27,6 +27,12 @@ target_compile_definitions(dtof_test_cli_calibration PRIVATE DTOF_TOOL="$<TARGET
                                                              DTOF_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_calibration")
 add_dependencies(dtof_test_cli_calibration dtof_tool)
 
+# Sequences: simulate --frames, reconstruct of a sequence folder, capture --frames.
+dtof_add_test(dtof_test_cli_sequence SOURCES test_cli_sequence.cpp LIBS dtof::io LABELS cli)
+target_compile_definitions(dtof_test_cli_sequence PRIVATE DTOF_TOOL="$<TARGET_FILE:dtof_tool>"
+                                                          DTOF_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/work_sequence")
+add_dependencies(dtof_test_cli_sequence dtof_tool)
+
 # The demo path, small: what scripts/demo runs, at the pmd19k size, checked
 # by a CMake script (exit statuses, files, the error table).
 add_test(NAME dtof_cli_demo_path

@@ -14,3 +14,7 @@ dtof_add_test(dtof_test_calibration SOURCES test_calibration.cpp LIBS dtof::dtof
 # The closed forms: the same bits on any thread count, the sigma maps against the delta method.
 dtof_add_test(dtof_test_closed_form SOURCES test_closed_form.cpp LIBS dtof::dtof dtof::kernels_dispatch
               LABELS pipeline)
+
+# A sequence of captures reconstructed in one call, against the plate's motion.
+dtof_add_test(dtof_test_sequence SOURCES test_sequence.cpp LIBS dtof::dtof dtof::kernels_dispatch
+              LABELS pipeline)

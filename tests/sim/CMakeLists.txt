@@ -15,6 +15,8 @@ if(DTOF_HAVE_IO)
   # One translation unit: both files instantiate the whole pipeline, the
   # renderer and the writer, which is most of their compile time.
   set_target_properties(dtof_test_sim_reconstruct PROPERTIES UNITY_BUILD ON)
+  # Simulated sequences: frames rendered later, written as a sequence folder.
+  dtof_add_test(dtof_test_sim_sequence SOURCES test_sequence.cpp LIBS dtof::io LABELS sim)
 endif()
 
 # Sensor layouts compared on one scene: the edge-spread and schedule measures

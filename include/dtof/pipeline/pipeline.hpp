@@ -12,3 +12,4 @@
 #include "reconstruct.hpp"
 #include "reconstruction.hpp"
 #include "roles.hpp"
+#include "sequence.hpp"

@@ -4,6 +4,7 @@
 // through any sensor layout policy, with a rig's hidden physics (rig.hpp).
 // Core dependencies only.
 // Not included here: write.hpp (the capture-folder writer; needs dtof::io).
+// Not included here: sequence.hpp (simulated sequence folders; needs dtof::io).
 // Not included here: layout_comparison.hpp (layouts compared on one scene; runs the pipeline).
 #include "albedo.hpp"
 #include "camera.hpp"
