@@ -1,5 +1,7 @@
 // dtof reconstruct: a capture folder to a result folder, through the
-// library's pipeline (dtof/pipeline): parse, read, call, write, print.
+// library's pipeline (dtof/pipeline): parse, read, call, write, print. A
+// sequence folder (sequence.json) becomes one result folder per frame and an
+// animation of the velocity (dtof/io/sequence_result.hpp).
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -7,6 +9,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -14,6 +17,8 @@
 #include "dtof/io/calibration.hpp"
 #include "dtof/io/capture.hpp"
 #include "dtof/io/reconstruction.hpp"
+#include "dtof/io/sequence.hpp"
+#include "dtof/io/sequence_result.hpp"
 #include "dtof/pipeline/pipeline.hpp"
 #include "progress.hpp"
 
@@ -49,6 +54,74 @@ io::display_range parse_range(const std::string& flag, const std::string& text, 
     return r;
 }
 
+int reconstruct_sequence_folder(const reconstruct_args& a, reconstruct_options options,
+                                const std::optional<io::calibration_use>& cal_use,
+                                std::ostream& out, std::ostream& err) {
+    io::sequence_result_options written;
+    if (!a.velocity_range.empty())
+        written.velocity_range = parse_range("--velocity-range", a.velocity_range, true);
+    io::check_writable_folder(a.out, {true, io::sequence_result_file, "sequence result"});
+    const io::sequence_info seq = io::read_sequence_info(a.capture);
+    std::vector<double> starts;
+    for (const auto& f : seq.frames)
+        starts.push_back(f.start_s);
+    std::optional<progress_meter> meter;
+    if (!a.quiet) {
+        meter.emplace(err, "reconstruct: estimating " + std::to_string(seq.size()) + " frames");
+        options.progress = [&](double f) { (*meter)(f); };
+    }
+    const sequence_reconstruction r = reconstruct_sequence(
+        seq.size(), [&](std::size_t i) { return io::read_sequence_frame(a.capture, seq, i); },
+        starts, seq.frames_per_second, options);
+    if (meter) meter->finish();
+
+    std::vector<std::optional<truth_comparison>> comparisons(r.size());
+    for (std::size_t i = 0; i < r.size(); ++i)
+        if (const auto truth =
+                io::read_capture_truth(std::filesystem::path(a.capture) / seq.frames[i].folder))
+            comparisons[i] = compare(r.frames[i], io::truth_of(*truth));
+    const io::display_range range = io::write_sequence_reconstruction(
+        a.out, r,
+        [&](std::size_t i) {
+            nlohmann::json info = io::describe(r.frames[i], options, comparisons[i], cal_use);
+            info["capture"] = (std::filesystem::path(a.capture) / seq.frames[i].folder).string();
+            info["sequence_frame"] = {{"index", i}, {"start_s", r.start_s[i]}};
+            return info;
+        },
+        written);
+    if (a.quiet) return 0;
+    const auto& first = r.frames.front();
+    out << "sequence: " << r.size() << " frames at " << r.frames_per_second << " fps, "
+        << first.width() << " x " << first.height() << '\n';
+    char buf[256];
+    for (std::size_t i = 0; i < r.size(); ++i) {
+        std::snprintf(buf, sizeof buf, "  %s  t = %-9.6g s  %-10s  valid %zu of %zu",
+                      io::frame_folder_name(i, r.size()).c_str(), r.start_s[i],
+                      to_string(r.frames[i].used).c_str(), r.frames[i].valid(),
+                      r.frames[i].pixels());
+        out << buf;
+        if (comparisons[i]) {
+            const auto& c = *comparisons[i];
+            std::snprintf(buf, sizeof buf,
+                          "  steady pixels: velocity median |e| %.4g m/s (median sigma %.3g), "
+                          "depth median |e| %.4g m (median sigma %.3g)",
+                          c.velocity.median_abs, c.velocity.median_sigma, c.depth.median_abs,
+                          c.depth.median_sigma);
+            out << buf;
+        }
+        out << '\n';
+    }
+    double total = 0;
+    for (const auto& f : r.frames)
+        total += f.seconds.total;
+    std::snprintf(buf, sizeof buf,
+                  "wrote %s: %zu result folders and %s (animated PNG, velocity %.4g to %.4g m/s) "
+                  "(reconstruction %.2f s)\n",
+                  a.out.c_str(), r.size(), io::velocity_animation_file, range.lo, range.hi, total);
+    out << buf;
+    return 0;
+}
+
 } // namespace
 
 int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& err) {
@@ -77,7 +150,11 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
         images.depth_range = parse_range("--depth-range", a.depth_range, false);
     // Refuse an output the result writer would refuse, before the work (the
     // writer checks again, and writes the folder whole or not at all).
-    io::check_writable_folder(a.out, {true, io::result_file, "result"});
+    const bool sequence = io::is_sequence(a.capture);
+    if (!a.depth_range.empty() && sequence)
+        throw usage_error("--depth-range: for a single capture (a sequence's animation shows "
+                          "the velocity)");
+    if (!sequence) io::check_writable_folder(a.out, {true, io::result_file, "result"});
 
     // The calibration first: a missing or broken one fails before the work.
     std::optional<calibration> cal;
@@ -86,6 +163,8 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
         cal = io::read_calibration(a.calibration);
         cal_use = io::calibration_use{a.calibration, cal->method, cal->created_utc};
     }
+    if (cal) options.calibration = &*cal;
+    if (sequence) return reconstruct_sequence_folder(a, options, cal_use, out, err);
     const capture cap = io::read_capture(a.capture);
     const auto truth = io::read_capture_truth(a.capture);
     if (cal) options.calibration = &*cal;

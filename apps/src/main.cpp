@@ -168,6 +168,12 @@ int dtof::tool::run(int argc, char** argv) {
                         "ADC resolution, 8 to 16 bits, over the same range (default the "
                         "preset's)");
     cmd_sim->add_flag("--overwrite", sim.overwrite, "replace an existing capture folder");
+    cmd_sim->add_option("--frames", sim.frames,
+                        "write a sequence folder of this many frames (frame_0000, ...) and "
+                        "sequence.json instead of one capture");
+    cmd_sim->add_option("--fps", sim.frames_per_second,
+                        "--frames: frames per second; frame n is rendered n / fps later (default "
+                        "30)");
     cmd_sim->add_flag("--no-intensity", no_intensity,
                       "do not record A + B (saturation then goes undetected)");
 
@@ -203,8 +209,9 @@ int dtof::tool::run(int argc, char** argv) {
                         "calibration folder (dtof calibrate) to apply; it must belong to the "
                         "capture's sensor, layout and plan");
     cmd_rec->add_option("--velocity-range", rec.velocity_range,
-                        "velocity colour range of the pictures [m/s]: M for -M..M, or LO,HI "
-                        "(default: from the data, 99th percentile of |v| over valid pixels)");
+                        "velocity colour range of the pictures (and of a sequence's animation) "
+                        "[m/s]: M for -M..M, or LO,HI; write --velocity-range=-2,2 (default: "
+                        "from the data, 99th percentile of |v| over valid pixels)");
     cmd_rec->add_option("--depth-range", rec.depth_range,
                         "depth colour range of the pictures [m]: LO,HI (default: the 1st to "
                         "99th percentile over valid pixels)");
@@ -317,6 +324,9 @@ int dtof::tool::run(int argc, char** argv) {
         ->check(CLI::IsMember(layout_names()));
     cmd_capture->add_option("--out", cap_out, "capture folder to write")->required();
     cmd_capture->add_flag("--overwrite", cap.overwrite, "replace an existing capture folder");
+    cmd_capture->add_option("--frames", cap.frames,
+                            "record a sequence folder of this many captures (frame_0000, ...) "
+                            "and sequence.json, timed by the host clock");
     cmd_capture->add_option("--scene", cap.scene, "--camera sim: scene (default target)")
         ->check(CLI::IsMember(dtof::sim::scene_names()));
     cmd_capture->add_option("--preset", cap.preset, "--camera sim: camera preset (default pmd19k)")

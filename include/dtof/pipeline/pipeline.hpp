@@ -14,3 +14,4 @@
 #include "reconstruction.hpp"
 #include "report.hpp"
 #include "roles.hpp"
+#include "sequence.hpp"
