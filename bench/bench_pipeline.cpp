@@ -17,7 +17,10 @@
 //   three_seq_align    3-subframe sequential with `align`; the ratio is
 //                      requested so that the frame time is the alignment's
 //                      and not the fit's
-//   quad_dual_denoise  quad_dual_closed with `denoise`
+//   quad_dual_denoise  quad_dual_closed with `denoise` (the default denoiser of the
+//                      closed forms: pooled measurements, docs/denoising.md)
+//   quad_dual_denoise_nlm
+//                      quad_dual_closed with `denoise` by the binning non-local means
 //
 // Names are reconstruct/<path>/<w>x<h>/threads:<n>. Counters: pixels/s,
 // bytes/s (the capture's input planes: A - B, A + B), and per stage the
@@ -66,6 +69,7 @@ struct path_spec {
     bool denoise;
     estimator_kind estimator;
     bool reference_fit = false; ///< the fit's reference implementation: the baseline of the fit
+    denoise_method denoiser = denoise_method::automatic;
 };
 
 const path_spec paths[] = {
@@ -87,6 +91,8 @@ const path_spec paths[] = {
      estimator_kind::ratio},
     {"quad_dual_denoise", sim::plan_kind::quadrature, "dual_sensor", true, false, false, true,
      estimator_kind::automatic},
+    {"quad_dual_denoise_nlm", sim::plan_kind::quadrature, "dual_sensor", true, false, false, true,
+     estimator_kind::automatic, false, denoise_method::binning_nlm},
 };
 
 struct rendered {
@@ -138,6 +144,7 @@ reconstruct_options options_of(const path_spec& p, int threads) {
     o.threads = threads;
     o.align = p.align;
     o.denoise = p.denoise;
+    o.denoiser = p.denoiser;
     o.reference_fit = p.reference_fit;
     return o;
 }

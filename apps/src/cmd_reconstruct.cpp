@@ -120,6 +120,11 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
     options.threads = a.threads;
     options.align = a.align;
     options.denoise = a.denoise;
+    if (!a.denoiser.empty() && !a.denoise)
+        throw usage_error("--denoiser chooses the denoiser of --denoise, which is not given");
+    options.denoiser = a.denoiser == "pooled" ? denoise_method::pooled
+                       : a.denoiser == "nlm"  ? denoise_method::binning_nlm
+                                              : denoise_method::automatic;
     options.reference_fit = a.reference_fit;
     // Refuse an output the result writer would refuse, before the work (the
     // writer checks again, and writes the folder whole or not at all).

@@ -89,6 +89,7 @@ struct reconstruct_args {
     bool reference_fit = false; ///< the model fit through pixel_fitter, not its tables
     bool align = false;         ///< warp the subframes onto the reference subframe first
     bool denoise = false;       ///< denoise the velocity map afterwards
+    std::string denoiser;       ///< pooled or nlm; empty: pooled for the closed forms
     std::string calibration;    ///< a calibration folder to apply; empty: none
 };
 int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& err);

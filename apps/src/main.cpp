@@ -198,7 +198,12 @@ int dtof::tool::run(int argc, char** argv) {
                       "warp every subframe onto the reference subframe by a dense flow on the "
                       "intensity planes before estimating (lateral motion between subframes)");
     cmd_rec->add_flag("--denoise", rec.denoise,
-                      "denoise the velocity map after estimating (binning non-local means)");
+                      "denoise after estimating: pooled measurements of similar pixels for the "
+                      "closed forms, binning non-local means of the velocity map otherwise");
+    cmd_rec
+        ->add_option("--denoiser", rec.denoiser,
+                     "the denoiser --denoise runs: pooled (the closed forms only) or nlm")
+        ->check(CLI::IsMember({"pooled", "nlm"}));
     cmd_rec->add_option("--calibration", rec.calibration,
                         "calibration folder (dtof calibrate) to apply; it must belong to the "
                         "capture's sensor, layout and plan");

@@ -100,8 +100,9 @@ TEST_CASE("--denoise: the fan with noise, before and after") {
     CHECK(r.out.find("velocity, raw") != std::string::npos);
     CHECK(r.out.find("velocity, denoised") != std::string::npos);
     const auto j = result_of(res);
-    // the sigma maps say which estimate they describe
-    CHECK(j["sigma_maps"]["describe"].get<std::string>().find("before denoising") !=
+    // the sigma maps say which estimate they describe: the pooled one (the default
+    // denoiser of the closed forms) has its own
+    CHECK(j["sigma_maps"]["describe"].get<std::string>().find("the estimate in velocity.npy") !=
           std::string::npos);
     CHECK(j["options"]["denoise"] == true);
     CHECK(j["options"]["align"] == false);
@@ -123,9 +124,30 @@ TEST_CASE("--denoise: the fan with noise, before and after") {
         CHECK(s["warped"] == false);
 }
 
+TEST_CASE("--denoiser nlm: the non-local means, whose sigma maps describe the raw estimate") {
+    const fs::path cap = work_dir() / "fan-nlm";
+    REQUIRE(run_tool("simulate --scene fan --preset pmd19k --plan quadrature --layout dual_sensor "
+                     "--simultaneous --supersampling 1 --out " +
+                     quoted(cap))
+                .status == 0);
+    const fs::path res = work_dir() / "fan-nlm-denoised";
+    REQUIRE(run_tool("reconstruct " + quoted(cap) + " --denoise --denoiser nlm --quiet --out " +
+                     quoted(res))
+                .status == 0);
+    CHECK(result_of(res)["sigma_maps"]["describe"].get<std::string>().find("before denoising") !=
+          std::string::npos);
+    // --denoiser without --denoise, or an unknown one, is a usage error
+    CHECK(run_tool("reconstruct " + quoted(cap) + " --denoiser nlm --out " + quoted(res) + "-x")
+              .status != 0);
+    CHECK(run_tool("reconstruct " + quoted(cap) + " --denoise --denoiser box --out " + quoted(res) +
+                   "-y")
+              .status != 0);
+}
+
 TEST_CASE("reconstruct --help lists --align and --denoise") {
     const auto r = run_tool("reconstruct --help");
     CHECK(r.status == 0);
     CHECK(r.out.find("--align") != std::string::npos);
     CHECK(r.out.find("--denoise") != std::string::npos);
+    CHECK(r.out.find("--denoiser") != std::string::npos);
 }

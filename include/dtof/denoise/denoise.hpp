@@ -1,6 +1,8 @@
 #pragma once
-// Denoising of velocity maps: robust noise estimation and a binning-based,
-// amplitude- and depth-guided non-local means (docs/calibration.md).
+// Denoising: robust noise estimation and a binning-based, amplitude- and
+// depth-guided non-local means of velocity maps (docs/calibration.md); pooling
+// of the raw measurements of similar pixels (docs/denoising.md).
 #include "nlm.hpp"
 #include "noise.hpp"
+#include "pooled.hpp"
 #include "velocity.hpp"

@@ -6,10 +6,20 @@
 #include "../align/subframe.hpp"
 #include "../calibrate/calibration.hpp"
 #include "../core/error.hpp"
+#include "../denoise/pooled.hpp"
 #include "../denoise/velocity.hpp"
 #include "estimator.hpp"
 
 namespace dtof {
+
+/// Which denoiser `denoise` runs (docs/denoising.md).
+enum class denoise_method {
+    /// pooled where the estimator is a closed form (ratio, quadrature) and the
+    /// capture's noise is known, else binning_nlm
+    automatic,
+    pooled,      ///< pool the raw measurements of similar pixels, then estimate
+    binning_nlm, ///< binning non-local means of the velocity map
+};
 
 struct reconstruct_options {
     estimator_kind estimator = estimator_kind::automatic;
@@ -31,9 +41,13 @@ struct reconstruct_options {
     /// without them). Pixels without a source in some subframe are no_data.
     bool align = false;
     alignment_options alignment{};
-    /// Denoise the velocity map after estimating (amplitude and depth as guides).
+    /// Denoise after estimating (amplitude and depth as guides).
     bool denoise = false;
-    velocity_denoise_options denoising{};
+    /// pooled needs the ratio or quadrature estimator, a known noise and no
+    /// calibration; where it cannot run, binning_nlm runs (said in not_applied).
+    denoise_method denoiser = denoise_method::automatic;
+    velocity_denoise_options denoising{}; ///< binning_nlm's settings
+    pooled_options pooling{};             ///< pooled's settings
     /// The rig's calibration (docs/calibration.md), or none. Not owned: it must
     /// outlive the call. A calibration for another size, layout or plan is a
     /// calibration_error.

@@ -662,7 +662,72 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
     }
     out.seconds.estimate = detail::seconds_since(stage);
 
-    if (options.denoise) {
+    // pooling reads the raw measurements of the closed forms as estimated, with their noise
+    const bool closed = out.used == estimator_kind::quadrature || out.used == estimator_kind::ratio;
+    const bool poolable = closed && have_noise && !cal;
+    if (options.denoise && options.denoiser == denoise_method::pooled && !poolable)
+        out.not_applied.push_back(
+            "the pooled denoiser: it needs the ratio or quadrature estimator, a known noise and "
+            "no calibration; the binning non-local means ran instead");
+    if (options.denoise && poolable && options.denoiser != denoise_method::binning_nlm) {
+        stage = clock::now();
+        const bool quad = out.used == estimator_kind::quadrature;
+        const int w = meta.width, h = meta.height;
+        // The variances without the layout's noise scale: a sum over a window of resampled
+        // values has the variance of the samples before resampling (pooled.hpp).
+        std::array<image_buffer<float>, 4> var;
+        const std::array<int, 4> role{roles.h0, roles.h90, roles.m0, roles.m90};
+        for (std::size_t k = 0; k < 4; ++k) {
+            if (k == 1 && !quad) continue;
+            const auto u = static_cast<std::size_t>(role[k]);
+            var[k] = image_buffer<float>(w, h, 0.0f);
+            for (std::size_t i = 0; i < npix; ++i)
+                var[k].pixels[i] = static_cast<float>(out.noise.source == noise_source::intensity
+                                                          ? out.noise.variance(sums[u].value[i])
+                                                          : out.noise.variance(level[i]));
+        }
+        // pooled: every pixel whose measurements are sound, whatever its own ratio gave
+        // (pooled.hpp); estimated: the valid pixels
+        image_buffer<std::uint8_t> usable(w, h, std::uint8_t{0}), wanted(w, h, std::uint8_t{0});
+        for (std::size_t i = 0; i < npix; ++i) {
+            const pixel_reason why = out.reason.pixels[i];
+            wanted.pixels[i] = why == pixel_reason::ok ? 1 : 0;
+            usable.pixels[i] = why == pixel_reason::ok || why == pixel_reason::out_of_range ||
+                                       why == pixel_reason::low_signal
+                                   ? 1
+                                   : 0;
+        }
+        auto plane = [&](int j) { return values[static_cast<std::size_t>(j)].value.view(); };
+        auto read = [](const auto& b) { return b.view(); };
+        const image_view<const float> none{};
+        const pooled_measurements pm{plane(roles.h0), quad ? plane(roles.h90) : none,
+                                     plane(roles.m0), plane(roles.m90),
+                                     read(var[0]),    quad ? read(var[1]) : none,
+                                     read(var[2]),    read(var[3]),
+                                     read(usable),    read(wanted)};
+        pooled_maps p =
+            pooled_denoise(plan, quad ? pooled_estimator::quadrature : pooled_estimator::ratio, pm,
+                           t_mid_phase - t_ref, options.pooling, threads);
+        out.raw_velocity_mps = out.velocity_mps;
+        std::vector<double> sigmas, amplitudes;
+        for (std::size_t i = 0; i < npix; ++i) {
+            if (!wanted.pixels[i]) continue;
+            sigmas.push_back(out.velocity_sigma_mps.pixels[i]);
+            amplitudes.push_back(out.amplitude.pixels[i]);
+            // where nothing could be pooled the raw estimate and its sigma stay
+            if (!std::isfinite(p.velocity.pixels[i]) || !std::isfinite(p.depth.pixels[i])) continue;
+            out.velocity_mps.pixels[i] = p.velocity.pixels[i];
+            out.depth_m.pixels[i] = p.depth.pixels[i];
+            out.velocity_sigma_mps.pixels[i] = p.velocity_sigma.pixels[i];
+            out.depth_sigma_m.pixels[i] = p.depth_sigma.pixels[i];
+        }
+        out.denoising.applied = true;
+        // the raw noise at the median amplitude, as the non-local means reports it
+        out.denoising.noise_sigma_mps = detail::median_of(sigmas);
+        out.denoising.reference_amplitude = detail::median_of(amplitudes);
+        out.sigma_describes_denoised = true;
+        out.seconds.denoise = detail::seconds_since(stage);
+    } else if (options.denoise) {
         stage = clock::now();
         const velocity_guides guides{out.amplitude.view(), out.depth_m.view()};
         denoised_velocity d =
