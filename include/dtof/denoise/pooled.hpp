@@ -38,6 +38,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "../align/row_loop.hpp"
@@ -406,10 +407,14 @@ inline pooled_maps pooled_denoise(const frequency_plan& plan, pooled_estimator k
     const double per_mps = plan.doppler_shift_per_mps();
     const double metres_per_rad = speed_of_light / (2.0 * plan.illumination_rad_s());
     constexpr int first_sum = lin_hm, sums = pooled_terms - first_sum;
+    const float* plane[pooled_terms];
+    for (int j = 0; j < pooled_terms; ++j)
+        plane[j] = t[static_cast<std::size_t>(j)].data();
     parallel_rows(h, threads, {}, [&](int y) {
         // the sums of row y, term by term, in a fixed order of offsets
         std::vector<float> acc(static_cast<std::size_t>(sums) * W4, 0.0f);
         const std::size_t row_p = static_cast<std::size_t>(y) * stride + pad;
+        float* const out0 = acc.data();
         for (int dy = -R; dy <= R; ++dy) {
             const int qy = y + dy;
             if (qy < 0 || qy >= h) continue;
@@ -417,36 +422,29 @@ inline pooled_maps pooled_denoise(const frequency_plan& plan, pooled_estimator k
                 const std::size_t row_q = static_cast<std::size_t>(
                     static_cast<std::ptrdiff_t>(static_cast<std::size_t>(qy) * stride + pad) + dx);
                 const bool centre = dx == 0 && dy == 0;
-                auto P = [&](int j, std::size_t x) {
-                    return load4(&t[static_cast<std::size_t>(j)][row_p + x]);
-                };
-                auto Q = [&](int j, std::size_t x) {
-                    return load4(&t[static_cast<std::size_t>(j)][row_q + x]);
-                };
                 for (std::size_t x = 0; x < W4; x += 4) {
-                    f32x4 sim = Q(pool_mask, x);
+                    const std::size_t p = row_p + x, q = row_q + x;
+                    f32x4 sim = load4(plane[pool_mask] + q);
                     if (!centre) {
                         // the chord between the unit phasors, 2 - 2 cos(dphi) ~ dphi^2
-                        const f32x4 dc = P(guide_c, x) - Q(guide_c, x);
-                        const f32x4 ds = P(guide_s, x) - Q(guide_s, x);
-                        f32x4 e = (dc * dc + ds * ds) / (P(guide_var, x) + Q(guide_var, x)) *
+                        const f32x4 dc = load4(plane[guide_c] + p) - load4(plane[guide_c] + q);
+                        const f32x4 ds = load4(plane[guide_s] + p) - load4(plane[guide_s] + q);
+                        f32x4 e = (dc * dc + ds * ds) /
+                                  (load4(plane[guide_var] + p) + load4(plane[guide_var] + q)) *
                                   splat4(depth_norm);
                         if (amplitude) {
-                            const f32x4 dl = P(guide_log, x) - Q(guide_log, x);
+                            const f32x4 dl =
+                                load4(plane[guide_log] + p) - load4(plane[guide_log] + q);
                             e += dl * dl * splat4(amplitude_norm);
                         }
                         sim = sim * exp_negative4(min4(e, splat4(100.0f)));
                     }
                     const f32x4 sim2 = sim * sim;
-                    float* a = acc.data() + x;
-                    for (int j = lin_hm; j <= lin_one; ++j) {
-                        float* s_j = a + static_cast<std::size_t>(j - first_sum) * W4;
-                        store4(s_j, load4(s_j) + sim * Q(j, x));
-                    }
-                    for (int j = sq_1; j <= sq_one; ++j) {
-                        float* s_j = a + static_cast<std::size_t>(j - first_sum) * W4;
-                        store4(s_j, load4(s_j) + sim2 * Q(j, x));
-                    }
+                    float* a = out0 + x;
+                    for (int j = lin_hm; j <= lin_one; ++j, a += W4)
+                        store4(a, load4(a) + sim * load4(plane[j] + q));
+                    for (int j = sq_1; j <= sq_one; ++j, a += W4)
+                        store4(a, load4(a) + sim2 * load4(plane[j] + q));
                 }
             }
         }
