@@ -26,8 +26,6 @@ using namespace dtof;
 
 namespace {
 
-constexpr float nan_f = std::numeric_limits<float>::quiet_NaN();
-
 struct rendered {
     capture_meta meta;
     sim::simulation sim;

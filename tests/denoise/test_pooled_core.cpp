@@ -147,8 +147,9 @@ TEST_CASE("Gaussian noise: RMSE at the bound of the pooled pixels, sigmas honest
             ++n;
         }
     const double rmse = std::sqrt(se / n);
-    MESSAGE("pooled RMSE " << rmse << " m/s, bound " << bound_v << "; z rms velocity "
-                           << std::sqrt(sz / n) << ", depth " << std::sqrt(szd / n));
+    MESSAGE("pooled RMSE " << rmse << " m/s, bound " << bound_v << "; depth RMSE "
+                           << std::sqrt(sd / n) * 1e3 << " mm; z rms velocity " << std::sqrt(sz / n)
+                           << ", depth " << std::sqrt(szd / n));
     // neighbouring pools share pixels: ~3136 values, ~40 independent pools' worth
     CHECK(rmse / bound_v == doctest::Approx(1.0).epsilon(0.25));
     CHECK(std::sqrt(sz / n) == doctest::Approx(1.0).epsilon(0.25));
