@@ -142,6 +142,11 @@ int run_reconstruct(const reconstruct_args& a, std::ostream& out, std::ostream& 
     options.threads = a.threads;
     options.align = a.align;
     options.denoise = a.denoise;
+    if (!a.denoiser.empty() && !a.denoise)
+        throw usage_error("--denoiser chooses the denoiser of --denoise, which is not given");
+    options.denoiser = a.denoiser == "pooled" ? denoise_method::pooled
+                       : a.denoiser == "nlm"  ? denoise_method::binning_nlm
+                                              : denoise_method::automatic;
     options.reference_fit = a.reference_fit;
     io::result_images images;
     if (!a.velocity_range.empty())
