@@ -174,15 +174,25 @@ inline nlohmann::json describe(const reconstruction& r, const reconstruct_option
     }
     if (r.denoising.applied) {
         const auto& d = o.denoising;
-        j["denoise"] = {{"method", "binning non-local means, amplitude and depth guides"},
-                        {"noise_sigma_mps", r.denoising.noise_sigma_mps},
-                        {"reference_amplitude", r.denoising.reference_amplitude},
-                        {"bin", d.bin},
-                        {"patch_radius", d.patch_radius},
-                        {"search_radius", d.search_radius},
-                        {"strength", d.strength},
-                        {"guided_strength", d.guided_strength},
-                        {"depth_scale_m", d.depth_scale_m}};
+        const auto& pl = o.pooling;
+        if (r.denoising.pooled)
+            j["denoise"] = {{"method", "pooled: velocity and depth from the measurements of "
+                                       "similar pixels (phase and amplitude kernels)"},
+                            {"noise_sigma_mps", r.denoising.noise_sigma_mps},
+                            {"reference_amplitude", r.denoising.reference_amplitude},
+                            {"search_radius", pl.search_radius},
+                            {"depth_strength", pl.depth_strength},
+                            {"amplitude_scale", pl.amplitude_scale}};
+        else
+            j["denoise"] = {{"method", "binning non-local means, amplitude and depth guides"},
+                            {"noise_sigma_mps", r.denoising.noise_sigma_mps},
+                            {"reference_amplitude", r.denoising.reference_amplitude},
+                            {"bin", d.bin},
+                            {"patch_radius", d.patch_radius},
+                            {"search_radius", d.search_radius},
+                            {"strength", d.strength},
+                            {"guided_strength", d.guided_strength},
+                            {"depth_scale_m", d.depth_scale_m}};
     }
     j["timings_s"] = {{"demultiplex", r.seconds.demultiplex},
                       {"noise", r.seconds.noise},
@@ -223,7 +233,9 @@ inline std::vector<std::string> sheet_notes(const reconstruction& r) {
     char buf[320];
     std::snprintf(buf, sizeof buf, "estimator %s; valid pixels %zu of %zu%s",
                   std::string(to_string(r.used)).c_str(), r.valid(), r.pixels(),
-                  r.denoising.applied ? "; velocity denoised" : "");
+                  !r.denoising.applied ? ""
+                  : r.denoising.pooled ? "; velocity and depth pooled over similar pixels"
+                                       : "; velocity denoised (binning non-local means)");
     notes.emplace_back(buf);
     const auto& vn = r.velocity_noise;
     if (vn.pixels > 0) {

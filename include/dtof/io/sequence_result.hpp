@@ -97,18 +97,18 @@ write_sequence_reconstruction(const std::filesystem::path& dir, const sequence_r
     // frames compare by colour.
     result_images frame_images;
     frame_images.velocity_range = range;
-    write_folder_atomically(
-        dir,
-        [&](const std::filesystem::path& staging) {
-            for (std::size_t i = 0; i < s.frames.size(); ++i)
-                write_reconstruction(staging / frame_folder_name(i, s.frames.size()), s.frames[i],
-                                     info ? info(i) : nlohmann::json::object(), frame_images,
-                                     false);
-            write_file(staging / velocity_animation_file,
-                       {encode_apng(frames, s.frames_per_second)});
-            write_file(staging / sequence_result_file, {text});
-        },
-        {o.overwrite, sequence_result_file, "sequence result"});
+    write_folder_atomically(dir,
+                            [&](const std::filesystem::path& staging) {
+                                for (std::size_t i = 0; i < s.frames.size(); ++i)
+                                    write_reconstruction(
+                                        staging / frame_folder_name(i, s.frames.size()),
+                                        s.frames[i], info ? info(i) : nlohmann::json::object(),
+                                        frame_images, false);
+                                write_file(staging / velocity_animation_file,
+                                           {encode_apng(frames, s.frames_per_second)});
+                                write_file(staging / sequence_result_file, {text});
+                            },
+                            {o.overwrite, sequence_result_file, "sequence result"});
     return range;
 }
 

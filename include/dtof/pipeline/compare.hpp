@@ -117,8 +117,9 @@ inline error_stats stats_of(std::vector<double> e, const std::vector<double>& si
 }
 
 /// `velocity` defaults to r.velocity_mps; pass r.raw_velocity_mps for the
-/// estimate before denoising (the sigma maps describe that one, unless
-/// r.sigma_describes_denoised). A truth without unsteady pixels
+/// estimate before denoising. The sigma columns are filled for whichever of
+/// the two the sigma maps describe (r.sigma_describes_denoised). A truth
+/// without unsteady pixels
 /// (velocity_depth_maps) counts every pixel as steady.
 inline truth_comparison compare(const reconstruction& r, const scene_truth& truth,
                                 const image_buffer<float>* velocity = nullptr) {
@@ -137,8 +138,11 @@ inline truth_comparison compare(const reconstruction& r, const scene_truth& trut
                            std::to_string(truth.unsteady.height) + " against " +
                            std::to_string(r.width()) + " x " + std::to_string(r.height()));
     const image_buffer<float>& v = velocity && !velocity->empty() ? *velocity : r.velocity_mps;
-    const bool sigma_valid =
-        &v != &r.velocity_mps || !r.denoising.applied || r.sigma_describes_denoised;
+    // The sigma maps describe the final map, or the raw one (before a
+    // denoiser that gives no sigma): judge only the map they describe.
+    const bool raw_given = &v != &r.velocity_mps;
+    const bool sigma_valid = !r.denoising.applied ||
+                             (raw_given ? !r.sigma_describes_denoised : r.sigma_describes_denoised);
     struct samples {
         std::vector<double> ev, ed, sv, sd;
     } set[2];

@@ -50,8 +50,8 @@
 #include "../layout/registry.hpp"
 #include "../model/forward.hpp"
 #include "closed_form.hpp"
-#include "noise_limit.hpp"
 #include "noise.hpp"
+#include "noise_limit.hpp"
 #include "options.hpp"
 #include "reconstruction.hpp"
 #include "roles.hpp"
@@ -723,6 +723,7 @@ inline reconstruction reconstruct(const capture& cap, const reconstruct_options&
             out.depth_sigma_m.pixels[i] = p.depth_sigma.pixels[i];
         }
         out.denoising.applied = true;
+        out.denoising.pooled = true;
         // the raw noise at the median amplitude, as the non-local means reports it
         out.denoising.noise_sigma_mps = detail::median_of(sigmas);
         out.denoising.reference_amplitude = detail::median_of(amplitudes);

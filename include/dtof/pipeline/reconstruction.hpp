@@ -31,6 +31,10 @@ struct alignment_report {
 /// What the denoiser did.
 struct denoise_report {
     bool applied = false;
+    /// True: pooled (velocity and depth from the measurements of similar
+    /// pixels, sigma maps of the pooled values); false: binning non-local
+    /// means of the velocity map (sigma maps of the raw estimate).
+    bool pooled = false;
     double noise_sigma_mps = 0.0;     ///< at the reference amplitude, estimated from the map
     double reference_amplitude = 0.0; ///< [electrons per second]
 };
@@ -64,8 +68,9 @@ struct reconstruction : velocity_depth_maps {
     /// 1-sigma of the raw estimate at each valid pixel, from the noise model
     /// and the estimator actually used (delta method for the closed forms,
     /// the fit's covariance for the fit); NaN where invalid, +inf where the
-    /// data do not determine it. With denoising they still describe the raw
-    /// estimate (sigma_describes_denoised is false): see docs/pipeline.md.
+    /// data do not determine it. After the pooled denoiser they describe the
+    /// pooled values (sigma_describes_denoised); after binning non-local means
+    /// they still describe the raw estimate: see docs/pipeline.md.
     image_buffer<float> velocity_sigma_mps, depth_sigma_m;
     bool sigma_describes_denoised = false;
     image_buffer<pixel_reason> reason;

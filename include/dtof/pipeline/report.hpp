@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "../core/capture.hpp"
 #include "compare.hpp"
@@ -50,8 +51,10 @@ inline std::string report_set(const char* label, const pixel_set_errors& e,
     out += report_row(before ? "velocity, denoised" : "velocity [m/s]", e.velocity);
     out += report_row("depth [m]", e.depth);
     // What std(z) far from 1 means, said where it happens.
-    const error_stats* raw_v = before ? &before->velocity : &e.velocity;
-    for (const auto& [name, st] : {std::pair{"velocity", raw_v}, std::pair{"depth", &e.depth}}) {
+    std::vector<std::pair<const char*, const error_stats*>> judged{{"velocity", &e.velocity},
+                                                                   {"depth", &e.depth}};
+    if (before) judged.insert(judged.begin(), {"velocity", &before->velocity});
+    for (const auto& [name, st] : judged) {
         if (!(st->count >= 30) || !std::isfinite(st->z_std)) continue;
         if (st->z_std < 0.3)
             out += std::string("    note: the ") + name +
@@ -119,8 +122,11 @@ inline std::string format_report(const capture_meta& meta, const reconstruction&
     }
     if (r.denoising.applied) {
         std::snprintf(buf, sizeof buf,
-                      "denoised the velocity: noise %.3g m/s at the median "
-                      "amplitude (the sigma maps describe the %s)\n",
+                      "denoised %s: raw noise %.3g m/s at the median amplitude (the sigma maps "
+                      "describe the %s)\n",
+                      r.denoising.pooled ? "velocity and depth by pooling the measurements of "
+                                           "similar pixels"
+                                         : "the velocity by binning non-local means",
                       r.denoising.noise_sigma_mps,
                       r.sigma_describes_denoised ? "denoised estimate" : "raw estimate");
         out += buf;
@@ -169,8 +175,11 @@ inline std::string format_report(const capture_meta& meta, const reconstruction&
                    detail::report_number(o.velocity.median_sigma, 13) + "\n";
         }
     }
-    if (before && !r.sigma_describes_denoised)
-        out += "  (the sigma maps describe the raw velocity: the denoised row has no sigma)\n";
+    if (before)
+        out += r.sigma_describes_denoised
+                   ? "  (the sigma maps describe the denoised values: the raw row has no sigma)\n"
+                   : "  (the sigma maps describe the raw velocity: the denoised row has no "
+                     "sigma)\n";
     return out;
 }
 
