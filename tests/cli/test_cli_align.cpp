@@ -96,7 +96,7 @@ TEST_CASE("--denoise: the fan with noise, before and after") {
     const fs::path res = work_dir() / "fan-denoised";
     const auto r = run_tool("reconstruct " + quoted(cap) + " --denoise --out " + quoted(res));
     REQUIRE(r.status == 0);
-    CHECK(r.out.find("denoised the velocity") != std::string::npos);
+    CHECK(r.out.find("denoised velocity and depth by pooling") != std::string::npos);
     CHECK(r.out.find("velocity, raw") != std::string::npos);
     CHECK(r.out.find("velocity, denoised") != std::string::npos);
     const auto j = result_of(res);

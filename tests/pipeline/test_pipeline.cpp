@@ -281,7 +281,7 @@ TEST_CASE("a camera's capture: uint16 digital numbers, no intensity, through the
     o.threads = 2;
     const auto rec = dtof::reconstruct(cap, o);
     CHECK(rec.noise.source == noise_source::estimated);
-    const auto c = compare(rec, truth_maps{sim.truth.velocity_mps, sim.truth.depth_m, {}});
+    const auto c = compare(rec, sim.truth);
     MESSAGE("uint16, no intensity: valid " << 100 * c.valid_fraction() << " %, velocity RMSE "
                                            << c.velocity.rmse << " m/s, std(z) "
                                            << c.velocity.z_std);

@@ -16,3 +16,4 @@
 #include "png.hpp"
 #include "result.hpp"
 #include "sequence.hpp"
+#include "sheet.hpp"

@@ -446,7 +446,6 @@ inline layout_comparison compare_layouts(const layout_comparison_request& req) {
         (void)layout_registry::global().make(name); // layout_error listing the known names
     layout_comparison out;
     out.scene = req.sc.name;
-    const int N = req.render.supersampling;
     std::vector<std::vector<std::uint8_t>> swept_masks;
     for (const auto& name : req.layouts) {
         layout_report rep;
@@ -466,8 +465,14 @@ inline layout_comparison compare_layouts(const layout_comparison_request& req) {
         rep.velocity_range_mps = velocity_range_mps(meta);
         rep.rec = dtof::reconstruct(sim.cap, req.reconstruct);
         rep.estimator = to_string(rep.rec.used);
+        // the renderer's truth is at the reference time; the steady truth is
+        // NaN where it marks the pixel unsteady
+        rep.truth_reference = sim.truth;
         rep.truth = sim.truth;
-        rep.truth_reference = render_truth(req.sc, req.dev, meta, meta.reference_time_s, N);
+        for (std::size_t i = 0; i < sim.truth.unsteady.pixels.size(); ++i)
+            if (sim.truth.unsteady.pixels[i])
+                rep.truth.velocity_mps.pixels[i] = rep.truth.depth_m.pixels[i] =
+                    rep.truth.amplitude.pixels[i] = std::numeric_limits<float>::quiet_NaN();
         const reconstruction& r = rep.rec;
         const int W = meta.width, H = meta.height;
         const std::size_t n = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
