@@ -102,11 +102,13 @@ int reconstruct_sequence_folder(const reconstruct_args& a, reconstruct_options o
         out << buf;
         if (comparisons[i]) {
             const auto& c = *comparisons[i];
-            std::snprintf(buf, sizeof buf,
-                          "  steady pixels: velocity median |e| %.4g m/s (median sigma %.3g), "
-                          "depth median |e| %.4g m (median sigma %.3g)",
-                          c.velocity.median_abs, c.velocity.median_sigma, c.depth.median_abs,
-                          c.depth.median_sigma);
+            // "-" where a number is absent (the sigma maps describe the raw map)
+            std::snprintf(
+                buf, sizeof buf,
+                "  steady pixels: velocity median |e| %.4g m/s (median sigma %s), "
+                "depth median |e| %.4g m (median sigma %s)",
+                c.velocity.median_abs, detail::report_number(c.velocity.median_sigma, 0).c_str(),
+                c.depth.median_abs, detail::report_number(c.depth.median_sigma, 0).c_str());
             out << buf;
         }
         out << '\n';
