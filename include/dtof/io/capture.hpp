@@ -19,6 +19,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -248,29 +249,20 @@ inline std::vector<std::string> validate_capture(const std::filesystem::path& di
     if (c.meta.width > 0 && c.meta.height > 0) {
         const std::vector<std::size_t> hw{static_cast<std::size_t>(c.meta.height),
                                           static_cast<std::size_t>(c.meta.width)};
-        for (const char* name : {truth_velocity_file, truth_depth_file, truth_amplitude_file}) {
+        const std::pair<const char*, npy_dtype> truth_files[] = {
+            {truth_velocity_file, npy_dtype::f4},
+            {truth_depth_file, npy_dtype::f4},
+            {truth_amplitude_file, npy_dtype::f4},
+            {truth_unsteady_file, npy_dtype::u1},
+            {truth_object_file, npy_dtype::u1}};
+        for (const auto& [name, dtype] : truth_files) {
             const auto file = dir / name;
             if (!std::filesystem::exists(file)) continue;
             try {
                 const auto h = read_npy_header(file);
-                if (h.dtype != npy_dtype::f4)
+                if (h.dtype != dtype)
                     p.report(file.string() + ": dtype '" + std::string(npy_descr(h.dtype)) +
-                             "', expected '<f4'");
-                if (h.shape != hw)
-                    p.report(file.string() + ": shape " + format_shape(h.shape) + ", expected " +
-                             format_shape(hw) + " (height, width)");
-            } catch (const io_error& e) {
-                p.report(e.what());
-            }
-        }
-        for (const char* name : {truth_unsteady_file, truth_object_file}) {
-            const auto file = dir / name;
-            if (!std::filesystem::exists(file)) continue;
-            try {
-                const auto h = read_npy_header(file);
-                if (h.dtype != npy_dtype::u1)
-                    p.report(file.string() + ": dtype '" + std::string(npy_descr(h.dtype)) +
-                             "', expected '|u1'");
+                             "', expected '" + std::string(npy_descr(dtype)) + "'");
                 if (h.shape != hw)
                     p.report(file.string() + ": shape " + format_shape(h.shape) + ", expected " +
                              format_shape(hw) + " (height, width)");

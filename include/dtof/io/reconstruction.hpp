@@ -237,16 +237,8 @@ inline std::vector<std::string> sheet_notes(const reconstruction& r) {
                   : r.denoising.pooled ? "; velocity and depth pooled over similar pixels"
                                        : "; velocity denoised (binning non-local means)");
     notes.emplace_back(buf);
-    const auto& vn = r.velocity_noise;
-    if (vn.pixels > 0) {
-        std::snprintf(buf, sizeof buf,
-                      "velocity%s over the %zu valid pixels: median sigma %.3g m/s, speeds "
-                      "present %s%s",
-                      r.denoising.applied && !vn.of_denoised ? " (raw)" : "", vn.pixels,
-                      vn.median_sigma_mps, speeds_present(vn).c_str(),
-                      vn.noise_limited ? ": NOISE-LIMITED" : "");
-        notes.emplace_back(buf);
-    }
+    if (auto line = velocity_noise_line(r.velocity_noise, r.denoising.applied); !line.empty())
+        notes.push_back(std::move(line));
     if (r.denoising.applied && !r.sigma_describes_denoised)
         notes.emplace_back("the velocity sigma map describes the raw estimate, before denoising");
     return notes;

@@ -69,6 +69,20 @@ inline std::string speeds_present(const velocity_noise_report& n) {
     return buf;
 }
 
+/// "velocity over the N valid pixels: median sigma S m/s, speeds present
+/// ..." (and ": noise-limited"), "(raw)" when it describes the raw map of a
+/// denoised reconstruction; empty when no pixel has a sigma.
+inline std::string velocity_noise_line(const velocity_noise_report& n, bool denoised) {
+    if (n.pixels == 0) return {};
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "velocity%s over the %zu valid pixels: median sigma %.3g m/s, speeds present "
+                  "%s%s",
+                  denoised && !n.of_denoised ? " (raw)" : "", n.pixels, n.median_sigma_mps,
+                  speeds_present(n).c_str(), n.noise_limited ? ": noise-limited" : "");
+    return buf;
+}
+
 /// The warning reconstruct adds when the map is noise-limited.
 inline std::string noise_limited_warning(const velocity_noise_report& n) {
     char buf[640];

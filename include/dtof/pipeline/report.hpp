@@ -13,6 +13,7 @@
 
 #include "../core/capture.hpp"
 #include "compare.hpp"
+#include "noise_limit.hpp"
 #include "reconstruction.hpp"
 
 namespace dtof {
@@ -141,16 +142,8 @@ inline std::string format_report(const capture_meta& meta, const reconstruction&
             sep = ", ";
         }
     out += '\n';
-    const auto& vn = r.velocity_noise;
-    if (vn.pixels > 0) {
-        std::snprintf(buf, sizeof buf,
-                      "velocity%s over the %zu valid pixels: median sigma %.3g m/s, speeds "
-                      "present %s%s\n",
-                      r.denoising.applied && !vn.of_denoised ? " (raw)" : "", vn.pixels,
-                      vn.median_sigma_mps, speeds_present(vn).c_str(),
-                      vn.noise_limited ? ": noise-limited" : "");
-        out += buf;
-    }
+    if (const auto line = velocity_noise_line(r.velocity_noise, r.denoising.applied); !line.empty())
+        out += line + '\n';
     if (!truth) return out;
     out += "error against the truth (median sigma: the estimator's predicted 1-sigma over the "
            "same pixels; std(z): spread of error / sigma, 1 when sigma is right; -: none):\n";
